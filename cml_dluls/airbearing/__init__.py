@@ -1,0 +1,1 @@
+"""airbearing layer (see cml_dluls/__init__.py)."""

@@ -1,0 +1,1 @@
+"""airbearing/fe layer (see cml_dluls/__init__.py)."""

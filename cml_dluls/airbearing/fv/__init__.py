@@ -1,0 +1,1 @@
+"""airbearing/fv layer (see cml_dluls/__init__.py)."""

@@ -1,0 +1,12 @@
+"""`cml-dluls hga` (see ../shared/spec/cli.md). Not implemented yet."""
+from __future__ import annotations
+
+from ..errors import NotImplementedYet
+
+
+def add_arguments(parser):
+    parser.add_argument("rest", nargs="*", help="arguments (command not implemented yet)")
+
+
+def run(args) -> int:
+    raise NotImplementedYet("cml-dluls hga")

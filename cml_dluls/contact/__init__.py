@@ -1,0 +1,1 @@
+"""contact layer (see cml_dluls/__init__.py)."""

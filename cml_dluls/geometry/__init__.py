@@ -1,0 +1,1 @@
+"""geometry layer (see cml_dluls/__init__.py)."""

@@ -1,0 +1,1 @@
+"""simulation layer (see cml_dluls/__init__.py)."""

@@ -1,0 +1,1 @@
+"""structure layer (see cml_dluls/__init__.py)."""

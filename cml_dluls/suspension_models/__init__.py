@@ -1,0 +1,1 @@
+"""suspension_models layer (see cml_dluls/__init__.py)."""

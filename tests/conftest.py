@@ -1,0 +1,42 @@
+"""Shared test fixtures.
+
+The regression data lives in ``../shared`` beside the checkout (as in CI); the
+tests read it in place and never copy it into the repository.
+"""
+from __future__ import annotations
+
+import shutil
+from pathlib import Path
+
+import pytest
+
+REPO = Path(__file__).resolve().parents[1]
+SHARED = REPO.parent / "shared"
+ORACLE = SHARED / "oracle"
+LEGACY_CASES = SHARED / "legacy-cases"
+SLIDERS = SHARED / "data" / "sliders"
+FILEPROC_SAMPLES = SHARED / "data" / "fileproc-samples"
+
+
+def _require_shared() -> Path:
+    if not SHARED.is_dir():
+        raise RuntimeError(f"the shared regression data is missing: expected {SHARED}")
+    return SHARED
+
+
+@pytest.fixture(scope="session")
+def shared() -> Path:
+    return _require_shared()
+
+
+@pytest.fixture
+def case_copy(tmp_path):
+    """Copy a shared case's input files (not its expected outputs) into a temp dir."""
+    def _copy(src: Path) -> Path:
+        dst = tmp_path / src.name
+        dst.mkdir()
+        for f in src.iterdir():
+            if f.is_file():
+                shutil.copy2(f, dst / f.name)
+        return dst
+    return _copy
