@@ -61,6 +61,8 @@ class NumericsProfile:
     reynolds_clip_post_multigrid: bool = False
     #: [20] old grid (x.dat/y.dat) sizes not checked; last point overwritten by a midpoint.
     oldgrid_midpoint_quirk: bool = False
+    #: [19] adaptive taper loop: a round with taper index < nx/12 is not counted (may not end).
+    adaptive_taper_round_quirk: bool = False
     #: [21] colinear-vertex scan starts at the third vertex.
     colinear_scan_quirk: bool = False
     #: [22] taper height ht read but never applied.
