@@ -1,1 +1,1 @@
-"""contact layer (see cml_dluls/__init__.py)."""
+"""Contact models: asperity contact (GW, elastic-plastic), bulk impact, surface forces."""

@@ -1,0 +1,280 @@
+"""Bulk-interference (impact) force when the slider penetrates the disk.
+
+legacy-numerics.md section 8.5; called by the time loop only during fine stepping
+after a crash (a non-positive clearance).  The interference field is sampled on
+a coarse 10 x 10 grid over the slider; an elastic half-space compliance matrix
+(bilinear pressure cells, analytic 1/r integrals) links contact pressures and
+interferences; an active-set loop drops tensile nodes.
+
+``legacy`` (switch ``impact_model_defects``) reproduces the crash-fixed legacy
+build (PATCHES.md B2, B3): the compliance matrix accumulates over calls (it is
+never reset), the influence stencil spans cell offsets -9..+1 only, the
+contribution of a cell is added at the index of its LAST corner for all four
+corner coefficients, the kernel constant is (1 - 2 nu)(1 + nu)/(2 E pi) with
+pi = 3.142, logarithms come from the legacy AGM routine, the active-set removal
+skips the entry shifted into a removed slot, the inverse is the legacy
+Gauss-Jordan with its signed pivot, and the roll lever arm lacks the 1e3 factor.
+``corrected`` builds the matrix afresh at each call with a stencil symmetric
+about the node, distributes each cell's four corner coefficients to their own
+corners, uses the Boussinesq kernel (1 - nu^2)/(pi E r) of the dissertation
+(chapter 3), exact logarithms and pi, a direct solve, and consistent moments
+about the pivot.
+"""
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from ..profiles import NumericsProfile
+
+NRED = 10          #: coarse grid points per direction
+MAX_CONTACT = 500  #: legacy limit on contact nodes
+NRAD = 10          #: stencil radius (cells)
+
+
+@dataclass
+class ImpactResult:
+    force: float = 0.0          #: fcont (N), pushes the slider away from the disk
+    pitch_moment: float = 0.0   #: fsctx (N m)
+    roll_moment: float = 0.0    #: fscty (N m)
+    max_pressure: float = 0.0   #: f_maximp (kPa, as the legacy reports it)
+    n_contact: int = 0
+
+
+def _flog_legacy(v):
+    """Legacy AGM logarithm (single-precision constants), vectorised."""
+    v = np.asarray(v, dtype=float)
+    with np.errstate(divide="ignore", invalid="ignore"):
+        t = 0.37252903e-8 / v
+        an = (t + 1.0) / 2.0
+        gn = np.sqrt(t)
+        for _ in range(25):
+            if np.all(~(np.abs(an - gn) > 1e-8)):
+                break
+            an, gn = (an + gn) / 2, np.sqrt(an * gn)
+        return float(np.float32(1.57079633)) / an - float(np.float32(20.79441542))
+
+
+def cell_coefficients(x1, y1, x2, y2, log=np.log):
+    """Integrals of the bilinear shape functions times 1/r over a rectangle.
+
+    The rectangle has corners (x1, y1) - (x2, y2) relative to the field point;
+    returns the four corner coefficients in the legacy corner order
+    (x1,y1), (x2,y1), (x2,y2), (x1,y2).
+    """
+    def r(a, b):
+        return np.sqrt(a * a + b * b)
+
+    if log is np.log:
+        from scipy.special import xlogy
+
+        def alog(a, v):   # a * log(v), with the limit 0 where a = 0 (v may be 0 there)
+            return xlogy(a, v)
+
+        def s(a, b):      # b + sqrt(a^2 + b^2) without cancellation for b < 0
+            rr = r(a, b)
+            return b + rr if b >= 0 else a * a / (rr - b)
+    else:
+        def alog(a, v):
+            return a * log(v)
+
+        def s(a, b):      # the legacy evaluates the sum as written
+            return b + r(a, b)
+
+    def t1(a, b):
+        return alog(a, s(a, b)) + alog(b, s(b, a))
+
+    def t2(a, b):
+        return (2 * b * r(a, b) + 2 * alog(a * a, s(a, b))) / 4
+
+    def t3(a, b):
+        return (2 * a * r(a, b) + 2 * alog(b * b, s(b, a))) / 4
+
+    def t4(a, b):
+        return r(a, b) ** 3 / 3
+
+    with np.errstate(divide="ignore", invalid="ignore"):
+        T1 = t1(x1, y1) - t1(x1, y2) - t1(x2, y1) + t1(x2, y2)
+        T2 = t2(x1, y1) - t2(x1, y2) - t2(x2, y1) + t2(x2, y2)
+        T3 = t3(x1, y1) - t3(x1, y2) - t3(x2, y1) + t3(x2, y2)
+        T4 = t4(x1, y1) - t4(x1, y2) - t4(x2, y1) + t4(x2, y2)
+    area = (x2 - x1) * (y2 - y1)
+    c1 = (T1 * x2 * y2 - T2 * y2 - T3 * x2 + T4) / area
+    c2 = (-T1 * x1 * y2 + T2 * y2 + T3 * x1 - T4) / area
+    c3 = (T1 * x1 * y1 - T2 * y1 - T3 * x1 + T4) / area
+    c4 = (-T1 * x2 * y1 + T2 * y1 + T3 * x2 - T4) / area
+    return c1, c2, c3, c4
+
+
+def gauss_jordan_inverse_legacy(a: np.ndarray) -> np.ndarray:
+    """Full-pivoting Gauss-Jordan inverse with the legacy's signed pivot search (defect 17)."""
+    n = a.shape[0]
+    m = a.copy()
+    inv = np.eye(n)
+    cols = np.zeros(n, dtype=int)
+    for i in range(n):
+        big = 0.0
+        br, bc = i, i
+        for j in range(i, n):
+            row = m[j]
+            for k in range(n):
+                if abs(row[k]) > big:
+                    big = row[k]          # signed, as the legacy keeps it
+                    br, bc = j, k
+        cols[i] = bc
+        if br != i:
+            m[[i, br]] = m[[br, i]]
+            inv[[i, br]] = inv[[br, i]]
+        if bc != i:
+            m[:, [i, bc]] = m[:, [bc, i]]
+        f = m[i, i]
+        m[i] /= f
+        inv[i] /= f
+        for j in range(n):
+            if j != i:
+                g = m[j, i]
+                m[j] -= g * m[i]
+                inv[j] -= g * inv[i]
+    for i in range(n - 1, -1, -1):
+        if cols[i] != i:
+            inv[[i, cols[i]]] = inv[[cols[i], i]]
+    return inv
+
+
+@dataclass
+class BulkImpactModel:
+    """Impact force model; keeps the legacy's persistent compliance storage as state."""
+    youngs_modulus: float     #: eycrash (Pa)
+    poisson: float            #: f_nu
+    profile: NumericsProfile
+    _compliance: np.ndarray = field(default=None, repr=False)
+
+    def __post_init__(self):
+        self._compliance = np.zeros((MAX_CONTACT, MAX_CONTACT))
+
+    # -------------------------------------------------------------- sampling
+    @staticmethod
+    def coarse_grid(x, y, h, hm, xl):
+        """Coarse 10x10 sample: coordinates (mm), minimum interference heights (mm)."""
+        x = np.asarray(x, dtype=float)
+        y = np.asarray(y, dtype=float)
+        dxr = (x[-1] - x[0]) / (NRED - 1)
+        dyr = (y[-1] - y[0]) / (NRED - 1)
+        xr = x[0] + dxr * 1e-6 + dxr * np.arange(NRED)
+        yr = y[0] + dyr * 1e-6 + dyr * np.arange(NRED)
+        # legacy builds these by repeated addition
+        xr = np.cumsum(np.concatenate([[x[0] + dxr * 1e-6], np.full(NRED - 1, dxr)]))
+        yr = np.cumsum(np.concatenate([[y[0] + dyr * 1e-6], np.full(NRED - 1, dyr)]))
+        xr[-1] -= 2 * dxr * 1e-6
+        yr[-1] -= 2 * dyr * 1e-6
+        ix = np.searchsorted(x, xr, side="left")   # first fine index with x >= point
+        iy = np.searchsorted(y, yr, side="left")
+        ix = np.append(ix, ix[-1])
+        iy = np.append(iy, iy[-1])
+        hred = np.empty((NRED, NRED))
+        h = np.asarray(h)
+        for i in range(NRED):
+            for j in range(NRED):
+                blk = h[ix[i]:ix[i + 1] + 1, iy[j]:iy[j + 1] + 1]
+                hred[i, j] = min(10.0e9, blk.min()) * hm * 1e3
+        return xr * xl * 1e3, yr * xl * 1e3, dxr * xl * 1e3, dyr * xl * 1e3, hred
+
+    # -------------------------------------------------------------- model
+    def __call__(self, *, x, y, h, hm, xl, yl, xg, yg) -> ImpactResult:
+        xr, yr, dx, dy, hred = self.coarse_grid(x, y, h, hm, xl)
+        nodes = [(i, j) for i in range(NRED) for j in range(NRED) if hred[i, j] < 0.0]
+        res = ImpactResult()
+        if not nodes:
+            return res
+        legacy = self.profile.impact_model_defects
+        index = -np.ones((NRED, NRED), dtype=int)
+        for k, (i, j) in enumerate(nodes):
+            index[i, j] = k
+        nc = len(nodes)
+        if legacy:
+            C = self._compliance  # persistent, never reset (defect 6)
+            const = -(1 - 2 * self.poisson) * (1 + self.poisson) / (
+                2 * self.youngs_modulus * 1e-3 * float(np.float32(3.142)))
+            offsets = range(-NRAD + 1, 1)      # lower-left corner offsets -9..0: cells span -9..+1
+            log = _flog_legacy
+        else:
+            C = np.zeros((nc, nc))
+            # interference (negative) = -(1 - nu^2)/(pi E) * integral(p / r): E in kPa, lengths mm
+            const = -(1 - self.poisson ** 2) / (np.pi * self.youngs_modulus * 1e-3)
+            offsets = range(-NRAD, NRAD)
+            log = np.log
+        corner_di = (0, 1, 1, 0)
+        corner_dj = (0, 0, 1, 1)
+        for (i, j) in nodes:
+            row = index[i, j]
+            for oi in offsets:
+                for oj in offsets:
+                    # corner grid indices (0-based) and vertex coordinates
+                    ci = [i + oi + d for d in corner_di]
+                    cj = [j + oj + d for d in corner_dj]
+                    vx = [xr[0] + c * dx for c in ci]
+                    vy = [yr[0] + c * dy for c in cj]
+                    coef = cell_coefficients(vx[0] - xr[i], vy[0] - yr[j], vx[2] - xr[i],
+                                             vy[2] - yr[j], log=log)
+                    if legacy:
+                        # all four coefficients go to the LAST corner's column (defect 6),
+                        # only if it is a contact node inside the grid (patch B2)
+                        a, b = ci[3], cj[3]
+                        if 0 <= a < NRED and 0 <= b < NRED and index[a, b] >= 0:
+                            for m in range(4):
+                                C[row, index[a, b]] += coef[m] * const
+                    else:
+                        for m in range(4):
+                            a, b = ci[m], cj[m]
+                            if 0 <= a < NRED and 0 <= b < NRED and index[a, b] >= 0:
+                                C[row, index[a, b]] += coef[m] * const
+        disp = np.array([hred[i, j] for (i, j) in nodes])
+        active = list(range(nc))
+        if legacy:
+            # active set on the persistent storage, shifted in place as the legacy does;
+            # the pressures of a pass are not shifted, so the entry moved into a removed
+            # slot is skipped and later tests read the pressure of the original index
+            bmap = list(nodes)
+            while True:
+                p = gauss_jordan_inverse_legacy(C[:nc, :nc]) @ disp[:nc]
+                changed = False
+                k = 0
+                while k < nc:
+                    if p[k] < 0.0:
+                        changed = True
+                        C[:nc, k:nc - 1] = C[:nc, k + 1:nc]
+                        disp[k:nc - 1] = disp[k + 1:nc]
+                        del bmap[k]
+                        C[k:nc - 1, :nc] = C[k + 1:nc, :nc]
+                        nc -= 1
+                    k += 1
+                if not changed:
+                    break
+            p = p[:nc]
+            kept = bmap[:nc]
+        else:
+            Cw = C
+            while True:
+                p = np.linalg.solve(Cw[np.ix_(active, active)], disp[active])
+                neg = p < 0.0
+                if not neg.any():
+                    break
+                active = [a for a, n in zip(active, neg) if not n]
+                if not active:
+                    p = np.zeros(0)
+                    break
+            kept = [nodes[a] for a in active]
+        fct = dx * dy * p * 1e-3
+        res.force = float(fct.sum())
+        res.max_pressure = float(max(0.0, p.max())) if p.size else 0.0
+        res.n_contact = len(kept)
+        xk = np.array([xr[i] for i, _ in kept])
+        yk = np.array([yr[j] for _, j in kept])
+        if legacy:
+            res.pitch_moment = float(-(fct * (xk - xg * xl * 1e3)).sum() * 1e-3)
+            res.roll_moment = float(-(fct * (yk - (0.5 * yl + yg) * xl)).sum() * 1e-3)
+        else:
+            res.pitch_moment = float(-(fct * (xk - xg * xl * 1e3)).sum() * 1e-3)
+            res.roll_moment = float(-(fct * (yk - (0.5 * yl + yg) * xl * 1e3)).sum() * 1e-3)
+        return res
