@@ -55,6 +55,9 @@ class NumericsProfile:
     decaying_sine_absolute_time: bool = False
     #: [15] fixed-disk model: shock ignores direction; ABS force not applied to the disk.
     disk_model_defects: bool = False
+    #: [16] susp_0 for loading computes the initial zc/hx0/hy from the slider DOFs
+    #: before they are solved (zero), i.e. zc = -zslider0 (section 13).
+    load_attitude_from_unsolved_dofs: bool = False
     #: [17] Gauss-Jordan pivot search keeps the signed value.
     gauss_jordan_signed_pivot: bool = False
     #: [18] Reynolds: negative pressures clipped to 0.05 only in the post-multigrid sweep.
