@@ -1,12 +1,59 @@
-"""`cml-dluls plot` (see ../shared/spec/cli.md). Not implemented yet."""
+"""``cml-dluls plot [DIR] --what NAME [--range N1 N2] [--out FILE.png]`` (spec/cli.md).
+
+Draws one of the legacy post-processing figures of :mod:`mfiles_py` from the output files
+of a run directory and writes it as a PNG.  Rendering is headless (Agg) unless ``--show``
+asks for a window.  A missing or empty output file is an input error (exit status 2).
+
+Decision (cli.md names ``--out`` as optional without a default): without ``--out`` the
+figure is written to ``NAME.png`` in the run directory.
+"""
 from __future__ import annotations
 
-from ..errors import NotImplementedYet
+from pathlib import Path
+
+NAMES = ("displaceLUL", "displaceSHOCK", "force", "cestat", "lulbehav", "actmot")
 
 
 def add_arguments(parser):
-    parser.add_argument("rest", nargs="*", help="arguments (command not implemented yet)")
+    parser.add_argument("dir", nargs="?", default=".", metavar="DIR",
+                        help="run directory holding the output files (default: current directory)")
+    parser.add_argument("--what", required=True, choices=NAMES, metavar="NAME",
+                        help="figure: " + ", ".join(NAMES))
+    parser.add_argument("--range", nargs=2, type=int, default=(0, 0), metavar=("N1", "N2"),
+                        help="rows N1..N2 of the figure's primary file (1-based; 0 0 = all)")
+    parser.add_argument("--out", metavar="FILE.png", default=None,
+                        help="PNG file to write (default: DIR/NAME.png)")
+    parser.add_argument("--dpi", type=int, default=100,
+                        help="resolution of the PNG (default 100: 1300 x 900 pixels)")
+    parser.add_argument("--show", action="store_true",
+                        help="also show the figure in a window (interactive matplotlib backend)")
+    parser.add_argument("--comment", action="append", default=[], metavar="TEXT",
+                        help="displaceLUL only: a comment line under the title (up to 4)")
 
 
 def run(args) -> int:
-    raise NotImplementedYet("cml-dluls plot")
+    import mfiles_py
+
+    from ..errors import InputError
+
+    run_dir = Path(args.dir)
+    if not run_dir.is_dir():
+        raise InputError(run_dir, None, "run directory not found")
+    out = Path(args.out) if args.out else run_dir / f"{args.what}.png"
+    func = mfiles_py.FIGURES[args.what]
+    n1, n2 = args.range
+    extra = ()
+    if args.comment:
+        if args.what != "displaceLUL":
+            raise InputError(None, None, "--comment applies to displaceLUL only", field="--comment")
+        if len(args.comment) > 4:
+            raise InputError(None, None, "at most 4 comments", field="--comment")
+        extra = tuple(args.comment)
+    fig = func(n1, n2, *extra, path=run_dir, save=out, dpi=args.dpi, show=args.show)
+    print(f"wrote {out}")
+    if args.show:
+        import matplotlib.pyplot as plt
+
+        plt.show()
+        plt.close(fig)
+    return 0

@@ -1,0 +1,373 @@
+"""The v5.1 MATLAB post-processors as Python functions (issue 8).
+
+Same names and positional arguments as the m-files of the manual (dissertation Appendix
+A.7): ``n1, n2`` select the rows (both 0: the whole history).  The panels and their sources
+follow ``shared/spec/legacy-outputs.md`` section 5; the columns are those of section 1 (6.4
+file set, the legacy Fortran's own outputs) or of the v5.1 output set of
+``shared/spec/dynamics-def-v51.md`` (``attitude.dat``, ``shock.dat``, 6-column
+``lultab.dat``).  Every function reads the output files of the current directory (or
+``path=``, a directory or a :class:`mfiles_py.RunOutputs` to share the reading between
+figures), returns the :class:`matplotlib.figure.Figure`, and writes a PNG when ``save=``
+is given (``dpi=``, default 100: 1300 x 900 pixels).  ``show=True`` makes the figure through
+pyplot so that it can be shown on screen; otherwise rendering is headless (Agg).
+
+Units (the manual's): time in ms, spacing in nm, angles in µrad (actuator angle in mrad),
+forces in mN, suspension displacements in µm.
+
+Row ranges: ``n1, n2`` count the rows of the figure's primary file (named in each
+docstring) from 1, inclusive; the other files are cut to the same time window (join on
+time, legacy-outputs.md "Write schedule groups").  See :func:`mfiles_py._data.row_window`.
+"""
+from __future__ import annotations
+
+import numpy as np
+
+from cml_dluls.errors import InputError
+
+from ._data import (CLEARANCE_SENTINEL, OutputTable, RunOutputs, event_windows, row_window,
+                    shock_acceleration_g)
+from ._plotting import DPI, MS, finish, legend, new_figure, note, panel, shade_events, time_line
+
+__all__ = ["displaceLUL", "displaceSHOCK", "force", "cestat", "lulbehav", "actmot"]
+
+NM = 1e9      # m -> nm
+URAD = 1e6    # rad -> µrad
+MRAD = 1e3    # rad -> mrad
+MN = 1e3      # N -> mN
+UM_PER_MM = 1e3   # mm -> µm
+UM_PER_M = 1e6    # m -> µm
+
+
+def _scaled(x: np.ndarray, factor: float) -> np.ndarray:
+    """``x * factor`` without overflow warnings (legacy runaway rows reach 1e50)."""
+    with np.errstate(over="ignore", invalid="ignore"):
+        return np.asarray(x, dtype=float) * factor
+
+
+def _run(path) -> RunOutputs:
+    """``path=`` may be a directory or a :class:`RunOutputs` already read (shared by figures)."""
+    return path if isinstance(path, RunOutputs) else RunOutputs(path)
+
+
+class _Window:
+    """Rows n1..n2 of the primary file and the same time window of the other files."""
+
+    def __init__(self, run: RunOutputs, primary: OutputTable, n1, n2):
+        self.run = run
+        self.t0, self.t1, self.tol = row_window(primary, n1, n2)
+        self.primary = self(primary)
+
+    def __call__(self, tab: OutputTable) -> OutputTable:
+        return tab.window(self.t0, self.t1, self.tol)
+
+    def events(self):
+        return event_windows(self.run, self.t0, self.t1, self.tol)
+
+
+def _slider_z(run: RunOutputs) -> tuple[OutputTable, int, str]:
+    """Slider-centre z displacement (mm): slider.dat col 5 (6.4), else attitude.dat col 4 (v5.1).
+
+    slider.dat col 5 is ``uz - zslider0``, the displacement from the gram-load static
+    position (legacy-outputs.md 1.10); v5.1's attitude.dat col 4 is the slider z
+    displacement (dynamics-def-v51.md), read with the same meaning.
+    """
+    tab = run.first_of(("slider.dat", "attitude.dat"), (5, 4))
+    return (tab, 5, "slider.dat col 5") if tab.name == "slider.dat" else (tab, 4, "attitude.dat col 4")
+
+
+def _disk_z_um(run: RunOutputs) -> tuple[OutputTable, np.ndarray]:
+    """Disk displacement under the slider in µm: disk_atd.dat col 3 (m) or shock.dat col 3 (mm)."""
+    tab = run.first_of(("disk_atd.dat", "shock.dat"), (3, 3))
+    factor = UM_PER_M if tab.name == "disk_atd.dat" else UM_PER_MM
+    return tab, _scaled(tab.col(3), factor)
+
+
+def _clearance_nm(fh: OutputTable) -> np.ndarray:
+    """fhhist.dat col 6 in nm; the 1e22 'no finite node' sentinel (spec 1.1) is not plotted."""
+    c = fh.col(6)
+    with np.errstate(invalid="ignore"):
+        c = np.where(c >= CLEARANCE_SENTINEL, np.nan, c)
+    return _scaled(c, NM)
+
+
+def _attitude_panels(fig, specs, letters, fh: OutputTable, sharex):
+    """The four fhhist.dat panels shared by displaceLUL and displaceSHOCK."""
+    fl, cl, pl, rl = letters
+    axes = []
+    ax = panel(fig, specs[0], fl, "Nominal fly height (trailing-edge centre)", "FH (nm)", sharex=sharex)
+    time_line(ax, fh.t, _scaled(fh.col(2), NM), "nominal FH")
+    axes.append(ax)
+    ax = panel(fig, specs[1], cl, "Minimum clearance", "clearance (nm)", sharex=sharex)
+    time_line(ax, fh.t, _clearance_nm(fh), "minimum clearance", color="tab:red")
+    axes.append(ax)
+    ax = panel(fig, specs[2], pl, "Pitch", "pitch (µrad)", sharex=sharex)
+    time_line(ax, fh.t, _scaled(fh.col(3), URAD), "pitch", color="tab:green")
+    axes.append(ax)
+    ax = panel(fig, specs[3], rl, "Roll (IDEMA sign)", "roll (µrad)", sharex=sharex)
+    time_line(ax, fh.t, _scaled(fh.col(4), URAD), "roll", color="tab:brown")
+    axes.append(ax)
+    return axes
+
+
+def displaceLUL(n1=0, n2=0, comment1="", comment2="", comment3="", comment4="", *,
+                path=".", save=None, dpi=DPI, show=False):
+    """L/UL displacements and attitude (primary file for ``n1, n2``: fhhist.dat).
+
+    a) L/UL tab (lultab.dat col 3) and slider-centre (slider.dat col 5) displacements, µm;
+    b) nominal FH (fhhist col 2), c) minimum clearance (col 6), nm; d) pitch (col 3),
+    e) roll (col 4), µrad.  The comments are printed under the title.
+
+    Decision: the files hold the tab and slider displacements relative to their gram-load
+    static positions (``- ztab0``, ``- zslider0``, legacy-outputs.md 1.10, 1.12); the
+    static positions themselves are not in any output file, so panel a) shows the
+    displacements from the static position (both curves share that reference).
+    """
+    run = _run(path)
+    fh_all = run.table("fhhist.dat", 8)
+    w = _Window(run, fh_all, n1, n2)
+    fh = w.primary
+    lul = w(run.table("lultab.dat", 6))
+    sl, zcol, _ = _slider_z(run)
+    sl = w(sl)
+
+    fig = new_figure(show)
+    gs = fig.add_gridspec(3, 2)
+    a = panel(fig, gs[0, :], "a",
+              "L/UL tab and slider-centre displacement (from the gram-load static position)",
+              "displacement (µm)")
+    time_line(a, lul.t, _scaled(lul.col(3), UM_PER_MM), "L/UL tab")
+    time_line(a, sl.t, _scaled(sl.col(zcol), UM_PER_MM), "slider centre")
+    legend(a)
+    axes = [a] + _attitude_panels(fig, [gs[1, 0], gs[1, 1], gs[2, 0], gs[2, 1]],
+                                  "bcde", fh, a)
+    events = w.events()
+    shade_events(axes, events)
+    return finish(fig, "displaceLUL", run.path, events,
+                  (comment1, comment2, comment3, comment4), save, dpi)
+
+
+def displaceSHOCK(n1=0, n2=0, *, path=".", save=None, dpi=DPI, show=False):
+    """Shock response (primary file for ``n1, n2``: fhhist.dat).
+
+    a) applied acceleration (disk_atd col 2 / 9.81, or v5.1 shock.dat col 2), G;
+    b) displacements, µm: L/UL tab at the load-beam tip (lultab col 3), slider centre
+    (slider col 5), disk under the slider (disk_atd col 3, m; shock.dat col 3, mm);
+    c) nominal FH, d) minimum clearance (nm); e) pitch, f) roll (µrad).
+
+    Decision: spec section 5 offers "beam cols 4-5 (load beam) or lultab col 3"; the tab
+    (lultab col 3) is used because it shares the static-position reference of the slider
+    curve, while beam.dat holds absolute displacements (including the static deflection,
+    tenths of a mm) that would flatten the other curves.
+    """
+    run = _run(path)
+    fh_all = run.table("fhhist.dat", 8)
+    w = _Window(run, fh_all, n1, n2)
+    fh = w.primary
+    disk_tab, disk_um = _disk_z_um(run)
+    keep = (disk_tab.t >= w.t0 - w.tol) & (disk_tab.t <= w.t1 + w.tol)
+    acc = w(shock_acceleration_g(run))
+    lul = w(run.table("lultab.dat", 3))
+    sl, zcol, _ = _slider_z(run)
+    sl = w(sl)
+
+    fig = new_figure(show)
+    gs = fig.add_gridspec(3, 2)
+    a = panel(fig, gs[0, 0], "a", "Applied shock acceleration", "acceleration (G)")
+    time_line(a, acc.t, acc.col(2), "acceleration", color="tab:orange")
+    b = panel(fig, gs[0, 1], "b", "Displacements (from the static position)",
+              "displacement (µm)", sharex=a)
+    time_line(b, lul.t, _scaled(lul.col(3), UM_PER_MM), "L/UL tab (load-beam tip)")
+    time_line(b, sl.t, _scaled(sl.col(zcol), UM_PER_MM), "slider centre")
+    time_line(b, disk_tab.t[keep], disk_um[keep], "disk under the slider", ls="--")
+    legend(b)
+    axes = [a, b] + _attitude_panels(fig, [gs[1, 0], gs[1, 1], gs[2, 0], gs[2, 1]],
+                                     "cdef", fh, a)
+    events = w.events()
+    shade_events(axes, events)
+    return finish(fig, "displaceSHOCK", run.path, events, (), save, dpi)
+
+
+def force(n1=0, n2=0, *, path=".", save=None, dpi=DPI, show=False):
+    """Forces on the slider (primary file for ``n1, n2``: wload.dat).
+
+    a) air-bearing forces: positive (wload col 5), negative (col 8; includes the
+    electrostatic force, legacy-outputs.md 6.2), net (col 2), mN; b) bearing force centre
+    (cols 3-4, x from the leading edge and y from the centre line, /L); c) asperity contact
+    force (contact.dat col 2), d) elastic impact force (impact.dat col 2), mN.
+    """
+    run = _run(path)
+    wl_all = run.table("wload.dat", 8)
+    w = _Window(run, wl_all, n1, n2)
+    wl = w.primary
+    ct = w(run.table("contact.dat", 2))
+    im = w(run.table("impact.dat", 2))
+
+    fig = new_figure(show)
+    gs = fig.add_gridspec(2, 2)
+    a = panel(fig, gs[0, 0], "a", "Air-bearing forces", "force (mN)")
+    time_line(a, wl.t, _scaled(wl.col(5), MN), "positive", color="tab:blue")
+    time_line(a, wl.t, _scaled(wl.col(8), MN), "negative", color="tab:red")
+    time_line(a, wl.t, _scaled(wl.col(2), MN), "net", color="k")
+    legend(a)
+    b = panel(fig, gs[0, 1], "b", "Air-bearing force centre", "position / slider length L",
+              sharex=a)
+    time_line(b, wl.t, wl.col(3), "x_f / L (from the leading edge)")
+    time_line(b, wl.t, wl.col(4), "y_f / L (from the centre line)")
+    legend(b)
+    c = panel(fig, gs[1, 0], "c", "Asperity contact force", "force (mN)", sharex=a)
+    time_line(c, ct.t, _scaled(ct.col(2), MN), "asperity contact force", color="tab:purple")
+    d = panel(fig, gs[1, 1], "d", "Elastic impact force", "force (mN)", sharex=a)
+    time_line(d, im.t, _scaled(im.col(2), MN), "impact force", color="tab:brown")
+    events = w.events()
+    shade_events([a, b, c, d], events)
+    return finish(fig, "force", run.path, events, (), save, dpi)
+
+
+def _contact_elements(ce: OutputTable) -> int:
+    """Number of contact elements of cestatii.dat: t, then (status, spacing, force) each."""
+    n, rest = divmod(ce.ncols - 1, 3)
+    if n < 1 or rest:
+        raise InputError(ce.path, None, f"has {ce.ncols} columns; expected 1 + 3 per "
+                         "contact element (status, spacing, force)")
+    return n
+
+
+def cestat(n1=0, n2=0, *, path=".", save=None, dpi=DPI, show=False):
+    """Dimple and limiter contact elements (primary file for ``n1, n2``: cestatii.dat).
+
+    a) dimple spacing (element 1, col 3), µm; b) dimple force (col 4), mN; c) limiter
+    spacings (elements 2.., cols 3+3k), µm; d) limiter forces (cols 4+3k), mN.
+    """
+    run = _run(path)
+    ce_all = run.table("cestatii.dat", 4)
+    n_el = _contact_elements(ce_all)
+    w = _Window(run, ce_all, n1, n2)
+    ce = w.primary
+
+    fig = new_figure(show)
+    gs = fig.add_gridspec(2, 2)
+    a = panel(fig, gs[0, 0], "a", "Dimple spacing", "spacing (µm)")
+    time_line(a, ce.t, _scaled(ce.col(3), UM_PER_MM), "dimple")
+    b = panel(fig, gs[0, 1], "b", "Dimple contact force", "force (mN)", sharex=a)
+    time_line(b, ce.t, ce.col(4), "dimple")
+    c = panel(fig, gs[1, 0], "c", "Limiter spacing", "spacing (µm)", sharex=a)
+    d = panel(fig, gs[1, 1], "d", "Limiter contact forces", "force (mN)", sharex=a)
+    for k in range(1, n_el):
+        time_line(c, ce.t, _scaled(ce.col(3 + 3 * k), UM_PER_MM), f"limiter {k}")
+        time_line(d, ce.t, ce.col(4 + 3 * k), f"limiter {k}")
+    if n_el == 1:
+        note(c, "no limiter elements")
+        note(d, "no limiter elements")
+    for ax in (a, b, c, d):
+        legend(ax)
+    events = w.events()
+    shade_events([a, b, c, d], events)
+    return finish(fig, "cestat", run.path, events, (), save, dpi)
+
+
+def _derivative(t: np.ndarray, y: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """dy/dt on the (non-uniform) row times; rows with non-increasing time are dropped."""
+    t = np.asarray(t, dtype=float)
+    y = np.asarray(y, dtype=float)
+    if t.size < 2:
+        return t, np.full_like(t, np.nan)
+    keep = np.concatenate(([True], np.diff(t) > 0))
+    t, y = t[keep], y[keep]
+    if t.size < 2:
+        return t, np.full_like(t, np.nan)
+    with np.errstate(all="ignore"):
+        return t, np.gradient(y, t)
+
+
+def lulbehav(n1=0, n2=0, *, path=".", save=None, dpi=DPI, show=False):
+    """Load/unload tab and ramp behaviour (primary file for ``n1, n2``: lultab.dat).
+
+    a) ramp height under the tab (lultab col 6) and tab displacement (col 3) vs time, µm;
+    b) the same vs the actuator angle (col 5, mrad); c) ramp contact force (col 4), mN;
+    d) actuator angle (col 5), mrad; e) tab velocity, m/s; f) tab acceleration, m/s^2.
+
+    Decision (spec section 5): the tab's own velocity and acceleration are not in any
+    output file, so e) and f) differentiate the tab displacement (col 3) numerically on the
+    row times (second-order central differences); the public file's ramp-profile velocity
+    and acceleration (cols 7-8, 6.4 set only) are drawn dashed for comparison.
+    """
+    run = _run(path)
+    lul_all = run.table("lultab.dat", 6)
+    w = _Window(run, lul_all, n1, n2)
+    lul = w.primary
+    tab_um = _scaled(lul.col(3), UM_PER_MM)
+    ramp_um = _scaled(lul.col(6), UM_PER_MM)
+    dact_mrad = _scaled(lul.col(5), MRAD)
+
+    fig = new_figure(show)
+    gs = fig.add_gridspec(3, 2)
+    a = panel(fig, gs[0, 0], "a", "Ramp profile under the tab and tab displacement",
+              "height (µm, from the static tab position)")
+    time_line(a, lul.t, ramp_um, "ramp under the tab", color="0.4", ls="--")
+    time_line(a, lul.t, tab_um, "tab", color="tab:blue")
+    legend(a)
+    b = panel(fig, gs[0, 1], "b", "Ramp profile and tab displacement vs actuator angle",
+              "height (µm, from the static tab position)", xlabel="actuator angle dact (mrad)")
+    b.plot(dact_mrad, ramp_um, color="0.4", ls="--", lw=1.3, label="ramp under the tab")
+    b.plot(dact_mrad, tab_um, color="tab:blue", lw=1.3, label="tab")
+    legend(b)
+    c = panel(fig, gs[1, 0], "c", "Ramp contact force", "force (mN)", sharex=a)
+    time_line(c, lul.t, lul.col(4), "ramp contact force", color="tab:purple")
+    d = panel(fig, gs[1, 1], "d", "Actuator angle", "dact (mrad)", sharex=a)
+    time_line(d, lul.t, dact_mrad, "actuator angle", color="tab:green")
+
+    tv, vel = _derivative(lul.t, lul.col(3))           # mm/s
+    ta, accel = _derivative(tv, vel)                    # mm/s^2
+    e = panel(fig, gs[2, 0], "e", "Tab velocity", "velocity (m/s)", sharex=a)
+    time_line(e, tv, _scaled(vel, 1e-3), "tab (d/dt of the displacement)", color="tab:blue")
+    f = panel(fig, gs[2, 1], "f", "Tab acceleration", "acceleration (m/s²)", sharex=a)
+    time_line(f, ta, _scaled(accel, 1e-3), "tab (d²/dt² of the displacement)", color="tab:blue")
+    if lul.ncols >= 8:
+        time_line(e, lul.t, _scaled(lul.col(7), 1e-3), "ramp profile (lultab col 7)",
+                  color="0.4", ls="--")
+        time_line(f, lul.t, _scaled(lul.col(8), 1e-3), "ramp profile (lultab col 8)",
+                  color="0.4", ls="--")
+    legend(e)
+    legend(f)
+    events = w.events()
+    shade_events([a, c, d, e, f], events)
+    return finish(fig, "lulbehav", run.path, events, (), save, dpi)
+
+
+def actmot(n1=0, n2=0, *, path=".", save=None, dpi=DPI, show=False):
+    """Actuator motion (primary file for ``n1, n2``: actuator.dat).
+
+    Decision: the manual's actmot panel list repeats lulbehav's (spec section 5, "likely a
+    copy error"); this figure shows the actuator motion that the outputs hold instead:
+    a) actuator angle (lultab col 5), mrad; b) radius (actuator col 2), mm; c) tangential
+    velocity vact*xact (col 3), m/s; d) tangential acceleration (col 4), m/s^2; e) skew
+    and effective skew (cols 5, 6, converted from the internal sign to IDEMA: negated), deg;
+    f) disk speed (col 7), rpm.
+    """
+    run = _run(path)
+    act_all = run.table("actuator.dat", 7)
+    w = _Window(run, act_all, n1, n2)
+    act = w.primary
+    lul = w(run.table("lultab.dat", 5))
+
+    fig = new_figure(show)
+    gs = fig.add_gridspec(3, 2)
+    a = panel(fig, gs[0, 0], "a", "Actuator angle", "dact (mrad)")
+    time_line(a, lul.t, _scaled(lul.col(5), MRAD), "actuator angle", color="tab:green")
+    b = panel(fig, gs[0, 1], "b", "Radial position of the slider", "radius (mm)", sharex=a)
+    time_line(b, act.t, _scaled(act.col(2), 1e3), "radius")
+    c = panel(fig, gs[1, 0], "c", "Tangential velocity of the actuator", "velocity (m/s)",
+              sharex=a)
+    time_line(c, act.t, act.col(3), "vact · xact")
+    d = panel(fig, gs[1, 1], "d", "Tangential acceleration of the actuator",
+              "acceleration (m/s²)", sharex=a)
+    time_line(d, act.t, act.col(4), "aact · xact")
+    e = panel(fig, gs[2, 0], "e", "Skew angle (IDEMA sign)", "skew (deg)", sharex=a)
+    time_line(e, act.t, -act.col(5), "skew")
+    time_line(e, act.t, -act.col(6), "effective skew", ls="--")
+    legend(e)
+    f = panel(fig, gs[2, 1], "f", "Disk speed", "speed (rpm)", sharex=a)
+    time_line(f, act.t, act.col(7), "disk speed", color="k")
+    events = w.events()
+    shade_events([a, b, c, d, e, f], events)
+    return finish(fig, "actmot", run.path, events, (), save, dpi)
