@@ -1,0 +1,141 @@
+"""Air-bearing force, its positive/negative parts and centres, shear (§8.1, §2.4, §14).
+
+``force.f: calc_ABS_force`` (the ``imf_opt = 0`` branch; the intermolecular force of
+``imf_opt = 1`` belongs to the contact layer): midpoint rule over the interior nodes
+with weights Δx_iΔy_j and integrand P − 1.
+"""
+from __future__ import annotations
+
+from dataclasses import dataclass, replace
+from typing import Optional
+
+import numpy as np
+
+from ..profiles import NumericsProfile, CORRECTED
+
+G_LEGACY = 9.81
+#: single-precision literal 1.85e-5 of the shear viscosity, promoted to double (§14)
+MU_SHEAR_LEGACY = float(np.float32(1.85e-5))
+
+
+@dataclass(frozen=True)
+class ABSForces:
+    """Result of :func:`abs_force` (legacy units, §2.4).
+
+    ``f`` total air-bearing force (N); ``xf`` (from the leading edge) and ``yf``
+    (from the centre line) its centre, both dimensionless (units of L); ``fp``, ``fn``
+    the positive and negative parts in **kgf** (as held in the legacy; ``* 9.81`` gives
+    N as written to ``wload.dat``); ``xp, yp`` / ``xn, yn`` their centres;
+    ``fl`` the dimensionless integral Σ(P − 1)ΔxΔy; shear force (N) and moments (N·m).
+    """
+
+    f: float
+    xf: float
+    yf: float
+    fp: float
+    xp: float
+    yp: float
+    fn: float
+    xn: float
+    yn: float
+    fl: float
+    fshear: float = 0.0
+    zshear: float = 0.0
+    tshear: float = 0.0
+    rshear: float = 0.0
+
+    def pitch_torque(self, xg: float, xl: float) -> float:
+        """f·(xf − xg)·L (N·m), the air-bearing part of the suspension pitch torque."""
+        return self.f * (self.xf - xg) * xl
+
+    def roll_torque(self, yg: float, xl: float) -> float:
+        """f·(yf − yg)·L (N·m), the air-bearing part of the suspension roll torque."""
+        return self.f * (self.yf - yg) * xl
+
+    def wload_row(self) -> tuple:
+        """(f, xf, yf, fp·9.81, xp, yp, fn·9.81, xn, yn): ``wload.dat`` columns 2..10."""
+        return (self.f, self.xf, self.yf, self.fp * G_LEGACY, self.xp, self.yp,
+                self.fn * G_LEGACY, self.xn, self.yn)
+
+
+def interior_index_maps(nx: int, ny: int, igp1: bool = False):
+    """Node indices (0-based) of the integration and their neighbours (§8.1, igp1)."""
+    def one(n):
+        if igp1:
+            tr = np.concatenate([np.arange(n - 2), [n - 1]])  # skip the inserted point n-2
+        else:
+            tr = np.arange(n)
+        m = tr.size
+        return tr[1:m - 1], tr[0:m - 2], tr[2:m]
+    return one(nx), one(ny)
+
+
+def abs_force(x: np.ndarray, y: np.ndarray, p: np.ndarray, h: np.ndarray, *, yl: float,
+              xl: float, p0: float, omega: float, ra: float, ske: float, zg: float = 0.0,
+              hm: float = 1.0e-8, amu: Optional[float] = None, igp1: bool = False,
+              profile: NumericsProfile = CORRECTED,
+              previous: Optional[ABSForces] = None) -> ABSForces:
+    """Integrate the pressure ``p`` (P = p/p0, (nx, ny)) as ``calc_ABS_force`` does.
+
+    ``h`` is the node clearance (units of h_m) used by the Couette shear.  With
+    ``profile.shear_hardcoded`` (legacy, §16 item 9) the shear uses μ = 1.85e-5
+    (single precision) and the lever (y − 0.5); otherwise μ = ``amu`` and (y − yl/2).
+    If ω = 0 the legacy returns zero forces and keeps the previous centres.
+    """
+    x = np.asarray(x, float)
+    y = np.asarray(y, float)
+    p0xl = p0 * xl * xl / G_LEGACY
+    if omega == 0.0:
+        base = previous if previous is not None else ABSForces(0.0, 0.0, 0.0, 0.0, 0.0, 0.0,
+                                                                0.0, 0.0, 0.0, 0.0)
+        return replace(base, f=0.0, fp=0.0, fn=0.0, fl=0.0, fshear=0.0, zshear=0.0,
+                       tshear=0.0, rshear=0.0)
+    (ic, im, ip), (jc, jm, jp) = interior_index_maps(x.size, y.size, igp1)
+    delx = (x[ip] - x[im]) / 2.0
+    dely = (y[jp] - y[jm]) / 2.0
+    dxdy = delx[:, None] * dely[None, :]
+    a = (p[np.ix_(ic, jc)] - 1.0) * dxdy
+    xc = x[ic][:, None]
+    yr = (y[jc] - 0.5 * yl)[None, :]
+    fl = float(a.sum())
+    tl = float((a * xc).sum())
+    rl = float((a * yr).sum())
+    neg = a <= 0.0
+    an = np.where(neg, a, 0.0)
+    apos = np.where(neg, 0.0, a)
+    fn = float(an.sum())
+    tln = float((an * xc).sum())
+    rln = float((an * yr).sum())
+    fp = float(apos.sum())
+    tlp = float((apos * xc).sum())
+    rlp = float((apos * yr).sum())
+    if fp <= 1.0e-14:
+        fp = 1.0e-14
+        tlp = 0.5e-14
+    if fn >= -1.0e-14:
+        fn = -1.0e-14
+        tln = -0.5e-14
+    f = fl * p0xl * G_LEGACY
+    if abs(f * 1000.0 / G_LEGACY) <= 1.0e-7:
+        f = float(np.copysign(G_LEGACY / 1000.0 * 1.0e-7, f))
+        fl = f / (p0xl * G_LEGACY)
+    xf = tl / fl
+    yf = rl / fl
+
+    # Couette shear (always computed)
+    ssk = np.sin(ske)
+    csk = np.cos(ske)
+    if profile.shear_hardcoded:
+        mu = MU_SHEAR_LEGACY
+        ylever = y[jc] - 0.5
+    else:
+        mu = amu if amu is not None else MU_SHEAR_LEGACY
+        ylever = y[jc] - 0.5 * yl
+    tau = mu * omega * ra / h[np.ix_(ic, jc)] / hm * dxdy * xl * xl
+    fshear = float(tau.sum())
+    zshear = float((tau * (csk * ylever[None, :] * xl + ssk * (x[ic][:, None] - 0.5) * xl)).sum())
+    tshear = fshear * csk * zg * xl
+    rshear = fshear * ssk * zg * xl
+    return ABSForces(f=f, xf=xf, yf=yf, fp=fp * p0xl, xp=tlp / fp, yp=rlp / fp,
+                     fn=fn * p0xl, xn=tln / fn, yn=rln / fn, fl=fl, fshear=fshear,
+                     zshear=zshear, tshear=tshear, rshear=rshear)

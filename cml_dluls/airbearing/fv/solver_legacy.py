@@ -1,0 +1,295 @@
+"""The legacy Reynolds iteration (``reynolds.f: reyneq``, ``acmdn``, ``acmup``; §6.5-§6.6).
+
+Picard outer loop with lagged coefficients; inside, ADI line sweeps with block
+corrections, switching to one additive-correction multigrid V-cycle (2x2 aggregation,
+4 coarse levels) whenever a sweep reduces the residual by less than half.  Counts and
+stopping rules are the legacy ones:
+
+* outer loop: coefficients from the current P, residual R; return when the call has
+  evaluated the coefficients more than once and (R < akmax or more than 100 times);
+* inner loop: ADI sweep; ratio ≤ 0.5 → another sweep; otherwise V-cycle
+  (2 sweeps per coarse level going down, 16/16/2 going up) + one fine sweep that clips
+  P < 0 to 0.05; stop the inner loop when R ≤ akmax or after 100 passes.
+
+One ADI sweep = x-line Gauss-Seidel (rows ascending), x block correction (one
+unknown per column), y-line Gauss-Seidel (columns ascending), y block correction.
+The same sweep routine serves every level: on level 0 the unknown is P with the
+fixed boundary P = 1, on coarse levels the correction with zero boundary values.
+"""
+from __future__ import annotations
+
+import numpy as np
+from numba import njit
+
+from .discretisation import coefficients, residual_norm
+
+NITMAX = 100
+CLIP_VALUE = 0.05
+N_COARSE_LEVELS = 4
+#: ADI sweeps per coarse level on the way down, and on the way up for levels 3, 2, 1.
+SWEEPS_DOWN = 2
+SWEEPS_UP = (16, 16, 2)
+
+
+@njit(cache=True)
+def tridag(a, b, c, d, n):
+    """Thomas algorithm without pivoting (``math_utility.f: tridag``); solution in ``d``."""
+    beta = np.empty(n)
+    gamma = np.empty(n)
+    beta[0] = b[0]
+    gamma[0] = d[0] / beta[0]
+    for i in range(1, n):
+        beta[i] = b[i] - a[i] * c[i - 1] / beta[i - 1]
+        gamma[i] = (d[i] - a[i] * gamma[i - 1]) / beta[i]
+    d[n - 1] = gamma[n - 1]
+    for i in range(n - 2, -1, -1):
+        d[i] = gamma[i] - c[i] * d[i + 1] / beta[i]
+
+
+@njit(cache=True)
+def adi_sweep(aw, ae, as_, an, ap, b, u, clip):
+    """One ADI sweep on a level (x lines, x block correction, y lines, y block correction).
+
+    ``u`` has shape ``(mx+2, my+2)`` with boundary values; with ``clip`` every value < 0
+    is set to 0.05 after the final y block correction.
+    """
+    mx, my = ap.shape
+    n = max(mx, my)
+    ta = np.empty(n)
+    tb = np.empty(n)
+    tc = np.empty(n)
+    td = np.empty(n)
+    # x-line Gauss-Seidel, rows ascending
+    for l in range(my):
+        j = l + 1
+        for k in range(mx):
+            i = k + 1
+            ta[k] = -aw[k, l]
+            tb[k] = ap[k, l]
+            tc[k] = -ae[k, l]
+            td[k] = b[k, l] + as_[k, l] * u[i, j - 1] + an[k, l] * u[i, j + 1]
+        td[0] += aw[0, l] * u[0, j]
+        ta[0] = 0.0
+        td[mx - 1] += ae[mx - 1, l] * u[mx + 1, j]
+        tc[mx - 1] = 0.0
+        tridag(ta, tb, tc, td, mx)
+        for k in range(mx):
+            u[k + 1, j] = td[k]
+    # x block correction: one correction per column
+    for k in range(mx):
+        i = k + 1
+        sa = 0.0
+        sb = 0.0
+        sc = 0.0
+        sd = 0.0
+        for l in range(my):
+            j = l + 1
+            sa -= aw[k, l]
+            bb = ap[k, l]
+            if l != 0:
+                bb -= as_[k, l]
+            if l != my - 1:
+                bb -= an[k, l]
+            sb += bb
+            sc -= ae[k, l]
+            sd += (b[k, l] + aw[k, l] * u[i - 1, j] + ae[k, l] * u[i + 1, j]
+                   + as_[k, l] * u[i, j - 1] + an[k, l] * u[i, j + 1] - ap[k, l] * u[i, j])
+        ta[k] = sa
+        tb[k] = sb
+        tc[k] = sc
+        td[k] = sd
+    ta[0] = 0.0
+    tc[mx - 1] = 0.0
+    tridag(ta, tb, tc, td, mx)
+    for k in range(mx):
+        for l in range(my):
+            u[k + 1, l + 1] += td[k]
+    # y-line Gauss-Seidel, columns ascending
+    for k in range(mx):
+        i = k + 1
+        for l in range(my):
+            j = l + 1
+            ta[l] = -as_[k, l]
+            tb[l] = ap[k, l]
+            tc[l] = -an[k, l]
+            td[l] = b[k, l] + aw[k, l] * u[i - 1, j] + ae[k, l] * u[i + 1, j]
+        td[0] += as_[k, 0] * u[i, 0]
+        ta[0] = 0.0
+        td[my - 1] += an[k, my - 1] * u[i, my + 1]
+        tc[my - 1] = 0.0
+        tridag(ta, tb, tc, td, my)
+        for l in range(my):
+            u[i, l + 1] = td[l]
+    # y block correction: one correction per row
+    for l in range(my):
+        j = l + 1
+        sa = 0.0
+        sb = 0.0
+        sc = 0.0
+        sd = 0.0
+        for k in range(mx):
+            i = k + 1
+            sa -= as_[k, l]
+            bb = ap[k, l]
+            if k != 0:
+                bb -= aw[k, l]
+            if k != mx - 1:
+                bb -= ae[k, l]
+            sb += bb
+            sc -= an[k, l]
+            sd += (b[k, l] + aw[k, l] * u[i - 1, j] + ae[k, l] * u[i + 1, j]
+                   + as_[k, l] * u[i, j - 1] + an[k, l] * u[i, j + 1] - ap[k, l] * u[i, j])
+        ta[l] = sa
+        tb[l] = sb
+        tc[l] = sc
+        td[l] = sd
+    ta[0] = 0.0
+    tc[my - 1] = 0.0
+    tridag(ta, tb, tc, td, my)
+    for l in range(my):
+        for k in range(mx):
+            v = u[k + 1, l + 1] + td[l]
+            if clip and v < 0.0:
+                v = CLIP_VALUE
+            u[k + 1, l + 1] = v
+
+
+@njit(cache=True)
+def restrict(aw, ae, as_, an, ap, b, u, caw, cae, cas, can, cap, cb):
+    """Additive-correction coarse operator on 2x2 aggregates and the restricted residual.
+
+    Coarse unknown (kc, lc) aggregates the fine interior unknowns 2kc, 2kc+1 in each
+    direction; the coarse RHS is the sum of the 4 fine residuals at the current ``u``.
+    """
+    mcx, mcy = cap.shape
+    for lc in range(mcy):
+        l1 = 2 * lc
+        l2 = l1 + 1
+        for kc in range(mcx):
+            k1 = 2 * kc
+            k2 = k1 + 1
+            cap[kc, lc] = (ap[k1, l1] + ap[k2, l1] + ap[k1, l2] + ap[k2, l2]
+                           - ae[k1, l1] - ae[k1, l2] - aw[k2, l1] - aw[k2, l2]
+                           - as_[k1, l2] - as_[k2, l2] - an[k1, l1] - an[k2, l1])
+            caw[kc, lc] = aw[k1, l1] + aw[k1, l2]
+            cae[kc, lc] = ae[k2, l1] + ae[k2, l2]
+            cas[kc, lc] = as_[k1, l1] + as_[k2, l1]
+            can[kc, lc] = an[k1, l2] + an[k2, l2]
+            r = 0.0
+            for k in (k1, k2):
+                for l in (l1, l2):
+                    i = k + 1
+                    j = l + 1
+                    r += (b[k, l] - ap[k, l] * u[i, j] + aw[k, l] * u[i - 1, j]
+                          + ae[k, l] * u[i + 1, j] + as_[k, l] * u[i, j - 1]
+                          + an[k, l] * u[i, j + 1])
+            cb[kc, lc] = r
+
+
+@njit(cache=True)
+def prolong_add(uc, u):
+    """Add the coarse correction to the 4 fine unknowns of each aggregate (injection)."""
+    mcx = uc.shape[0] - 2
+    mcy = uc.shape[1] - 2
+    for lc in range(mcy):
+        for kc in range(mcx):
+            v = uc[kc + 1, lc + 1]
+            i = 2 * kc + 1
+            j = 2 * lc + 1
+            u[i, j] += v
+            u[i + 1, j] += v
+            u[i, j + 1] += v
+            u[i + 1, j + 1] += v
+
+
+@njit(cache=True)
+def v_cycle(aw, ae, as_, an, ap, b, p, levels):
+    """One additive-correction V-cycle followed by the fine sweep with the 0.05 clip.
+
+    ``levels`` is a tuple of per-level work arrays (aw, ae, as, an, ap, b, du) for the 4
+    coarse levels, preallocated by :func:`make_levels`.
+    """
+    # level 1 from level 0
+    l1, l2, l3, l4 = levels
+    restrict(aw, ae, as_, an, ap, b, p, l1[0], l1[1], l1[2], l1[3], l1[4], l1[5])
+    l1[6][:, :] = 0.0
+    for _ in range(SWEEPS_DOWN):
+        adi_sweep(l1[0], l1[1], l1[2], l1[3], l1[4], l1[5], l1[6], False)
+    restrict(l1[0], l1[1], l1[2], l1[3], l1[4], l1[5], l1[6],
+             l2[0], l2[1], l2[2], l2[3], l2[4], l2[5])
+    l2[6][:, :] = 0.0
+    for _ in range(SWEEPS_DOWN):
+        adi_sweep(l2[0], l2[1], l2[2], l2[3], l2[4], l2[5], l2[6], False)
+    restrict(l2[0], l2[1], l2[2], l2[3], l2[4], l2[5], l2[6],
+             l3[0], l3[1], l3[2], l3[3], l3[4], l3[5])
+    l3[6][:, :] = 0.0
+    for _ in range(SWEEPS_DOWN):
+        adi_sweep(l3[0], l3[1], l3[2], l3[3], l3[4], l3[5], l3[6], False)
+    restrict(l3[0], l3[1], l3[2], l3[3], l3[4], l3[5], l3[6],
+             l4[0], l4[1], l4[2], l4[3], l4[4], l4[5])
+    l4[6][:, :] = 0.0
+    for _ in range(SWEEPS_DOWN):
+        adi_sweep(l4[0], l4[1], l4[2], l4[3], l4[4], l4[5], l4[6], False)
+    # back up: 16 sweeps on level 3, 16 on level 2, 2 on level 1
+    prolong_add(l4[6], l3[6])
+    for _ in range(SWEEPS_UP[0]):
+        adi_sweep(l3[0], l3[1], l3[2], l3[3], l3[4], l3[5], l3[6], False)
+    prolong_add(l3[6], l2[6])
+    for _ in range(SWEEPS_UP[1]):
+        adi_sweep(l2[0], l2[1], l2[2], l2[3], l2[4], l2[5], l2[6], False)
+    prolong_add(l2[6], l1[6])
+    for _ in range(SWEEPS_UP[2]):
+        adi_sweep(l1[0], l1[1], l1[2], l1[3], l1[4], l1[5], l1[6], False)
+    prolong_add(l1[6], p)
+    adi_sweep(aw, ae, as_, an, ap, b, p, True)
+
+
+def make_levels(nx: int, ny: int):
+    """Work arrays of the 4 coarse levels: sizes n_{l+1} = 2 + (n_l − 2)//2 (§6.6)."""
+    levels = []
+    mx, my = nx - 2, ny - 2
+    for _ in range(N_COARSE_LEVELS):
+        if mx % 2 or my % 2:
+            raise ValueError("the legacy multigrid needs grids of the form 16n+2 "
+                             f"(got {nx} x {ny})")
+        mx //= 2
+        my //= 2
+        arrs = tuple(np.zeros((mx, my)) for _ in range(6)) + (np.zeros((mx + 2, my + 2)),)
+        levels.append(arrs)
+    return tuple(levels)
+
+
+@njit(cache=True)
+def reyneq_legacy(x, y, p, hyd, hyu, eta, hxl, hxr, zta, bx, by, idisc, exp_limit, flow,
+                  transient, sq, h_new, h_old, p_old, akmax, levels,
+                  aw, ae, as_, an, ap, b):
+    """The legacy ``reyneq`` iteration on ``p`` (in place).
+
+    Returns (R, number of coefficient evaluations, number of inner passes).
+    """
+    nreyneq = 0
+    total_inner = 0
+    while True:
+        nreyneq += 1
+        coefficients(x, y, p, hyd, hyu, eta, hxl, hxr, zta, bx, by, idisc, exp_limit, flow,
+                     transient, sq, h_new, h_old, p_old, aw, ae, as_, an, ap, b)
+        ak = residual_norm(aw, ae, as_, an, ap, b, p)
+        if nreyneq > 1 and (ak < akmax or nreyneq > NITMAX):
+            return ak, nreyneq, total_inner
+        rakpre = ak
+        kint = 0
+        while True:
+            kint += 1
+            total_inner += 1
+            adi_sweep(aw, ae, as_, an, ap, b, p, False)
+            rak = residual_norm(aw, ae, as_, an, ap, b, p)
+            ratio = rak / rakpre
+            rakpre = rak
+            if ratio <= 0.5:
+                continue
+            v_cycle(aw, ae, as_, an, ap, b, p, levels)
+            rak = residual_norm(aw, ae, as_, an, ap, b, p)
+            rakpre = rak
+            if rak > akmax and kint < NITMAX:
+                continue
+            break
