@@ -1,0 +1,168 @@
+"""``x.dat`` / ``y.dat`` (saved grid) and CML Air's ``geom.dat`` (sampled recess).
+
+Specification: ``shared/spec/legacy-inputs.md`` section 4, ``legacy-outputs.md``
+(x.dat/y.dat written as ``1500(E16.9,3X)``), ``legacy-numerics.md`` section 5.1
+and defect [20]; CML Air writes x.dat/y.dat/geom.dat as ``10000e23.15``
+(``output.f90: outputGrid``).
+
+* x.dat holds the nx node coordinates x/L (0..1), y.dat the ny coordinates y/L
+  (0..W/L), read list-directed (values may be spread over lines).
+* Size rules (legacy-numerics 5.1): the dynamic code reads exactly the deck's nx
+  and ny values, **without checking** that they have the 16n+1/16n+2 form
+  (defect [20]); the 16n+1 midpoint insertion is done by
+  :func:`cml_dluls.geometry.oldgrid.legacy_old_grid`, not here.  This reader
+  rejects files with fewer values than asked for (the legacy would fail or read
+  garbage) and, unless ``allow_extra``, files with more (usually an nx/ny that does
+  not match the file), and non-finite values.
+"""
+from __future__ import annotations
+
+import math
+from pathlib import Path
+
+import numpy as np
+
+from ..errors import InputError
+from .listdirected import ListDirectedFile, _tokenize_record, parse_fortran_float
+
+__all__ = ["read_grid_file", "read_grid_files", "write_grid_files", "format_fortran_e",
+           "write_geometry_file", "read_geometry_file"]
+
+
+def format_fortran_e(value: float, width: int, digits: int) -> str:
+    """Render ``value`` as Fortran ``Ew.d`` (gfortran style ``0.ddddE+xx``, right-aligned).
+
+    Three-digit exponents drop the letter (``0.1000-100``), as gfortran does.
+    """
+    v = float(value)
+    if math.isnan(v):
+        return "NaN".rjust(width)
+    if math.isinf(v):
+        return ("Infinity" if v > 0 else "-Infinity").rjust(width)
+    if v == 0.0:
+        mant, exp = "0." + "0" * digits, 0
+        sign = "-" if math.copysign(1.0, v) < 0 else ""
+    else:
+        sign = "-" if v < 0 else ""
+        s = f"{abs(v):.{digits - 1}e}"          # d.ddd e±xx, correctly rounded
+        m, e = s.split("e")
+        mant = "0." + m.replace(".", "")
+        exp = int(e) + 1
+    if abs(exp) <= 99:
+        es = f"E{'+' if exp >= 0 else '-'}{abs(exp):02d}"
+    else:
+        es = f"{'+' if exp >= 0 else '-'}{abs(exp):03d}"
+    text = sign + mant + es
+    if len(text) > width:
+        return "*" * width
+    return text.rjust(width)
+
+
+def read_grid_file(path: str | Path, n: int, what: str = "x", allow_extra: bool = False) -> np.ndarray:
+    """Read ``n`` grid coordinates from one grid file (list-directed)."""
+    f = ListDirectedFile(path)
+    if n < 1:
+        raise InputError(path, None, f"number of {what} grid points must be >= 1, got {n}", f"n{what}")
+    vals: list[float] = []
+    extra = 0
+    extra_line = None
+    while not f.at_end():
+        line = f.line_no
+        tokens, _ = _tokenize_record(f.skip("grid values"))
+        for t in tokens:
+            if len(vals) >= n:
+                extra += 1
+                extra_line = extra_line or line
+                continue
+            try:
+                v = parse_fortran_float(t)
+            except ValueError:
+                raise f.error(f"{what}[{len(vals) + 1}] must be a number, found {t!r}", line,
+                              f"{what}[{len(vals) + 1}]") from None
+            if not math.isfinite(v):
+                raise f.error(f"{what}[{len(vals) + 1}] must be finite, found {t!r}", line,
+                              f"{what}[{len(vals) + 1}]")
+            vals.append(v)
+        if len(vals) >= n and allow_extra:
+            break
+    if len(vals) < n:
+        raise f.error(f"expected n{what} = {n} grid coordinates, the file holds only {len(vals)}",
+                      max(1, len(f.lines)), f"n{what}")
+    if extra and not allow_extra:
+        raise f.error(f"expected n{what} = {n} grid coordinates, the file holds {n + extra} "
+                      f"(n{what} does not match the file)", extra_line, f"n{what}")
+    return np.array(vals)
+
+
+def read_grid_files(dirpath: str | Path, nx: int, ny: int, allow_extra: bool = False
+                    ) -> tuple[np.ndarray, np.ndarray]:
+    """Read ``x.dat`` (nx values) and ``y.dat`` (ny values) from ``dirpath``.
+
+    Returns the normalised coordinates (x/L, y/L) as float arrays.  The 16n+1
+    midpoint rule of the legacy is applied separately
+    (:func:`cml_dluls.geometry.oldgrid.legacy_old_grid`).
+    """
+    d = Path(dirpath)
+    return (read_grid_file(d / "x.dat", nx, "x", allow_extra),
+            read_grid_file(d / "y.dat", ny, "y", allow_extra))
+
+
+def _line(values, style: str) -> str:
+    if style == "legacy":   # 1500(E16.9,3X)
+        return "".join(format_fortran_e(v, 16, 9) + "   " for v in values)
+    if style == "cmlair":   # 10000e23.15
+        return "".join(format_fortran_e(v, 23, 15) for v in values)
+    if style == "exact":
+        return "  ".join(repr(float(v)) for v in values)
+    raise ValueError(f"unknown grid file style {style!r} (legacy, cmlair, exact)")
+
+
+def write_grid_files(dirpath: str | Path, x, y, style: str = "legacy") -> None:
+    """Write ``x.dat`` and ``y.dat`` (one line each) into ``dirpath``.
+
+    ``style``: ``"legacy"`` = the dynamic code's ``1500(E16.9,3X)`` (9 significant
+    digits, as legacy outputs), ``"cmlair"`` = ``e23.15``, ``"exact"`` = shortest
+    round-trip decimal (reads back bit-identically).
+    """
+    d = Path(dirpath)
+    (d / "x.dat").write_text(_line(np.asarray(x, dtype=float), style) + "\n")
+    (d / "y.dat").write_text(_line(np.asarray(y, dtype=float), style) + "\n")
+
+
+def write_geometry_file(path: str | Path, values) -> None:
+    """Write CML Air's ``geom.dat`` layout: ``values[i, j]`` (nx, ny) as one line per y
+    node j holding the nx values of that row, format ``e23.15``."""
+    a = np.asarray(values, dtype=float)
+    with open(path, "w") as fh:
+        for j in range(a.shape[1]):
+            fh.write(_line(a[:, j], "cmlair") + "\n")
+
+
+def read_geometry_file(path: str | Path) -> np.ndarray:
+    """Read a geom.dat-style table (one line per y node) into an (nx, ny) array.
+
+    Accepts gzip-compressed files (``.gz``).
+    """
+    p = Path(path)
+    try:
+        if p.suffix == ".gz":
+            import gzip
+            text = gzip.open(p, "rt").read()
+        else:
+            text = p.read_text()
+    except FileNotFoundError:
+        raise InputError(p, None, "file not found") from None
+    except OSError as exc:
+        raise InputError(p, None, f"cannot read file: {exc}") from None
+    rows = []
+    for ln, line in enumerate(text.splitlines(), 1):
+        toks = line.split()
+        if not toks:
+            continue
+        try:
+            rows.append([parse_fortran_float(t) for t in toks])
+        except ValueError as exc:
+            raise InputError(p, ln, str(exc)) from None
+        if len(rows[-1]) != len(rows[0]):
+            raise InputError(p, ln, f"row has {len(rows[-1])} values, the first row {len(rows[0])}")
+    return np.array(rows).T

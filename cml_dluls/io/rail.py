@@ -1,0 +1,338 @@
+"""``rail.dat``: the slider air-bearing-surface geometry file (CML Air format 4.26).
+
+Specification: ``shared/spec/rail-dat.md`` (sections 1, 3, 6) and
+``shared/spec/legacy-inputs.md`` section 2.  The :class:`Rail` tree holds the
+file's values **in file units** (SI metres, radians, integer codes exactly as
+written); nothing is normalised here.  The geometry layer
+(:mod:`cml_dluls.geometry.rails`) turns a :class:`Rail` into the normalised
+arrays the solvers use.
+
+Record layout (one READ per record, list-directed)::
+
+    1  title            must start with "CML" (legacy: else "version 3.0 and earlier")
+    2  text             ignored
+    3  L W T            slider length, width, thickness (m)
+    4  nRails nWalls
+    5  per rail:  npts type / npts x "x y iwall" / step: d  -  ramp: d1 d2 d3
+    6  n_1 ... n_nWalls (only if nWalls > 0)
+    7  per wall:  s_1 ... s_n / r_1 ... r_n
+    8  xt ta d_base     taper length (m), taper angle (rad), base recess (m)
+    9  crown camber twist (m)
+    10 POI x values     (N = number of tokens on the line, N >= 4)
+    11 POI y values     (N values)
+
+Strictness (decisions, recorded in the report): the legacy readers silently
+mis-read a file whose counts do not match the rows that follow (list-directed
+reads spill over lines).  This reader is stricter so that such files are
+rejected with the file, line and field named:
+
+* fixed-structure records (lines 3, 4, rail headers, vertices, rail recesses,
+  lines 8, 9) must hold exactly their values on one line (the legacy sizing
+  pass ``get_rail_size`` already requires the vertex and recess records to be
+  single lines);
+* value lists (wall sizes, wall tables, POI y) may continue on following lines
+  as list-directed input allows, but the last line read must not hold extra
+  values;
+* every real must be finite; counts must be >= 0, a rail needs >= 3 vertices,
+  a wall profile >= 1 point; there must be >= 4 POIs and as many y as x values.
+
+Wall indices outside ``0..nWalls`` are kept as written (so the file round-trips);
+the geometry layer zeroes them with a warning (CML Air ``checkRail`` behaviour;
+the dynamic code would index out of bounds).  The format version (last token
+of the title, 4.26 in every known file) is not checked by either legacy
+reader; it is only logged when different.
+"""
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Sequence
+
+from ..errors import InputError, log
+from .listdirected import ListDirectedFile, _tokenize_record, format_list, parse_fortran_float, parse_fortran_int
+
+__all__ = ["RailPolygon", "WallProfile", "Rail", "read_rail", "write_rail", "parse_rail_text",
+           "format_rail"]
+
+KNOWN_FORMAT_VERSION = "4.26"
+
+
+@dataclass
+class RailPolygon:
+    """One rail (a polygon of the air-bearing surface), rail-dat.md section 3, record 5.
+
+    Attributes (file units):
+        x, y: vertex coordinates (m), origin at the inner leading-edge corner; the
+            polygon closes implicitly (the first vertex is not repeated).
+        wall: wall-profile number (1-based, 0 = vertical wall) of the edge from
+            vertex j to vertex j+1; the last entry belongs to the closing edge.
+        kind: rail type as written: 0 = ramp (inclined plane), any other value = step.
+        recess: step: ``[d]`` = recess of the flat top (m); ramp: ``[d1, d2, d3]`` =
+            recesses at the first three vertices (m).  Positive = away from the disk.
+        line: 1-based line of the rail header in the source file (not compared).
+    """
+
+    x: list[float]
+    y: list[float]
+    wall: list[int]
+    kind: int
+    recess: list[float]
+    line: int | None = field(default=None, compare=False, repr=False)
+
+    @property
+    def is_ramp(self) -> bool:
+        """True for a 3-point ramp rail (type 0), False for a step rail."""
+        return self.kind == 0
+
+    @property
+    def n_points(self) -> int:
+        return len(self.x)
+
+
+@dataclass
+class WallProfile:
+    """A wall (edge) profile, rail-dat.md record 7.
+
+    Attributes:
+        distance: normal distance of each profile point from the nominal rail edge
+            (m), negative = inside the rail; ascending.
+        recess: recess at each point (m), from the same zero-recess plane as the rails.
+        line: 1-based line of the distance record (not compared).
+    """
+
+    distance: list[float]
+    recess: list[float]
+    line: int | None = field(default=None, compare=False, repr=False)
+
+    @property
+    def n_points(self) -> int:
+        return len(self.distance)
+
+
+@dataclass
+class Rail:
+    """The whole ``rail.dat`` (rail-dat.md section 3), values in file units.
+
+    Attributes:
+        title, subtitle: header lines 1 and 2 as written (title starts with "CML").
+        length, width, thickness: slider size L, W, T (m) from line 3 (the dynamic
+            code takes L and W from the deck instead; they must agree).
+        rails: the rail polygons in file order (later rails lie on top).
+        walls: the wall profiles, wall number w is ``walls[w-1]``.
+        taper_length: xt (m); taper_angle: ta (rad); base_recess: d_base (m).
+        crown, camber, twist: deformation amplitudes (m).
+        poi_x, poi_y: points of interest (m); the dynamic code uses the first four.
+        path: the file this was read from (not compared).
+    """
+
+    title: str
+    subtitle: str
+    length: float
+    width: float
+    thickness: float
+    rails: list[RailPolygon]
+    walls: list[WallProfile]
+    taper_length: float
+    taper_angle: float
+    base_recess: float
+    crown: float
+    camber: float
+    twist: float
+    poi_x: list[float]
+    poi_y: list[float]
+    path: str | None = field(default=None, compare=False, repr=False)
+
+    @property
+    def format_version(self) -> str:
+        """Last token of the title line (``4.26`` for every known file)."""
+        toks = self.title.split()
+        return toks[-1] if toks else ""
+
+    def error(self, message: str, line: int | None = None, field: str | None = None) -> InputError:
+        """An :class:`InputError` about this rail file (for the geometry layer's checks)."""
+        return InputError(self.path or "rail.dat", line, message, field)
+
+
+# --------------------------------------------------------------------- reading
+class _Reader:
+    """Record reader with the strict single-line and list rules described above."""
+
+    def __init__(self, f: ListDirectedFile):
+        self.f = f
+
+    def _convert(self, tok: str, typ: type, name: str, line: int):
+        try:
+            if typ is int:
+                return parse_fortran_int(tok)
+            v = parse_fortran_float(tok)
+        except ValueError:
+            kind = "an integer" if typ is int else "a number"
+            raise self.f.error(f"'{name}' must be {kind}, found {tok!r}", line, name) from None
+        if not math.isfinite(v):
+            raise self.f.error(f"'{name}' must be a finite number, found {tok!r}", line, name)
+        return v
+
+    def line_values(self, specs: Sequence[tuple[str, type]], what: str) -> tuple[list, int]:
+        """Exactly ``len(specs)`` values on the next line; returns (values, line)."""
+        f = self.f
+        line = f.line_no
+        if f.at_end():
+            raise f.error(f"missing {what} (end of file)", line, specs[0][0])
+        tokens, _ = _tokenize_record(f.skip(what))
+        if len(tokens) < len(specs):
+            name = specs[len(tokens)][0]
+            got = "no values" if not tokens else f"only {len(tokens)} value(s)"
+            raise f.error(f"{what}: expected {len(specs)} value(s) on one line "
+                          f"({' '.join(n for n, _ in specs)}), found {got}", line, name)
+        if len(tokens) > len(specs):
+            raise f.error(f"{what}: expected {len(specs)} value(s) on one line "
+                          f"({' '.join(n for n, _ in specs)}), found {len(tokens)} "
+                          "(does a count not match the rows that follow?)", line, specs[-1][0])
+        return [self._convert(t, typ, n, line) for t, (n, typ) in zip(tokens, specs)], line
+
+    def list_values(self, n: int, typ: type, name: str, what: str) -> tuple[list, int]:
+        """``n`` values starting on a new line, possibly continued on following lines;
+        the last line read must not hold more values.  Returns (values, first line)."""
+        f = self.f
+        first = f.line_no
+        out: list = []
+        if n == 0:
+            f.skip(what)  # a zero-trip READ still consumes one record
+            return out, first
+        while len(out) < n:
+            if f.at_end():
+                raise f.error(f"{what}: expected {n} value(s), found {len(out)} before the end of file",
+                              f.line_no, f"{name}[{len(out) + 1}]")
+            line = f.line_no
+            tokens, _ = _tokenize_record(f.skip(what))
+            need = n - len(out)
+            if len(tokens) > need:
+                raise f.error(f"{what}: expected {n} value(s), found {len(out) + len(tokens)} "
+                              "(does a count not match the rows that follow?)", line, name)
+            for t in tokens:
+                out.append(self._convert(t, typ, f"{name}[{len(out) + 1}]", line))
+        return out, first
+
+
+def _read(f: ListDirectedFile) -> Rail:
+    r = _Reader(f)
+    if f.at_end():
+        raise f.error("empty file: expected the CML title line", 1, "title")
+    title = f.skip("title line")
+    if not title.startswith("CML"):
+        # init.f: the title must start with 'CML', else STOP
+        raise f.error("rail.dat version 3.0 and earlier not supported (the title line must "
+                      "start with 'CML')", 1, "title")
+    if f.at_end():
+        raise f.error("missing second header line (end of file)", 2, "header")
+    subtitle = f.skip("second header line")
+    (length, width, thickness), line = r.line_values(
+        [("L", float), ("W", float), ("T", float)], "slider size 'L W T'")
+    if length <= 0 or width <= 0:
+        raise f.error(f"slider length and width must be positive (L = {length!r}, W = {width!r})",
+                      line, "L" if length <= 0 else "W")
+    (n_rails, n_walls), line = r.line_values([("nRails", int), ("nWalls", int)], "counts 'nRails nWalls'")
+    if n_rails < 0:
+        raise f.error(f"nRails must be >= 0, found {n_rails}", line, "nRails")
+    if n_walls < 0:
+        raise f.error(f"nWalls must be >= 0, found {n_walls}", line, "nWalls")
+
+    rails: list[RailPolygon] = []
+    for k in range(1, n_rails + 1):
+        (npts, kind), hline = r.line_values([("npts", int), ("type", int)],
+                                             f"rail {k} header 'npts type'")
+        if npts < 3:
+            raise f.error(f"rail {k}: a rail needs at least 3 vertices, found npts = {npts}",
+                          hline, "npts")
+        xs, ys, ws = [], [], []
+        for j in range(1, npts + 1):
+            (x, y, w), _ = r.line_values([("x", float), ("y", float), ("iwall", int)],
+                                         f"rail {k} vertex {j} of {npts} 'x y iwall'")
+            xs.append(x)
+            ys.append(y)
+            ws.append(w)
+        if kind == 0:
+            rec, _ = r.line_values([("d1", float), ("d2", float), ("d3", float)],
+                                   f"rail {k} (ramp) recesses 'd1 d2 d3'")
+        else:
+            rec, _ = r.line_values([("d", float)], f"rail {k} (step) recess 'd'")
+        rails.append(RailPolygon(xs, ys, ws, kind, list(rec), line=hline))
+
+    sizes: list[int] = []
+    if n_walls > 0:
+        sizes, line = r.list_values(n_walls, int, "n", "wall-profile sizes")
+        for w, n in enumerate(sizes, 1):
+            if n < 1:
+                raise f.error(f"wall profile {w}: number of points must be >= 1, found {n}", line,
+                              f"n[{w}]")
+    walls: list[WallProfile] = []
+    for w, n in enumerate(sizes, 1):
+        dist, line = r.list_values(n, float, "s", f"wall profile {w} distances")
+        rec, _ = r.list_values(n, float, "r", f"wall profile {w} recesses")
+        walls.append(WallProfile(dist, rec, line=line))
+        if any(b < a for a, b in zip(dist, dist[1:])):
+            log.warning("%s:%d: wall profile %d distances are not ascending; the interpolation "
+                        "(s_i <= e < s_i+1) will skip the descending parts", f.name, line, w)
+
+    (xt, ta, base), _ = r.line_values([("xt", float), ("ta", float), ("d_base", float)],
+                                      "taper/base line 'xt ta d_base'")
+    (crown, camber, twist), _ = r.line_values([("crown", float), ("camber", float), ("twist", float)],
+                                              "deformation line 'crown camber twist'")
+    line = f.line_no
+    if f.at_end():
+        raise f.error("missing points-of-interest x line (end of file)", line, "poi_x")
+    tokens, _ = _tokenize_record(f.skip("points-of-interest x line"))
+    if len(tokens) < 4:
+        raise f.error(f"points of interest: at least 4 x values are required on one line, "
+                      f"found {len(tokens)}", line, "poi_x")
+    poi_x = [r._convert(t, float, f"poi_x[{i + 1}]", line) for i, t in enumerate(tokens)]
+    poi_y, _ = r.list_values(len(poi_x), float, "poi_y", "points-of-interest y line")
+    # nothing after the second POI line is read (rail-dat.md section 1)
+    if KNOWN_FORMAT_VERSION not in title.split()[-1:]:
+        log.info("%s: title %r does not carry format version %s", f.name, title.strip(),
+                 KNOWN_FORMAT_VERSION)
+    return Rail(title=title, subtitle=subtitle, length=length, width=width, thickness=thickness,
+                rails=rails, walls=walls, taper_length=xt, taper_angle=ta, base_recess=base,
+                crown=crown, camber=camber, twist=twist, poi_x=poi_x, poi_y=poi_y,
+                path=str(f.path))
+
+
+def read_rail(path: str | Path) -> Rail:
+    """Read ``rail.dat`` (rail-dat.md section 3).  Raises :class:`InputError` on bad input."""
+    return _read(ListDirectedFile(path))
+
+
+def parse_rail_text(text: str, name: str = "rail.dat") -> Rail:
+    """Parse rail.dat content given as a string (``name`` is used in error messages)."""
+    return _read(ListDirectedFile(name, text=text, name=name))
+
+
+# --------------------------------------------------------------------- writing
+def format_rail(rail: Rail) -> str:
+    """The text of a rail.dat holding exactly ``rail``'s values (round-trips)."""
+    out = [rail.title.rstrip("\n"), rail.subtitle.rstrip("\n"),
+           format_list([float(rail.length), float(rail.width), float(rail.thickness)]),
+           format_list([len(rail.rails), len(rail.walls)])]
+    for r in rail.rails:
+        if not (len(r.x) == len(r.y) == len(r.wall)):
+            raise ValueError("rail polygon x, y and wall lists differ in length")
+        out.append(format_list([len(r.x), int(r.kind)]))
+        for x, y, w in zip(r.x, r.y, r.wall):
+            out.append(format_list([float(x), float(y), int(w)]))
+        out.append(format_list([float(v) for v in r.recess]))
+    if rail.walls:
+        out.append(format_list([len(w.distance) for w in rail.walls]))
+        for w in rail.walls:
+            out.append(format_list([float(v) for v in w.distance]))
+            out.append(format_list([float(v) for v in w.recess]))
+    out.append(format_list([float(rail.taper_length), float(rail.taper_angle), float(rail.base_recess)]))
+    out.append(format_list([float(rail.crown), float(rail.camber), float(rail.twist)]))
+    out.append(format_list([float(v) for v in rail.poi_x]))
+    out.append(format_list([float(v) for v in rail.poi_y]))
+    return "\n".join(out) + "\n"
+
+
+def write_rail(rail: Rail, path: str | Path) -> None:
+    """Write ``rail`` as a rail.dat that :func:`read_rail` reads back to equal values."""
+    Path(path).write_text(format_rail(rail))
