@@ -1,0 +1,1096 @@
+"""The run-parameter deck: one dataclass per menu, and the layout engine.
+
+Two dialects describe the same run parameters:
+
+* ``dynluls.def`` -- the public lulshock 6.4 deck
+  (``../shared/spec/legacy-inputs.md`` section 1), read by :mod:`.deck64`;
+* ``dynamics.def`` -- the v5.1 deck (``../shared/spec/dynamics-def-v51.md``),
+  read by :mod:`.deck51`.
+
+:class:`Deck` can hold every 6.4 field (plus the few v5.1-only ones in
+:class:`DiskV51`), always **in the units of the file** (the 6.4 file units
+where the two dialects differ), so writing a deck back is exact.  Conversions
+to SI / internal units are in :mod:`cml_dluls.units`.  Each field carries
+``metadata`` with its file unit (``unit``) and meaning (``doc``); see
+:func:`describe_fields`.
+
+The two readers share ONE engine (:func:`read_layout` / :func:`write_layout`)
+driven by a layout table per dialect: a sequence of items
+
+* :class:`Title` -- a menu title line (v5.1: must start with ``*``);
+* :class:`H` -- a header line (6.4: positional, text ignored; v5.1: its
+  value names are checked when it names values, dynamics-def-v51.md
+  "Reading rules");
+* :class:`Line` -- one list-directed ``READ`` of the listed fields (values
+  may continue on the next records, extra values ignored);
+* :class:`Vec` -- an implied-DO list (``xnt(i), i=2,nsx``); a zero-trip list
+  still consumes one record;
+* :class:`Rows` -- a count-controlled list of rows (count from a preceding
+  count field, :attr:`F.count`);
+* :class:`When` -- items present only when a condition on the values read so
+  far holds (the ``tout`` line);
+* :class:`Opt` -- v5.1 optional trailing lines / menus (defaults logged).
+
+Every problem raises :class:`~cml_dluls.errors.InputError` naming file, line
+and field.
+"""
+from __future__ import annotations
+
+import logging
+import math
+import re
+from dataclasses import dataclass, field, fields, is_dataclass
+from pathlib import Path
+from typing import Any, Callable, Sequence
+
+from ..errors import InputError
+from .listdirected import ListDirectedFile, _tokenize_record
+
+log = logging.getLogger("cml_dluls.deck")
+
+#: Contact-element gap value that means "compute the gap from the coordinates"
+#: (legacy-inputs.md 1.17: any ``f_cedist < -10`` does; dynamics-def-v51.md: a
+#: v5.1 row without the fifth value does).  Written when a v5.1 row has no gap.
+GAP_FROM_COORDS = -1.0e3
+#: ``f_cedist`` below this is replaced by the coordinate difference (init_susp).
+GAP_FROM_COORDS_BELOW = -10.0
+#: Hard limits of the legacy arrays (legacy-inputs.md section 9).
+MAX_GRID_SECTIONS = 49
+MAX_CONTACT_ZONES = 5
+MAX_CONTACT_ELEMENTS = 9
+MAX_GRID_POINTS = 1001
+
+
+def fld(default: Any = None, unit: str = "", doc: str = "", factory: Callable | None = None):
+    """A dataclass field documented with its file unit and meaning."""
+    md = {"unit": unit, "doc": doc}
+    if factory is not None:
+        return field(default_factory=factory, metadata=md)
+    return field(default=default, metadata=md)
+
+
+# =========================================================================== menus
+@dataclass
+class Problem:
+    """Problem definition (6.4 lines 3-9; v5.1 ``*** Problem definition``)."""
+    xl: float = fld(0.0, "m", "slider length, the length scale of everything")
+    yl: float = fld(0.0, "xl", "slider width / xl (nondimensional, never divided again)")
+    xg: float = fld(0.0, "xl", "x of the suspension attachment / pitch reference point from the leading edge")
+    yg: float = fld(0.0, "xl", "y offset of that point from the slider centre line")
+    zg: float = fld(0.0, "xl", "slider thickness / xl (friction and shear moment arms)")
+    f0: float = fld(0.0, "kg", "suspension gram load (grams / 1000)")
+    xf0: float = fld(0.0, "xl", "read but overwritten by xg (6.4); must equal xg in v5.1")
+    yf0: float = fld(0.0, "xl", "read but overwritten by yg (6.4); must equal yg in v5.1")
+    halt: float = fld(0.0, "m", "altitude; |halt| > 1 m selects the standard-atmosphere air properties")
+    rpm: float = fld(0.0, "rev/min", "disk speed")
+    dt: float = fld(0.0, "s", "coarse time step")
+    tf: float = fld(0.0, "s", "final time")
+    ra: float = fld(0.0, "m", "initial radial position of the slider")
+    ra_if: float = fld(0.0, "m", "inner flyable radius (6.4 only; v5.1: no limit)")
+    ra_of: float = fld(math.inf, "m", "outer flyable radius (6.4 only; v5.1: no limit)")
+
+
+@dataclass
+class Actuator:
+    """Suspension / actuator geometry (6.4 line 12)."""
+    iact: int = fld(0, "-", "0 no actuator kinematics, 1 rotary actuator")
+    xact: float = fld(0.0, "m", "distance actuator pivot -> slider")
+    dact: float = fld(0.0, "rad", "initial actuator rotation angle (ramp table uses -dact)")
+    vact: float = fld(0.0, "rad/s", "initial actuator angular velocity")
+    skeID: float = fld(0.0, "deg", "skew angle, IDEMA sign (internal ske = -skeID)")
+
+
+@dataclass
+class InitialCondition:
+    """Initial condition (6.4 line 15)."""
+    hm: float = fld(0.0, "m", "initial fly height of the reference plane at the trailing edge")
+    hp: float = fld(0.0, "rad", "initial pitch (positive = leading edge higher)")
+    hsID: float = fld(0.0, "rad", "initial roll, IDEMA sign (internal hs = -hsID)")
+    xdisp: float = fld(0.0, "m", "initial in-plane slider displacement x (internal mm)")
+    ydisp: float = fld(0.0, "m", "initial in-plane slider displacement y (internal mm)")
+    zang: float = fld(0.0, "rad", "initial yaw of the slider DOF")
+
+
+@dataclass
+class SolutionControl:
+    """Solution control (6.4 line 18)."""
+    iqpo: int = fld(5, "-", "rarefaction model: 0 continuum, 1 first-order slip, 2 second-order, "
+                    "3 asymptotic FK, 4 full FK, 5 FK database")
+    akmax: float = fld(1.0e-6, "-", "residual tolerance of the Reynolds solver")
+    emax: float = fld(1.0e-4, "-", "relative tolerance of the coupling iteration on zc, hx0, hy")
+    idisc: int = fld(1, "-", "convection scheme: 1 power law, 2 central, 3 upwind, 4 hybrid, 5 exponential")
+
+
+@dataclass
+class GridControl:
+    """Grid control (6.4 lines 21-35)."""
+    iadapt: int = fld(0, "-", "1 = pressure-adaptive grid at t = 0")
+    isymmetry: int = fld(0, "-", "1 = symmetric initial y grid (6.4 only)")
+    ioldgrid: int = fld(0, "-", "1 = read the grid from x.dat / y.dat")
+    nx: int = fld(66, "-", "grid points in x (generated grids rounded to 16k+2, min 34)")
+    ny: int = fld(66, "-", "grid points in y")
+    nsx: int = fld(1, "-", "number of grid sections in x (<= 49)")
+    nsy: int = fld(1, "-", "number of grid sections in y (<= 49)")
+    xnt: list = fld(unit="m", doc="x of the ends of sections 1..nsx-1", factory=list)
+    nxt: list = fld(unit="-", doc="grid index at those section ends", factory=list)
+    dxr: list = fld(unit="-", doc="expansion ratio of each x section (nsx values)", factory=lambda: [1.0])
+    ynt: list = fld(unit="m", doc="y of the ends of sections 1..nsy-1", factory=list)
+    nyt: list = fld(unit="-", doc="grid index at those section ends", factory=list)
+    dyr: list = fld(unit="-", doc="expansion ratio of each y section (nsy values)", factory=lambda: [1.0])
+    difmax: float = fld(100.0, "-", "cap on the ratio of largest to smallest pressure gradient")
+    decay: float = fld(50.0, "1/xl", "exponential smoothing rate of the gradient density")
+    ipmax: int = fld(0, "-", "1 = maximum instead of sum of the gradients along a grid line")
+
+
+@dataclass
+class TrackProfile:
+    """Measured track profile (6.4 line 38)."""
+    inwave: int = fld(0, "-", "!= 0: superpose the track profile of wave.def")
+    nfx: int = fld(0, "-", "number of points in wave.def (>= 0)")
+    dfinit: float = fld(0.0, "xl", "initial circumferential offset into the profile (nondimensional)")
+
+
+@dataclass
+class DiskWave:
+    """One disk waviness row (6.4 section 1.7)."""
+    ftype: float = fld(0.0, "-", "0 sine, 1 elliptical, 2 cylindrical, 3 rectangular, 4 arbitrary (wN.dat); a real")
+    fmag: float = fld(0.0, "m", "amplitude; for ftype 4 the file index N of wN.dat")
+    fang: float = fld(0.0, "deg", "orientation")
+    fxwlth: float = fld(0.0, "m", "wavelength in the first rotated direction (0 = none)")
+    fywlth: float = fld(0.0, "m", "wavelength in the second rotated direction (0 = none)")
+    fxdm: float = fld(0.0, "m", "asperity size x")
+    fydm: float = fld(0.0, "m", "asperity size y")
+    fras: float = fld(0.0, "m", "start of the radial band in which the row applies")
+    frae: float = fld(0.0, "m", "end of the radial band")
+
+
+@dataclass
+class DiskZone:
+    """One radial zone-profile row: parabola through three (radius, height) points."""
+    frp1: float = fld(0.0, "m", "radius 1")
+    fht1: float = fld(0.0, "m", "height 1")
+    frp2: float = fld(0.0, "m", "radius 2")
+    fht2: float = fld(0.0, "m", "height 2")
+    frp3: float = fld(0.0, "m", "radius 3")
+    fht3: float = fld(0.0, "m", "height 3")
+
+
+@dataclass
+class DiskAsperity:
+    """One single disk asperity row."""
+    fatype: float = fld(0.0, "-", "0 sine bump, 1 elliptical, 2 cylindrical, 3 rectangular, 4 arbitrary (aN.dat)")
+    famag: float = fld(0.0, "m", "height; for fatype 4 the file index N of aN.dat")
+    faang: float = fld(0.0, "deg", "orientation")
+    fxloc: float = fld(0.0, "m", "circumferential position along the track")
+    fyloc: float = fld(0.0, "m", "radial offset from the initial radius ra")
+    faxdm: float = fld(0.0, "m", "full width x")
+    faydm: float = fld(0.0, "m", "full width y")
+
+
+@dataclass
+class DiskTopography:
+    """Disk topography (6.4 section 1.7); counts are the list lengths."""
+    waves: list = fld(unit="", doc="disk waviness rows (nf_wave)", factory=list)
+    zones: list = fld(unit="", doc="radial zone-profile rows (nf_zone)", factory=list)
+    asperities: list = fld(unit="", doc="single asperities (nf_asper)", factory=list)
+    tout: list = fld(unit="s", doc="times of the disktop1..3.dat outputs (only if waves or asperities)",
+                     factory=lambda: [0.0, 0.0, 0.0])
+
+
+@dataclass
+class SliderWave:
+    """One slider waviness row (6.4 section 1.8)."""
+    stype: float = fld(0.0, "-", "0 sine, 1 elliptical, 2 cylindrical, 3 rectangular")
+    smag: float = fld(0.0, "m", "amplitude")
+    sang: float = fld(0.0, "deg", "orientation")
+    sxwlth: float = fld(0.0, "m", "wavelength x")
+    sywlth: float = fld(0.0, "m", "wavelength y")
+    sxdm: float = fld(0.0, "m", "size x")
+    sydm: float = fld(0.0, "m", "size y")
+
+
+@dataclass
+class SliderAsperity:
+    """One slider asperity row (6.4 section 1.8)."""
+    satype: float = fld(0.0, "-", "0 sine bump, 1 elliptical, 2 cylindrical, 3 rectangular")
+    samag: float = fld(0.0, "m", "height")
+    saang: float = fld(0.0, "deg", "orientation")
+    sxloc: float = fld(0.0, "m", "x position on the slider")
+    syloc: float = fld(0.0, "m", "y position on the slider")
+    saxdm: float = fld(0.0, "m", "full width x")
+    saydm: float = fld(0.0, "m", "full width y")
+
+
+@dataclass
+class SliderRoughness:
+    """Slider roughness (6.4 section 1.8)."""
+    waves: list = fld(unit="", doc="slider waviness rows (ns_wave)", factory=list)
+    asperities: list = fld(unit="", doc="slider asperities (ns_asper)", factory=list)
+
+
+@dataclass
+class AccelPoint:
+    """One row of the actuator angular-acceleration profile."""
+    t: float = fld(0.0, "s", "time")
+    aact: float = fld(0.0, "rad/s^2", "angular acceleration")
+
+
+@dataclass
+class TrackAccessing:
+    """Track accessing (6.4 section 1.9): nap rows; 0 or 1 rows disable actuator motion."""
+    points: list = fld(unit="", doc="piecewise-linear angular acceleration (nap rows)", factory=list)
+
+
+@dataclass
+class SpeedPoint:
+    """One row of the disk speed profile."""
+    t: float = fld(0.0, "s", "time")
+    rpm: float = fld(0.0, "rev/min", "disk speed")
+
+
+@dataclass
+class StartStop:
+    """Slider start/stop (6.4 section 1.10): nsp rows."""
+    points: list = fld(unit="", doc="piecewise-linear disk speed (first row t = 0, rpm = line 7 rpm)", factory=list)
+
+
+@dataclass
+class Flutter:
+    """Disk sinusoidal flutter (6.4 section 1.11)."""
+    kft: int = fld(0, "-", "!= 0: vertical disk motion ft_mag sin(2 pi ft_omg (t - ft_ts))")
+    ft_ts: float = fld(0.0, "s", "start time")
+    ft_tf: float = fld(0.0, "s", "end time")
+    ft_omg: float = fld(0.0, "Hz", "frequency")
+    ft_mag: float = fld(0.0, "m", "amplitude")
+
+
+@dataclass
+class Air:
+    """Air parameters (6.4 section 1.12; v5.1 optional ``*** Air`` menu)."""
+    p00: float = fld(1.01325e5, "Pa", "ambient pressure (used when |halt| <= 1 m)")
+    al0: float = fld(6.35e-8, "m", "mean free path (used when |halt| <= 1 m)")
+    amu0: float = fld(1.806e-5, "Pa s", "viscosity (used when |halt| <= 1 m)")
+    tempCel: float = fld(25.0, "degC", "temperature for the altitude formulas (6.4 only)")
+
+
+@dataclass
+class Intermolecular:
+    """Intermolecular forces and electrostatics (6.4 section 1.13)."""
+    imf_opt: int = fld(0, "-", "1 = integrate van der Waals forces")
+    ahc: float = fld(1.0e-19, "J", "Hamaker constant A")
+    bhc: float = fld(1.0e-76, "J m^6", "constant B")
+    elecpot: float = fld(0.0, "V", "slider-disk potential difference (6.4 only)")
+
+
+@dataclass
+class ContactZone:
+    """One radial asperity-contact zone (6.4 section 1.14)."""
+    rsikm: float = fld(0.0, "m", "asperity height standard deviation")
+    ceta: float = fld(0.0, "1/m^2", "asperity areal density")
+    rasper: float = fld(0.0, "m", "asperity tip radius")
+    rcts: float = fld(0.0, "m", "zone start radius")
+    rcte: float = fld(0.0, "m", "zone end radius")
+    gldht: float = fld(0.0, "m", "glide height")
+
+
+@dataclass
+class Contact:
+    """Contact (6.4 section 1.14)."""
+    icmod: int = fld(0, "-", "0 none, 1 Greenwood-Williamson, 2 elastic-plastic")
+    eyoung: float = fld(0.0, "Pa", "composite elastic modulus (also the impact model)")
+    ydst: float = fld(0.0, "Pa", "yield strength")
+    pratio: float = fld(0.3, "-", "Poisson ratio")
+    frcoe: float = fld(0.0, "-", "friction coefficient")
+    zones: list = fld(unit="", doc="radial contact zones (ncz <= 5)", factory=list)
+
+
+@dataclass
+class LoadUnload:
+    """Load / unload control (6.4 section 1.15)."""
+    luls_opt: int = fld(0, "-", "0 flying/shock, 1 load, 2 unload")
+    outp_opt: int = fld(0, "-", "!= 0 opens press1..4.dat; 1 writes them at toutp")
+    toutp: list = fld(unit="ms", doc="four pressure-output times", factory=lambda: [0.0, 0.0, 0.0, 0.0])
+
+
+@dataclass
+class Shock:
+    """Shock (6.4 section 1.16)."""
+    shk_mod: int = fld(0, "-", "1 half-sine, 2 square, 3 sine, 4 decaying sine, 5 shock_data.dat, 0 none")
+    sx: float = fld(0.0, "-", "shock direction x (drive frame, normalised by the code)")
+    sy: float = fld(0.0, "-", "shock direction y")
+    sz: float = fld(1.0, "-", "shock direction z")
+    T_st: float = fld(0.0, "s", "start time")
+    T_sh: float = fld(0.0, "s", "duration / half period")
+    acc_amp: float = fld(0.0, "G", "amplitude (sign flipped on input)")
+    T_cnst: float = fld(1.0, "s", "decay time constant (shk_mod 4)")
+
+
+@dataclass
+class ContactElement:
+    """One suspension contact element (dimple / limiter) row."""
+    dofcu: int = fld(0, "-", "upper DOF (1-based)")
+    dofcd: int = fld(0, "-", "lower DOF (1-based)")
+    constat: int = fld(0, "-", "initial state: 1 closed, 0 open")
+    gap: float = fld(0.0, "mm", "initial gap f_cedist (< -10: from the coordinates)")
+    preload: float = fld(0.0, "mN", "constant preload force pair f_cepl")
+
+
+@dataclass
+class SuspensionModel:
+    """Suspension model (6.4 section 1.17, first part)."""
+    i_suspsize: int = fld(0, "-", "number of DOFs of the suspension matrices")
+    i_dtfac: int = fld(10, "-", "fine sub-steps per coarse step after contact / non-convergence")
+    cp00: float = fld(0.0, "rad", "pitch static angle (PSA)")
+    cr00: float = fld(0.0, "rad", "roll static angle (RSA), IDEMA sign (stored negated)")
+    i_dofux: int = fld(1, "-", "slider ux DOF (the six slider DOFs consecutive, in this order)")
+    i_dofuy: int = fld(2, "-", "slider uy DOF")
+    i_dofuz: int = fld(3, "-", "slider uz DOF")
+    i_dofrotx: int = fld(4, "-", "slider roll DOF")
+    i_dofroty: int = fld(5, "-", "slider pitch DOF")
+    i_dofrotz: int = fld(6, "-", "slider yaw DOF")
+    i_doftab: int = fld(0, "-", "lift-tab z DOF")
+    i_dofflx: int = fld(0, "-", "flexure x DOF written to beam.dat (output only; 0 = none)")
+    i_doffly: int = fld(0, "-", "flexure y DOF written to beam.dat")
+    i_doflbx: int = fld(0, "-", "load-beam x DOF written to beam.dat")
+    i_doflby: int = fld(0, "-", "load-beam y DOF written to beam.dat")
+    elements: list = fld(unit="", doc="contact elements (i_nocele <= 9); element 1 is the dimple",
+                         factory=list)
+    susp_nb_1: float = fld(0.25, "-", "Newmark beta")
+    susp_nb_2: float = fld(0.25, "-", "Newmark gamma / 2 (the file holds gamma/2)")
+    susp_M_damp: float = fld(0.0, "1/s", "Rayleigh damping alpha (C = alpha M + beta K)")
+    susp_K_damp: float = fld(0.0, "s", "Rayleigh damping beta")
+
+
+@dataclass
+class RampPoint:
+    """One ramp-profile point."""
+    theta: float = fld(0.0, "rad", "actuator position as -dact (f_rloc1)")
+    z: float = fld(0.0, "mm", "ramp height relative to the tab static position (f_rloc2)")
+
+
+@dataclass
+class Ramp:
+    """Ramp (6.4 section 1.17, second part)."""
+    ramp_opt: int = fld(0, "-", "ramp-disk contact limiter (disk model only): 0 off, 1/2 on")
+    ramp_clrnc: float = fld(0.0, "m", "ramp-disk clearance")
+    x_ramp: float = fld(0.0, "m", "ramp distance from the actuator pivot (disk model only)")
+    tht_ramp: float = fld(0.0, "deg", "ramp angle offset from the slider arm (disk model only)")
+    points: list = fld(unit="", doc="ramp height profile for the lift tab (nrp rows)", factory=list)
+
+
+@dataclass
+class SupportSystem:
+    """Support system (6.4 section 1.18)."""
+    supp_opt: int = fld(-1, "-", "0 fixed disk, 1 hub, 2 spindle motor, 3 full drive; < 0 none "
+                        "(must be outside 0..3 without the disk model)")
+    data_opt_supp: int = fld(0, "-", "1 = write disk_intf.dat and w_FDB.dat")
+
+
+@dataclass
+class Disk:
+    """Disk (6.4 section 1.19): the generated annular-plate FE model."""
+    disk_opt: int = fld(0, "-", "1 = flexible rotating disk (only with luls_opt = 0)")
+    data_opt_disk: int = fld(0, "-", "1 = write w_disk.dat every step")
+    ri_disk: float = fld(0.0, "m", "inner (clamp) radius")
+    ro_disk: float = fld(0.0, "m", "outer radius")
+    t_disk: float = fld(0.0, "m", "thickness")
+    E_disk: float = fld(0.0, "Pa", "Young's modulus")
+    nu_disk: float = fld(0.0, "-", "Poisson ratio")
+    den_disk: float = fld(0.0, "kg/m^3", "density")
+    no_rad_elem: int = fld(0, "-", "radial elements")
+    no_ang_elem: int = fld(0, "-", "angular elements")
+    disk_nb_1: float = fld(0.25, "-", "Newmark beta")
+    disk_nb_2: float = fld(0.25, "-", "Newmark gamma / 2")
+    disk_M_damp: float = fld(0.0, "1/s", "Rayleigh alpha (also hub/housing/base)")
+    disk_K_damp: float = fld(0.0, "s", "Rayleigh beta")
+
+
+def _zeros33():
+    return [[0.0, 0.0, 0.0] for _ in range(3)]
+
+
+@dataclass
+class SpindleMotor:
+    """Spindle motor (6.4 section 1.20): six 3x3 fluid-bearing blocks (K_fdb, C_fdb rows)."""
+    no_hub_dofs: int = fld(0, "-", "DOFs of the reduced hub model")
+    no_hsng_dofs: int = fld(0, "-", "DOFs of the reduced housing model")
+    k_journal_bottom: list = fld(unit="N/m", doc="K_fdb rows 1-3", factory=_zeros33)
+    c_journal_bottom: list = fld(unit="N s/m", doc="C_fdb rows 1-3", factory=_zeros33)
+    k_journal_top: list = fld(unit="N/m", doc="K_fdb rows 4-6", factory=_zeros33)
+    c_journal_top: list = fld(unit="N s/m", doc="C_fdb rows 4-6", factory=_zeros33)
+    k_thrust: list = fld(unit="N/m", doc="K_fdb rows 7-9", factory=_zeros33)
+    c_thrust: list = fld(unit="N s/m", doc="C_fdb rows 7-9", factory=_zeros33)
+
+    @property
+    def K_fdb(self) -> list:
+        """The 9x3 stiffness table in the Fortran row order."""
+        return [list(r) for r in self.k_journal_bottom + self.k_journal_top + self.k_thrust]
+
+    @property
+    def C_fdb(self) -> list:
+        """The 9x3 damping table in the Fortran row order."""
+        return [list(r) for r in self.c_journal_bottom + self.c_journal_top + self.c_thrust]
+
+
+@dataclass
+class DiskInterfaceRow:
+    """One disk-hub interface row: an ignored real, two disk DOFs and the hub DOF."""
+    dummy: float = fld(0.0, "-", "ignored")
+    disk_dof1: int = fld(0, "-", "disk-model DOF 1")
+    disk_dof2: int = fld(0, "-", "disk-model DOF 2")
+    hub_dof: int = fld(0, "-", "hub DOF tied to them")
+
+
+@dataclass
+class BearingNode:
+    """One circumferential bearing node row (10 integers)."""
+    ang: int = fld(0, "deg", "angular position (integer degrees)")
+    ljx: int = fld(0, "-", "lower journal x DOF")
+    ljy: int = fld(0, "-", "lower journal y DOF")
+    ljz: int = fld(0, "-", "lower journal z DOF")
+    ujx: int = fld(0, "-", "upper journal x DOF")
+    ujy: int = fld(0, "-", "upper journal y DOF")
+    ujz: int = fld(0, "-", "upper journal z DOF")
+    tx: int = fld(0, "-", "thrust x DOF")
+    ty: int = fld(0, "-", "thrust y DOF")
+    tz: int = fld(0, "-", "thrust z DOF")
+
+
+@dataclass
+class RotorHub:
+    """Rotor hub (6.4 section 1.21)."""
+    disk_intf: list = fld(unit="", doc="disk interface rows (no_disk_intf_dofs; >= 1 with the disk model)",
+                          factory=list)
+    nodes: list = fld(unit="", doc="bearing nodes on the hub (no_crcm_node_hub)", factory=list)
+
+
+@dataclass
+class Housing:
+    """Housing (6.4 section 1.22)."""
+    nodes: list = fld(unit="", doc="bearing nodes on the housing (no_crcm_node_hsng)", factory=list)
+
+
+@dataclass
+class BaseInterfaceNode:
+    """One base-plate / housing interface node row (7 integers)."""
+    ang: int = fld(0, "deg", "angular position")
+    bx: int = fld(0, "-", "base-plate x DOF")
+    by: int = fld(0, "-", "base-plate y DOF")
+    bz: int = fld(0, "-", "base-plate z DOF")
+    hx: int = fld(0, "-", "housing x DOF")
+    hy: int = fld(0, "-", "housing y DOF")
+    hz: int = fld(0, "-", "housing z DOF")
+
+
+@dataclass
+class BasePlate:
+    """Base plate (6.4 section 1.23)."""
+    no_base_dofs: int = fld(0, "-", "DOFs of the reduced base-plate model")
+    base_ang: float = fld(0.0, "deg", "rotation of the drive frame")
+    nodes: list = fld(unit="", doc="interface nodes (no_base_intf_node)", factory=list)
+
+
+@dataclass
+class DiskStation:
+    """One v5.1 disk radial station (OD to ID)."""
+    zdof: int = fld(0, "-", "z DOF of the station in the disk matrices")
+    rotx: int = fld(0, "-", "rotation-about-x DOF")
+    roty: int = fld(0, "-", "rotation-about-y DOF")
+
+
+@dataclass
+class DiskV51:
+    """v5.1 ``*** Disk modeling`` menu (no 6.4 equivalent; 6.4 has :class:`Disk`)."""
+    idmod: int = fld(0, "-", "1 = disk matrices from disk_*.txt (or the default Table 6.1 disk)")
+    disksize: int = fld(0, "-", "size of the disk matrices")
+    stations: list = fld(unit="", doc="radial stations, OD to ID (nsnodes)", factory=list)
+
+
+@dataclass
+class DeckSource:
+    """Where a deck came from: file, dialect, and the line of every field read."""
+    path: str
+    dialect: str                       # "6.4" (dynluls.def) or "5.1" (dynamics.def)
+    lines: dict = field(default_factory=dict)   # field path -> 1-based line
+    defaults: list = field(default_factory=list)  # v5.1 optional lines that took defaults
+
+    @property
+    def name(self) -> str:
+        return Path(self.path).name
+
+    def line_of(self, path: str) -> int | None:
+        return self.lines.get(path)
+
+
+@dataclass
+class Deck:
+    """Every run parameter of a deck, in the file's units (6.4 units where dialects differ)."""
+    problem: Problem = field(default_factory=Problem)
+    actuator: Actuator = field(default_factory=Actuator)
+    initial: InitialCondition = field(default_factory=InitialCondition)
+    solution: SolutionControl = field(default_factory=SolutionControl)
+    grid: GridControl = field(default_factory=GridControl)
+    track: TrackProfile = field(default_factory=TrackProfile)
+    topography: DiskTopography = field(default_factory=DiskTopography)
+    roughness: SliderRoughness = field(default_factory=SliderRoughness)
+    track_access: TrackAccessing = field(default_factory=TrackAccessing)
+    start_stop: StartStop = field(default_factory=StartStop)
+    flutter: Flutter = field(default_factory=Flutter)
+    air: Air = field(default_factory=Air)
+    imf: Intermolecular = field(default_factory=Intermolecular)
+    contact: Contact = field(default_factory=Contact)
+    luls: LoadUnload = field(default_factory=LoadUnload)
+    shock: Shock = field(default_factory=Shock)
+    suspension: SuspensionModel = field(default_factory=SuspensionModel)
+    ramp: Ramp = field(default_factory=Ramp)
+    support: SupportSystem = field(default_factory=SupportSystem)
+    disk: Disk = field(default_factory=Disk)
+    spindle: SpindleMotor = field(default_factory=SpindleMotor)
+    hub: RotorHub = field(default_factory=RotorHub)
+    housing: Housing = field(default_factory=Housing)
+    base: BasePlate = field(default_factory=BasePlate)
+    disk51: DiskV51 = field(default_factory=DiskV51)
+    source: DeckSource | None = field(default=None, compare=False, repr=False)
+
+    # ------------------------------------------------------------------ helpers
+    def line_of(self, path: str) -> int | None:
+        """Deck line a field was read from (``None`` when built in memory / defaulted)."""
+        return self.source.line_of(path) if self.source else None
+
+    def error(self, path: str, message: str, field_name: str | None = None) -> InputError:
+        """An InputError naming the deck file and the line of the field at ``path``."""
+        fname = self.source.path if self.source else "<deck>"
+        name = field_name or path.rsplit(".", 1)[-1]
+        return InputError(fname, self.line_of(path), message, name)
+
+    @property
+    def file_name(self) -> str:
+        return self.source.name if self.source else "<deck>"
+
+    @property
+    def dialect(self) -> str | None:
+        return self.source.dialect if self.source else None
+
+
+def describe_fields(obj=Deck, prefix: str = "") -> list[tuple[str, str, str]]:
+    """(path, unit, meaning) of every documented field of a menu class (default: all)."""
+    out = []
+    for f in fields(obj):
+        if f.name == "source":
+            continue
+        md = f.metadata
+        typ = f.default_factory
+        if isinstance(typ, type) and is_dataclass(typ):
+            out.extend(describe_fields(typ, prefix + f.name + "."))
+        else:
+            out.append((prefix + f.name, md.get("unit", ""), md.get("doc", "")))
+    return out
+
+
+# =========================================================================== paths
+_PATH_TOKEN = re.compile(r"\.?([A-Za-z_]\w*)|\[(\d+)\]")
+
+
+def _steps(path: str):
+    pos, out = 0, []
+    while pos < len(path):
+        m = _PATH_TOKEN.match(path, pos)
+        if not m:
+            raise ValueError(f"bad field path {path!r}")
+        out.append(m.group(1) if m.group(1) is not None else int(m.group(2)))
+        pos = m.end()
+    return out
+
+
+def get_path(obj, path: str):
+    """Value at a dotted path (``grid.nx``, ``luls.toutp[2]``)."""
+    for s in _steps(path):
+        obj = obj[s] if isinstance(s, int) else getattr(obj, s)
+    return obj
+
+
+def set_path(obj, path: str, value) -> None:
+    steps = _steps(path)
+    for s in steps[:-1]:
+        obj = obj[s] if isinstance(s, int) else getattr(obj, s)
+    last = steps[-1]
+    if isinstance(last, int):
+        obj[last] = value
+    else:
+        setattr(obj, last, value)
+
+
+# =========================================================================== layout items
+@dataclass(frozen=True)
+class F:
+    """One value of a READ: where it goes in the deck and how it is checked.
+
+    ``path`` is a deck path (or ``@name`` for a dialect scratch value handled by
+    the dialect's hooks); ``name`` the variable name used in messages and
+    headers.  ``choices`` / ``lo`` / ``hi`` / ``integral`` check the value
+    (an unknown option value is an InputError naming the line).  ``count``:
+    the value is the length of the list at ``path`` (written as ``len``).
+    ``to_deck`` / ``from_deck`` convert between the file and the deck units
+    (v5.1 gamma vs gamma/2).  ``optional``: the value may be absent from the
+    record (record-bound rows only); ``absent`` is then stored.
+    """
+    path: str
+    typ: type = float
+    name: str | None = None
+    choices: tuple | None = None
+    lo: float | None = None
+    hi: float | None = None
+    integral: bool = False
+    count: bool = False
+    to_deck: Callable | None = None
+    from_deck: Callable | None = None
+    optional: bool = False
+    absent: Any = None
+    plain: bool = False   # write a whole real without exponent (the hub 'dummy' column)
+
+    @property
+    def label(self) -> str:
+        return self.name or _steps(self.path.lstrip("@"))[-1]
+
+
+@dataclass(frozen=True)
+class Title:
+    """A menu title line (v5.1: first non-blank character ``*``; 6.4: any text)."""
+    text: str
+
+
+@dataclass(frozen=True)
+class H:
+    """A header line; ``names`` are the value names it should carry (v5.1 check)."""
+    text: str
+    names: tuple = ()
+
+
+@dataclass(frozen=True)
+class Line:
+    """One list-directed READ of ``fields``."""
+    fields: tuple
+
+
+@dataclass(frozen=True)
+class Vec:
+    """Implied-DO list ``(path(i), i=first,n)`` of ``count(deck)`` values."""
+    path: str
+    typ: type
+    name: str
+    count: Callable
+    lo: float | None = None
+
+
+@dataclass(frozen=True)
+class Rows:
+    """``len`` rows (count read earlier by an ``F(path, count=True)``), one READ each.
+
+    ``record_bound``: each row is exactly one record (v5.1 rows with an
+    optional trailing value); otherwise a row READ may continue on later records.
+    """
+    path: str
+    row_type: type
+    fields: tuple
+    record_bound: bool = False
+
+
+@dataclass(frozen=True)
+class When:
+    """Items present only when ``cond(deck)`` holds."""
+    cond: Callable
+    items: tuple
+
+
+@dataclass(frozen=True)
+class Opt:
+    """v5.1 optional trailing items; absent when the next record starts a menu or the file ends.
+
+    ``names``: value names that identify the group's header (so that a present
+    later group is not taken for this one); ``what`` describes the defaults for
+    the run log.
+    """
+    items: tuple
+    names: tuple
+    what: str
+
+
+# =========================================================================== engine
+def _norm_name(token: str) -> str:
+    """Header token -> value name: lower case, units in parentheses and ``/xl`` dropped."""
+    t = re.sub(r"\(.*?\)", "", token.strip().lower())
+    t = re.sub(r"\(.*$", "", t)
+    if t.endswith("/xl"):
+        t = t[:-3]
+    return t.strip("[],;:")
+
+
+def header_tokens(text: str) -> list[str]:
+    return [t for t in (_norm_name(x) for x in re.split(r"[\s,]+", text.strip())) if t]
+
+
+class _Reader:
+    """State of one layout read: the file, the deck being filled, counts and lines."""
+
+    def __init__(self, f: ListDirectedFile, deck: Deck, dialect: str, known_names: frozenset,
+                 check_headers: bool):
+        self.f = f
+        self.deck = deck
+        self.dialect = dialect
+        self.counts: dict[str, int] = {}
+        self.scratch: dict[str, Any] = {}
+        self.lines: dict[str, int] = {}
+        self.known = known_names
+        self.check_headers = check_headers
+        self.defaults: list[str] = []
+
+    # ------------------------------------------------------------------ values
+    def error(self, line, field_name, message) -> InputError:
+        return InputError(self.f.path, line, message, field_name)
+
+    def check_value(self, spec: F, value, line: int, label: str):
+        if spec.count:
+            if value < 0:
+                raise self.error(line, label, f"count '{label}' must be >= 0, found {value}")
+            left = len(self.f.lines) - self.f.pos
+            if value > left:
+                raise self.error(line, label, f"count '{label}' = {value} exceeds the {left} lines left in the file")
+        if spec.integral and not (math.isfinite(value) and value == int(value)):
+            raise self.error(line, label, f"'{label}' must be a whole number, found {value!r}")
+        if spec.choices is not None and value not in spec.choices:
+            allowed = ", ".join(str(c) for c in spec.choices)
+            raise self.error(line, label, f"unknown option {label} = {value!r} (allowed: {allowed})")
+        if spec.lo is not None and not (value >= spec.lo):
+            raise self.error(line, label, f"'{label}' must be >= {spec.lo:g}, found {value!r}")
+        if spec.hi is not None and not (value <= spec.hi):
+            raise self.error(line, label, f"'{label}' must be <= {spec.hi:g}, found {value!r}")
+
+    def store(self, target, prefix: str, spec: F, value, line: int):
+        label = spec.label
+        self.check_value(spec, value, line, label)
+        if spec.to_deck is not None:
+            value = spec.to_deck(value)
+        if spec.path.startswith("@"):
+            self.scratch[spec.path[1:]] = value
+            self.lines["@" + spec.path[1:]] = line
+        elif spec.count:
+            self.counts[spec.path] = value
+            self.lines[f"len({spec.path})"] = line
+        else:
+            set_path(target, spec.path, value)
+            self.lines[prefix + spec.path] = line
+
+    def read_fields(self, specs: Sequence[F], target, prefix: str = ""):
+        values = self.f.read([(s.label, s.typ) for s in specs])
+        for s, v, ln in zip(specs, values, self.f.last_lines):
+            self.store(target, prefix, s, v, ln)
+
+    # ------------------------------------------------------------------ headers
+    def header(self, item: H):
+        line = self.f.line_no
+        text = self.f.skip(f"header line '{item.text}'")
+        if not (self.check_headers and item.names):
+            return
+        toks = header_tokens(text)
+        if not toks or toks[0] not in self.known:
+            return  # free text
+        for k, (tok, expected) in enumerate(zip(toks, item.names)):
+            alts = expected if isinstance(expected, tuple) else (expected,)
+            if tok not in alts:
+                raise self.error(line, alts[0], (
+                    f"header names '{tok}' where '{alts[0]}' is expected "
+                    f"(expected header: '{item.text}', found: '{text.strip()}')"))
+
+    def title(self, item: Title):
+        line = self.f.line_no
+        text = self.f.skip(f"menu title '{item.text}'")
+        if self.check_headers and not text.lstrip().startswith("*"):
+            raise self.error(line, item.text, (
+                f"expected the menu title '{item.text}' (a line starting with '*'), "
+                f"found '{text.strip()}'"))
+
+    # ------------------------------------------------------------------ items
+    def run(self, items):
+        for item in items:
+            if isinstance(item, Title):
+                self.title(item)
+            elif isinstance(item, H):
+                self.header(item)
+            elif isinstance(item, Line):
+                self.read_fields(item.fields, self.deck)
+            elif isinstance(item, Vec):
+                self.vec(item)
+            elif isinstance(item, Rows):
+                self.rows(item)
+            elif isinstance(item, When):
+                if item.cond(self.deck):
+                    self.run(item.items)
+            elif isinstance(item, Opt):
+                self.optional(item)
+            else:  # pragma: no cover - layout bug
+                raise TypeError(item)
+
+    def vec(self, item: Vec):
+        n = max(int(item.count(self.deck)), 0)
+        line = self.f.line_no
+        specs = [(f"{item.name}({i + 1 + (1 if item.name in _FROM2 else 0)})", item.typ) for i in range(n)]
+        values = self.f.read(specs)
+        lines = self.f.last_lines if n else [line]
+        for k, (v, ln) in enumerate(zip(values, lines)):
+            if item.lo is not None and not (v >= item.lo):
+                raise self.error(ln, specs[k][0], f"'{specs[k][0]}' must be >= {item.lo:g}, found {v!r}")
+            self.lines[f"{item.path}[{k}]"] = ln
+        set_path(self.deck, item.path, list(values))
+        self.lines[item.path] = line
+
+    def rows(self, item: Rows):
+        n = self.counts.get(item.path, 0)
+        out = []
+        for k in range(n):
+            row = item.row_type()
+            prefix = f"{item.path}[{k}]."
+            if item.record_bound:
+                line = self.f.line_no
+                text = self.f.peek()
+                ntok = len(_tokenize_record(text)[0]) if text is not None else 0
+                required = [s for s in item.fields if not s.optional]
+                specs = list(item.fields[:max(len(required), min(ntok, len(item.fields)))])
+                self.read_fields(specs, row, prefix)
+                for s in item.fields[len(specs):]:
+                    set_path(row, s.path, s.absent)
+                    self.defaults.append(f"line {line}: '{s.label}' absent, default {s.absent!r}")
+            else:
+                self.read_fields(item.fields, row, prefix)
+            out.append(row)
+        set_path(self.deck, item.path, out)
+
+    def optional(self, item: Opt):
+        present = False
+        if not self.f.at_end():
+            first = item.items[0]
+            if isinstance(first, Title):
+                # an optional menu is present when the next non-blank record is a title line
+                present = self._next_nonblank_is_title()
+            else:
+                text = self.f.peek()
+                if text is not None and not text.lstrip().startswith("*"):
+                    toks = header_tokens(text)
+                    present = not toks or toks[0] not in self.known or toks[0] in item.names
+        if present:
+            self.run(item.items)
+        else:
+            self.defaults.append(item.what)
+            log.info("%s: optional %s absent: defaults used", self.f.name, item.what)
+
+    def _next_nonblank_is_title(self) -> bool:
+        pos = self.f.pos
+        while pos < len(self.f.lines) and not self.f.lines[pos].strip():
+            pos += 1
+        if pos >= len(self.f.lines):
+            return False
+        self.f.pos = pos  # blank lines before an optional menu are skipped
+        return self.f.lines[pos].lstrip().startswith("*")
+
+
+_FROM2 = {"xnt", "nxt", "ynt", "nyt"}  # implied-DO lists that start at i = 2
+
+
+def layout_names(items) -> frozenset:
+    """Every value name the headers of a layout carry (for the v5.1 free-text test)."""
+    out = set()
+    for item in items:
+        if isinstance(item, H):
+            for n in item.names:
+                out.update(n if isinstance(n, tuple) else (n,))
+        elif isinstance(item, (When, Opt)):
+            out |= layout_names(item.items)
+    return frozenset(out)
+
+
+def read_layout(path: str | Path, items, dialect: str, check_headers: bool,
+                text: str | None = None) -> tuple[Deck, dict]:
+    """Run the engine over a file: returns the deck and the dialect's scratch values."""
+    f = ListDirectedFile(path, text=text)
+    deck = Deck()
+    r = _Reader(f, deck, dialect, layout_names(items), check_headers)
+    r.run(items)
+    deck.source = DeckSource(str(path), dialect, r.lines, r.defaults)
+    return deck, r.scratch
+
+
+# --------------------------------------------------------------------------- writing
+def format_value(v) -> str:
+    """A value as written in a deck: integers plain, reals as ``%.6E`` when that is exact.
+
+    Falls back to more digits (shortest exact of %.9E, %.12E, %.16E), so that a
+    written deck reads back bit for bit, and stays readable by the legacy
+    Fortran (no Python-only spellings; ``Inf`` / ``NaN`` as gfortran reads them).
+    """
+    if isinstance(v, bool):
+        return str(int(v))
+    if isinstance(v, int):
+        return str(v)
+    v = float(v)
+    if math.isnan(v):
+        return "NaN"
+    if math.isinf(v):
+        return "Inf" if v > 0 else "-Inf"
+    for fmt in ("%.6E", "%.9E", "%.12E", "%.16E"):
+        s = fmt % v
+        if float(s) == v:
+            return s
+    return repr(v)
+
+
+def write_layout(deck: Deck, items, scratch: dict | None = None) -> str:
+    """The text of a deck written with a layout table (the reader's inverse)."""
+    scratch = scratch or {}
+    out: list[str] = []
+
+    def value_of(target, spec: F):
+        if spec.path.startswith("@"):
+            v = scratch[spec.path[1:]]
+        elif spec.count:
+            v = len(get_path(deck, spec.path))
+        else:
+            v = get_path(target, spec.path)
+        if spec.from_deck is not None:
+            v = spec.from_deck(v)
+        if spec.typ is int and not isinstance(v, bool):
+            v = int(v)
+        if spec.plain and isinstance(v, float) and v.is_integer() and abs(v) < 1e15:
+            v = int(v)
+        return v
+
+    def emit(items_):
+        for item in items_:
+            if isinstance(item, (Title, H)):
+                out.append(item.text)
+            elif isinstance(item, Line):
+                out.append("  ".join(format_value(value_of(deck, s)) for s in item.fields))
+            elif isinstance(item, Vec):
+                vals = get_path(deck, item.path)
+                n = max(int(item.count(deck)), 0)
+                if len(vals) != n:
+                    raise ValueError(f"{item.path} has {len(vals)} values, the deck needs {n}")
+                out.append("  ".join(format_value(item.typ(v)) for v in vals))
+            elif isinstance(item, Rows):
+                for row in get_path(deck, item.path):
+                    vals = []
+                    for s in item.fields:
+                        v = value_of(row, s)
+                        if s.optional and v is None:
+                            break
+                        vals.append(format_value(v))
+                    out.append("  ".join(vals))
+            elif isinstance(item, When):
+                if item.cond(deck):
+                    emit(item.items)
+            elif isinstance(item, Opt):
+                emit(item.items)
+
+    emit(items)
+    return "\n".join(out) + "\n"
+
+
+# =========================================================================== finding a deck
+DECK_NAMES = {"5.1": "dynamics.def", "6.4": "dynluls.def"}
+
+
+def find_deck(dirpath: str | Path) -> tuple[Path, str]:
+    """The deck file of a run directory and its dialect.
+
+    Decision: when both ``dynamics.def`` and ``dynluls.def`` exist, the v5.1
+    ``dynamics.def`` is used (cml-dluls ports v5.1; cli.md names it first) and
+    the choice is logged as a warning.
+    """
+    d = Path(dirpath)
+    v51, v64 = d / DECK_NAMES["5.1"], d / DECK_NAMES["6.4"]
+    if v51.is_file():
+        if v64.is_file():
+            log.warning("%s: both dynamics.def and dynluls.def present; using dynamics.def (v5.1)", d)
+        return v51, "5.1"
+    if v64.is_file():
+        return v64, "6.4"
+    raise InputError(v64, None, f"no deck in {d}: need dynamics.def (v5.1) or dynluls.def (6.4)")
+
+
+def read_deck(dirpath: str | Path = ".") -> Deck:
+    """Read the deck of a run directory (``dynamics.def`` or ``dynluls.def``).
+
+    The deck's ``source`` says which file and dialect were used (also logged).
+    """
+    path, dialect = find_deck(dirpath)
+    log.info("reading %s (%s deck)", path, "v5.1" if dialect == "5.1" else "6.4")
+    if dialect == "5.1":
+        from .deck51 import read_dynamics_def
+        return read_dynamics_def(path)
+    from .deck64 import read_dynluls_def
+    return read_dynluls_def(path)
+
+
+def read_deck_file(path: str | Path) -> Deck:
+    """Read a deck file by name: ``dynamics.def`` -> v5.1, anything else -> 6.4.
+
+    A file with another name is recognised by its content (a v5.1 deck's second
+    record is a ``*`` menu title, a 6.4 deck's third record holds numbers).
+    """
+    p = Path(path)
+    return (_read51 if deck_dialect(p) == "5.1" else _read64)(p)
+
+
+def deck_dialect(path: str | Path) -> str:
+    p = Path(path)
+    if p.name.lower() == "dynamics.def":
+        return "5.1"
+    if p.name.lower() == "dynluls.def":
+        return "6.4"
+    try:
+        lines = p.read_text(errors="replace").splitlines()
+    except OSError as exc:
+        raise InputError(p, None, f"cannot read file: {exc}") from None
+    if len(lines) > 2 and lines[1].lstrip().startswith("*") and lines[2].strip()[:1].isalpha():
+        return "5.1"
+    return "6.4"
+
+
+def _read51(p):
+    from .deck51 import read_dynamics_def
+    return read_dynamics_def(p)
+
+
+def _read64(p):
+    from .deck64 import read_dynluls_def
+    return read_dynluls_def(p)
+
+
+# =========================================================================== comparison helpers
+def leaf_items(obj, prefix: str = "") -> dict[str, Any]:
+    """Flatten a deck (or menu) into ``{path: value}`` (lists of rows flattened too)."""
+    out: dict[str, Any] = {}
+    if is_dataclass(obj):
+        for f in fields(obj):
+            if f.name == "source":
+                continue
+            out.update(leaf_items(getattr(obj, f.name), f"{prefix}{f.name}."))
+        return out
+    if isinstance(obj, list):
+        if obj and (is_dataclass(obj[0]) or isinstance(obj[0], list)):
+            out[prefix.rstrip(".") + ".len"] = len(obj)
+            for k, item in enumerate(obj):
+                sub = leaf_items(item, f"{prefix.rstrip('.')}[{k}].")
+                out.update(sub)
+            return out
+        out[prefix.rstrip(".")] = list(obj)
+        return out
+    out[prefix.rstrip(".")] = obj
+    return out
+
+
+def same_value(a, b) -> bool:
+    """Equality that treats NaN as equal to NaN (round-trip comparisons)."""
+    if isinstance(a, float) and isinstance(b, float) and math.isnan(a) and math.isnan(b):
+        return True
+    if isinstance(a, list) and isinstance(b, list):
+        return len(a) == len(b) and all(same_value(x, y) for x, y in zip(a, b))
+    return a == b
