@@ -1,0 +1,145 @@
+"""Dense linear algebra of the suspension: the legacy Gauss-Jordan inverse and
+the Newmark block factorisation.
+
+Spec: ``legacy-numerics.md`` section 14 (Gauss-Jordan pivot selection of
+``math_utility.f: inverse``, used by the static solves), 9.4 (block
+factorisation of the augmented Newmark matrix), 16 item 17.
+
+The dynamic solves use LAPACK (``scipy.linalg.lu_factor``, partial
+pivoting) instead of the legacy's Doolittle LU without pivoting: the results
+agree to round-off, and the factor of the constant structural block is reused
+for every step (the legacy refactorises the contact blocks every step).
+"""
+from __future__ import annotations
+
+import numpy as np
+import scipy.linalg as sla
+from numba import njit
+
+from ..profiles import NumericsProfile
+
+__all__ = ["gauss_jordan_inverse_legacy", "matvec_sequential", "solve_static", "BlockFactor"]
+
+
+@njit(cache=True, error_model="numpy")
+def gauss_jordan_inverse_legacy(a: np.ndarray) -> np.ndarray:
+    """Inverse by the legacy Gauss-Jordan elimination with its pivot rule.
+
+    Pivot search for step i: scan rows i..N (outer) and **all** columns 1..N
+    (inner) and take an element whenever ``|value| > big``, where ``big`` is
+    then set to the element **with its sign** (defect 17: after a negative
+    pick the very next scanned element is taken).  If nothing qualifies, the
+    previous step's pivot position is reused.  Rows i and i_br are swapped in
+    the matrix and the inverse, columns i and i_bc in the matrix only; the
+    pivot row is normalised, every other row eliminated (full rows); at the
+    end the rows of the inverse are swapped back in reverse order.
+    """
+    n = a.shape[0]
+    m = a.copy()
+    inv = np.eye(n)
+    bclist = np.zeros(n, dtype=np.int64)
+    br = 0
+    bc = 0
+    for i in range(n):
+        big = 0.0
+        for j in range(i, n):
+            for k in range(n):
+                if abs(m[j, k]) > big:
+                    big = m[j, k]
+                    br = j
+                    bc = k
+        bclist[i] = bc
+        if br != i:
+            for j in range(n):
+                tmp = m[i, j]
+                m[i, j] = m[br, j]
+                m[br, j] = tmp
+                tmp = inv[i, j]
+                inv[i, j] = inv[br, j]
+                inv[br, j] = tmp
+        if bc != i:
+            for j in range(n):
+                tmp = m[j, i]
+                m[j, i] = m[j, bc]
+                m[j, bc] = tmp
+        piv = m[i, i]
+        for j in range(n):
+            m[i, j] = m[i, j] / piv
+            inv[i, j] = inv[i, j] / piv
+        for j in range(n):
+            if j != i:
+                fac = m[j, i]
+                for k in range(n):
+                    m[j, k] = m[j, k] - fac * m[i, k]
+                    inv[j, k] = inv[j, k] - fac * inv[i, k]
+    for i in range(n - 1, -1, -1):
+        c = bclist[i]
+        if c != i:
+            for j in range(n):
+                tmp = inv[i, j]
+                inv[i, j] = inv[c, j]
+                inv[c, j] = tmp
+    return inv
+
+
+@njit(cache=True, error_model="numpy")
+def matvec_sequential(a: np.ndarray, x: np.ndarray) -> np.ndarray:
+    """y_i = sum_k a_ik x_k accumulated in index order (``math_utility.f: mult``)."""
+    n = a.shape[0]
+    y = np.empty(n)
+    for i in range(n):
+        s = 0.0
+        for k in range(a.shape[1]):
+            s = s + a[i, k] * x[k]
+        y[i] = s
+    return y
+
+
+def solve_static(a: np.ndarray, f: np.ndarray, profile: NumericsProfile) -> np.ndarray:
+    """Solve a static suspension system ``a x = f`` (sections 9.2, 9.3).
+
+    Legacy (``profile.gauss_jordan_signed_pivot``): explicit inverse by
+    :func:`gauss_jordan_inverse_legacy` times f in index order, bit for bit
+    the legacy arithmetic.  Corrected: LAPACK ``gesv`` (partial pivoting).
+    """
+    a = np.ascontiguousarray(a, dtype=float)
+    f = np.ascontiguousarray(f, dtype=float)
+    if profile.gauss_jordan_signed_pivot:
+        return matvec_sequential(gauss_jordan_inverse_legacy(a), f)
+    return np.linalg.solve(a, f)
+
+
+class BlockFactor:
+    """Factors of the augmented Newmark matrix ``[[A11, A12], [A21, A22]]``.
+
+    A11 (structural, n x n) is factored once per time-step size and shared
+    (``a11_lu``); per contact/ramp status only the small Schur complement
+    ``S = A22 - A21 A11^-1 A12`` ((N - n) square) is formed and factored
+    (section 9.4).  :meth:`solve` returns the solution of the full system.
+    """
+
+    def __init__(self, a_full: np.ndarray, n: int, a11_lu):
+        self.n = n
+        self.N = a_full.shape[0]
+        self.a11_lu = a11_lu
+        if self.N > n:
+            a12 = a_full[:n, n:]
+            self.a21 = np.ascontiguousarray(a_full[n:, :n])
+            self.w = sla.lu_solve(a11_lu, a12)
+            s = a_full[n:, n:] - self.a21 @ self.w
+            self.s_lu = sla.lu_factor(s, check_finite=False)
+        else:
+            self.a21 = None
+            self.w = None
+            self.s_lu = None
+
+    def solve(self, f: np.ndarray) -> np.ndarray:
+        n = self.n
+        y = sla.lu_solve(self.a11_lu, f[:n], check_finite=False)
+        if self.s_lu is None:
+            return y
+        a2 = sla.lu_solve(self.s_lu, f[n:] - self.a21 @ y, check_finite=False)
+        out = np.empty(self.N)
+        out[:n] = y - self.w @ a2
+        out[n:] = a2
+        return out
