@@ -1,8 +1,8 @@
 """Clearance of the film from recesses and slider attitude (``grid.f: gethx``, ``get_toth``).
 
 Inputs are the node/face recesses of the slider on the grid (§4.2-§4.3, produced by
-the geometry layer, ``gethx1``): any object with attributes ``hxy`` (nodes), ``hyd``,
-``hyu``, ``eta`` (west faces), ``hxl``, ``hxr``, ``zta`` (south faces) in the layout of
+the geometry layer, ``gethx1``): the node array ``hxy`` and any object with attributes
+``hyd``, ``hyu``, ``eta`` (west faces), ``hxl``, ``hxr``, ``zta`` (south faces) in the layout of
 :mod:`.discretisation`, units of h_m.  The reference plane (§3)
 z(x, y) = hmin − hx0·(1 − x) + hy·(y − yl/2) is added at the face mid-points and at the
 nodes (§4.4); the optional disk floor minus slider roughness (``hfloor − hsad`` at the
@@ -22,9 +22,9 @@ from .reynolds import Clearance
 
 @dataclass
 class FaceRecess:
-    """Node and face recesses (units of h_m), layout of :mod:`.discretisation`."""
+    """Face recesses (units of h_m), layout of :mod:`.discretisation` (the fields of
+    ``cml_dluls.geometry.recess.FaceRecesses``, which may be passed instead)."""
 
-    hxy: np.ndarray
     hyd: np.ndarray
     hyu: np.ndarray
     eta: np.ndarray
@@ -57,10 +57,13 @@ def _plane(att: Attitude, xv, yv, yl):
     return (att.hmin - att.hx0 * (1.0 - xv)) + att.hy * (yv - 0.5 * yl)
 
 
-def film_clearance(recess, x: np.ndarray, y: np.ndarray, att: Attitude, yl: float,
+def film_clearance(hxy: np.ndarray, recess, x: np.ndarray, y: np.ndarray, att: Attitude,
+                   yl: float,
                    floor: Optional[np.ndarray] = None,
                    profile: NumericsProfile = CORRECTED) -> Clearance:
     """Node and face clearances for attitude ``att`` (``gethx`` + floor of ``get_toth``).
+
+    ``hxy`` (nx, ny) node recesses, ``recess`` the face recesses (:class:`FaceRecess`).
 
     ``floor`` (nx, ny) is hfloor − hsad at the nodes (units of h_m) or None.  Boundary
     nodes receive the floor only when ``profile.boundary_nodes_without_floor`` is off
@@ -76,7 +79,7 @@ def film_clearance(recess, x: np.ndarray, y: np.ndarray, att: Attitude, yl: floa
     delx[1:-1] = (x[2:] - x[:-2]) / 2.0
     dely[1:-1] = (y[2:] - y[:-2]) / 2.0
 
-    h = np.asarray(recess.hxy, float) + _plane(att, x[:, None], y[None, :], yl)
+    h = np.asarray(hxy, float) + _plane(att, x[:, None], y[None, :], yl)
     # south faces: x at the CV centre of the face, y = y_{j-1/2}; i = 1..nx-2, j = 1..ny-1
     hxl = np.zeros((nx, ny))
     hxr = np.zeros((nx, ny))
