@@ -15,7 +15,8 @@ from conftest import LEGACY_CASES, ORACLE
 from cml_dluls.errors import InputError
 from cml_dluls.geometry.adaptive import (adapt_axis, adaptive_grid, gradient_density, interp1,
                                          interp2, uniform_samples)
-from cml_dluls.geometry.grid import (Grid, GridControls, build_grid, grid_size, old_grid,
+from cml_dluls.geometry.grid import (Grid, GridControls, build_grid, controls_from_geometry,
+                                     grid_size, old_grid,
                                      read_old_grid, round_grid_size, sectioned_axis,
                                      sectioned_grid, snap_axis, snap_controls, snap_grid,
                                      sort_dedup)
@@ -67,28 +68,43 @@ def deck_grid_values(deck):
                 decay=decay, ipmax=ipmax)
 
 
-def rail_vertices_minimal(path):
-    """Rail vertices (file units) and xt from rail.dat, minimal parse for the tests."""
-    f = ListDirectedFile(path)
-    for _ in range(3):
+def deck_run_values(deck):
+    """Operating point, attitude, solution control and air values of dynluls.def (minimal)."""
+    f = ListDirectedFile(deck)
+    v = {}
+    f.skip()
+    f.skip()
+    v["xl"], v["yl"], v["xg"], _yg, _zg = f.read(["xl", "yl", "xg", "yg", "zg"])
+    f.skip()
+    f.read(["f0", "xf0", "yf0"])
+    f.skip()
+    v["halt"], v["rpm"], _dt, _tf = f.read(["halt", "rpm", "dt", "tf"])
+    f.skip()
+    v["ra"], v["ra_if"], v["ra_of"] = f.read(["ra", "ra_if", "ra_of"])
+    f.skip()
+    f.skip()
+    v["iact"], v["xact"], v["dact"], v["vact"], v["skew"] = f.read(
+        [("iact", int), "xact", "dact", "vact", "skew"])
+    f.skip()
+    f.skip()
+    v["hm"], v["pitch"], v["roll"], _xd, _yd, _za = f.read(["hm", "hp", "hs", "xd", "yd", "za"])
+    f.skip()
+    f.skip()
+    v["iqpo"], v["akmax"], _emax, v["idisc"] = f.read([("iqpo", int), "akmax", "emax",
+                                                       ("idisc", int)])
+    while not f.peek().startswith("*** Air"):
         f.skip()
-    nr, nw = f.read([("num_rails", int), ("num_walls", int)])
-    rails = []
-    for _ in range(nr):
-        npn, ist = f.read([("npoints", int), ("istep", int)])
-        xs, ys = [], []
-        for _ in range(npn):
-            vx, vy, _w = f.read([("x", float), ("y", float), ("iw", int)])
-            xs.append(vx)
-            ys.append(vy)
-        f.read([("h", float)] * (3 if ist == 0 else 1))
-        rails.append((np.array(xs), np.array(ys)))
-    nwp = f.read([("nw", int)] * nw) if nw > 0 else []
-    for k in range(nw):
-        f.read([("w", float)] * nwp[k])
-        f.read([("w", float)] * nwp[k])
-    xt, _ht, _reb = f.read(["xt", "ht", "rebase"])
-    return rails, xt
+    f.skip()
+    f.skip()
+    v["p0"], v["mfp"], v["amu"], _tc = f.read(["p0", "mfp", "amu", "temp"])
+    return v
+
+
+def case_geometry(case, yl, xl, profile=LEGACY):
+    from cml_dluls.geometry.rails import prepare_geometry
+    from cml_dluls.io.rail import read_rail
+
+    return prepare_geometry(read_rail(case / "rail.dat"), xl=xl, yl=yl, profile=profile)
 
 
 def case_controls(case):
@@ -99,11 +115,49 @@ def case_controls(case):
 
     deck = Deck()
     deck.__dict__.update(d)
-    rails, xt = rail_vertices_minimal(case / "rail.dat")
-    xl = d["xl"]
-    c = GridControls.from_deck(deck, xt=xt / xl)
-    verts = [(rx / xl, ry / xl) for rx, ry in rails]
-    return c, snap_controls(verts, c.yl, c.xt)
+    geom = case_geometry(case, d["yl"], d["xl"])
+    c = GridControls.from_deck(deck, xt=geom.xt)
+    return c, controls_from_geometry(geom, yl=c.yl)
+
+
+def steady_solver_for(case, profile=LEGACY):
+    """The legacy pre-processing steady solve (reyneq(1) at t = 0 for the deck attitude),
+    assembled from the FV solver, the recess kernels and the bearing numbers; the
+    conversions are those of init.f: initws (legacy-numerics 2, 3)."""
+    from cml_dluls.airbearing.bearing import BearingConditions, calc_bearing_number
+    from cml_dluls.airbearing.flow_factors import FlowModel
+    from cml_dluls.airbearing.fv.reynolds import Clearance, ReynoldsSettings, ReynoldsSolver
+    from cml_dluls.geometry.recess import add_attitude, face_recesses, node_recess
+
+    v = deck_run_values(case / "dynluls.def")
+    assert abs(v["halt"]) <= 1          # sea level: p0, mfp, viscosity as given
+    geom = case_geometry(case, v["yl"], v["xl"], profile)
+    hm = 1.0e-8
+    hmin, hx0, hy = v["hm"] / 1.0e-08, -v["pitch"] * v["xl"] / hm, -v["roll"] * v["xl"] / hm
+    twopi = 8.0 * math.atan(1.0)
+    bc = BearingConditions(omega=twopi * v["rpm"] / 60.0, ra=v["ra"],
+                           ske=twopi * (-v["skew"]) / 360.0, xg=v["xg"], yl=v["yl"],
+                           xl=v["xl"], amu=v["amu"], p0=v["p0"], hm=hm, iact=v["iact"],
+                           xact=v["xact"], dact=v["dact"], vact=v["vact"], ra_if=v["ra_if"],
+                           ra_of=v["ra_of"])
+    settings = ReynoldsSettings(flow=FlowModel.from_mean_free_path(v["iqpo"], v["mfp"], hm),
+                                idisc=v["idisc"], akmax=v["akmax"], solver="legacy",
+                                profile=profile)
+    calls = []
+
+    def solve(grid, p0):
+        node = node_recess(geom, grid.x, grid.y)
+        faces = face_recesses(geom, grid.x, grid.y)
+        sp = add_attitude(node, faces, grid.x, grid.y, v["yl"], hmin, hx0, hy)
+        clr = Clearance(sp.hnew, sp.hydnew, sp.hyunew, faces.eta, sp.hxlnew, sp.hxrnew,
+                        faces.zta)
+        bn = calc_bearing_number(grid.x, grid.y, bc)
+        res = ReynoldsSolver(grid.x, grid.y, settings).steady(clr, bn.bx, bn.by, p0)
+        calls.append(res)
+        return res.p
+
+    solve.calls = calls
+    return solve
 
 
 # ---------------------------------------------------------------- 5.1 size rules
@@ -451,3 +505,37 @@ def test_build_grid_without_adaptation_is_sectioned_and_snapped():
     ctrl = (np.array([0.33]), np.array([]))
     b = build_grid(GridControls(nx=40, ny=34, yl=0.8), ctrl)
     assert b.grid.nx == 34 and 0.33 in b.grid.x and b.pressure_guess is None
+
+
+# ---------------------------------------------------------------- acceptance 2: full pipeline
+ADAPTIVE_CASES = [c for c in ALL_CASES if deck_grid_values(c / "dynluls.def")["iadapt"] == 1]
+
+
+def _check_pipeline_against_legacy(case):
+    from cml_dluls.io.fortran_format import format_e
+
+    c, ctrl = case_controls(case)
+    solve = steady_solver_for(case)
+    b = build_grid(c, ctrl, solve, profile=LEGACY)
+    akmax = deck_run_values(case / "dynluls.def")["akmax"]
+    assert len(solve.calls) == 1 and solve.calls[0].residual < akmax   # one solve, converged
+    for arr, name in ((b.grid.x, "x.dat"), (b.grid.y, "y.dat")):
+        expected = np.loadtxt(case / "expected-legacy" / name)
+        assert arr.shape == expected.shape
+        assert np.abs(arr - expected).max() < 1e-9
+        # stronger: the E16.9 text the legacy wrote, digit for digit
+        tokens = (case / "expected-legacy" / name).read_text().split()
+        assert [format_e(v, 16, 9).strip() for v in arr] == tokens
+
+
+def test_pipeline_matches_legacy_grid_load():
+    """Acceptance 2, fast version: sectioned -> snapped -> legacy steady solve -> adapted ->
+    snapped equals oracle/load's legacy x.dat/y.dat digit for digit."""
+    _check_pipeline_against_legacy(ORACLE / "load")
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("case", ADAPTIVE_CASES, ids=lambda p: f"{p.parent.name}/{p.name}")
+def test_pipeline_matches_legacy_grid_all_cases(case):
+    """Acceptance 2 for every adaptive case of the oracle and the legacy cases."""
+    _check_pipeline_against_legacy(case)

@@ -283,6 +283,19 @@ def snap_controls(vertices: Sequence[tuple[Sequence[float], Sequence[float]]],
     return xc, yc
 
 
+def controls_from_geometry(geom, yl: Optional[float] = None) -> tuple[np.ndarray, np.ndarray]:
+    """Snapping controls from a prepared rail geometry
+    (:class:`cml_dluls.geometry.rails.SliderGeometry`: fields ``npts``, ``xr``, ``yr``
+    normalised and after colinear removal, ``xt`` normalised, ``yl``).
+
+    ``yl`` overrides the geometry's width: the legacy snaps with the deck's
+    ``yl/xl``, which the geometry should carry as well.
+    """
+    verts = [(np.asarray(geom.xr[k, :int(n)]), np.asarray(geom.yr[k, :int(n)]))
+             for k, n in enumerate(np.asarray(geom.npts))]
+    return snap_controls(verts, float(geom.yl if yl is None else yl), float(geom.xt))
+
+
 @njit(cache=True, error_model="numpy")
 def _snap_axis(x0, ctrl, end):
     n = x0.shape[0]
