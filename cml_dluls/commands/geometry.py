@@ -1,12 +1,118 @@
-"""`cml-dluls geometry` (see ../shared/spec/cli.md). Not implemented yet."""
+"""``cml-dluls geometry [DIR] --nx N --ny N [--uniform] --out FILE`` (spec: cli.md).
+
+Samples the slider recess of ``DIR/rail.dat`` on a grid and writes it in the
+layout of CML Air's geometry output (``geom.dat`` of an ``isolv = 2`` run): one
+line per y node, one value per x node, ``-recess`` in metres (crown, camber,
+twist included, no attitude), format ``e23.15``.
+
+Grid:
+
+* ``--uniform``: CML Air's uniform grid (``get_grids`` with one section of ratio 1),
+  nx x ny nodes over 0..1 and 0..W/L;
+* otherwise the sectioned grid of ``DIR/run.dat`` (grid-control section: nsx, nsy,
+  isymm, section ends, indices and ratios), as CML Air builds it before any
+  adaptation (``grid.f90: get_grids``); ``--nx``/``--ny`` default to run.dat's values.
+
+The sizes are used as given (decision: CML Air would round them to 16k+1; a
+sampling tool should not change the requested grid).
+
+``--variant`` selects the recess rules (rail-dat.md section 6):
+``cmlair`` (default; the quick solver: taper applied, boundary nodes sampled 1e-8
+inside, CML Air's colinear removal, height scale = run.dat hm floored at 5 nm),
+``legacy`` (the dynamic code's ``pointrecess`` at the exact nodes: no taper,
+legacy colinear scan, hm = 10 nm) or ``corrected`` (exact nodes, taper applied,
+complete colinear removal).
+"""
 from __future__ import annotations
 
-from ..errors import NotImplementedYet
+from pathlib import Path
+
+import numpy as np
+
+from ..errors import InputError, log
+
+__all__ = ["add_arguments", "run", "sample_geometry"]
 
 
 def add_arguments(parser):
-    parser.add_argument("rest", nargs="*", help="arguments (command not implemented yet)")
+    parser.add_argument("dir", nargs="?", default=".", help="run directory holding rail.dat (default: .)")
+    parser.add_argument("--nx", type=int, default=None, help="number of x nodes")
+    parser.add_argument("--ny", type=int, default=None, help="number of y nodes")
+    parser.add_argument("--uniform", action="store_true", help="uniform grid (else run.dat's sections)")
+    parser.add_argument("--out", required=True, help="output file (geom.dat layout)")
+    parser.add_argument("--variant", choices=("cmlair", "legacy", "corrected"), default="cmlair",
+                        help="recess rules: CML Air quick solver (default), dynamic legacy code, corrected")
+    parser.add_argument("--grid-dir", default=None,
+                        help="also write x.dat and y.dat (CML Air format) into this directory")
+
+
+def sample_geometry(rail, nx: int, ny: int, *, variant: str = "cmlair", run=None,
+                    uniform: bool = True):
+    """Grid and sampled recess (m, positive away from the disk) for ``rail``.
+
+    Returns ``(x, y, recess)`` with ``x``/``y`` normalised by the slider length and
+    ``recess[i, j]`` in metres.  ``run`` (a :class:`~cml_dluls.io.rundat.RunDat`) gives
+    the height scale and, unless ``uniform``, the grid sections.
+    """
+    from ..geometry.cmlair import cmlair_height_scale, cmlair_node_recess, cmlair_section_grid
+    from ..geometry.rails import CMLAIR_OPTIONS, LEGACY_HM, GeometryOptions, prepare_geometry
+    from ..geometry.recess import node_recess
+
+    if variant == "cmlair":
+        hm = cmlair_height_scale(run.hm) if run is not None else LEGACY_HM
+        geom = prepare_geometry(rail, hm=hm, options=CMLAIR_OPTIONS)
+    elif variant == "legacy":
+        geom = prepare_geometry(rail, hm=LEGACY_HM, options=GeometryOptions("legacy", False))
+    elif variant == "corrected":
+        geom = prepare_geometry(rail, hm=LEGACY_HM, options=GeometryOptions("all", True))
+    else:
+        raise ValueError(f"unknown variant {variant!r}")
+    xl, yl = geom.xl, geom.yl
+    if uniform:
+        x = cmlair_section_grid(nx, 1.0)
+        y = cmlair_section_grid(ny, yl)
+    else:
+        where = run.path or "run.dat"
+        try:
+            x = cmlair_section_grid(nx, 1.0, [v / xl for v in run.xnt], run.nxt, run.dxr)
+            y = cmlair_section_grid(ny, yl, [v / xl for v in run.ynt], run.nyt, run.dyr,
+                                    symmetric=run.isymm == 1)
+        except ValueError as exc:
+            raise InputError(where, None, f"grid sections: {exc}", "nxt") from None
+    if variant == "cmlair":
+        h = cmlair_node_recess(geom, x, y)
+    else:
+        h = node_recess(geom, x, y)
+    return x, y, h * geom.hm
 
 
 def run(args) -> int:
-    raise NotImplementedYet("cml-dluls geometry")
+    from ..io.grid_files import write_geometry_file, write_grid_files
+    from ..io.rail import read_rail
+    from ..io.rundat import read_run_dat
+
+    d = Path(args.dir)
+    rail = read_rail(d / "rail.dat")
+    run_path = d / "run.dat"
+    rd = read_run_dat(run_path) if run_path.is_file() else None
+    if not args.uniform and rd is None:
+        raise InputError(run_path, None, "no run.dat to take the grid sections from "
+                         "(use --uniform for a uniform grid)", "nsx")
+    nx = args.nx if args.nx is not None else (rd.nx if rd is not None else None)
+    ny = args.ny if args.ny is not None else (rd.ny if rd is not None else None)
+    if nx is None or ny is None:
+        raise InputError(None, None, "--nx and --ny are required without run.dat", "nx")
+    for name, n in (("nx", nx), ("ny", ny)):
+        if n < 2:
+            raise InputError(None, None, f"--{name} must be at least 2, got {n}", name)
+    x, y, r = sample_geometry(rail, nx, ny, variant=args.variant, run=rd, uniform=args.uniform)
+    write_geometry_file(args.out, -r)
+    if args.grid_dir:
+        gd = Path(args.grid_dir)
+        try:
+            gd.mkdir(parents=True, exist_ok=True)
+        except OSError as exc:
+            raise InputError(gd, None, f"cannot create the grid directory: {exc}") from None
+        write_grid_files(gd, x, y, style="cmlair")
+    log.info("geometry: %d x %d nodes written to %s", nx, ny, args.out)
+    return 0

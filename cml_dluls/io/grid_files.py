@@ -10,7 +10,7 @@ and defect [20]; CML Air writes x.dat/y.dat/geom.dat as ``10000e23.15``
 * Size rules (legacy-numerics 5.1): the dynamic code reads exactly the deck's nx
   and ny values, **without checking** that they have the 16n+1/16n+2 form
   (defect [20]); the 16n+1 midpoint insertion is done by
-  :func:`cml_dluls.geometry.oldgrid.legacy_old_grid`, not here.  This reader
+  :func:`cml_dluls.geometry.grid.old_grid`, not here.  This reader
   rejects files with fewer values than asked for (the legacy would fail or read
   garbage) and, unless ``allow_extra``, files with more (usually an nx/ny that does
   not match the file), and non-finite values.
@@ -23,39 +23,11 @@ from pathlib import Path
 import numpy as np
 
 from ..errors import InputError
+from .fortran_format import fortran_format
 from .listdirected import ListDirectedFile, _tokenize_record, parse_fortran_float
 
-__all__ = ["read_grid_file", "read_grid_files", "write_grid_files", "format_fortran_e",
+__all__ = ["read_grid_file", "read_grid_files", "write_grid_files",
            "write_geometry_file", "read_geometry_file"]
-
-
-def format_fortran_e(value: float, width: int, digits: int) -> str:
-    """Render ``value`` as Fortran ``Ew.d`` (gfortran style ``0.ddddE+xx``, right-aligned).
-
-    Three-digit exponents drop the letter (``0.1000-100``), as gfortran does.
-    """
-    v = float(value)
-    if math.isnan(v):
-        return "NaN".rjust(width)
-    if math.isinf(v):
-        return ("Infinity" if v > 0 else "-Infinity").rjust(width)
-    if v == 0.0:
-        mant, exp = "0." + "0" * digits, 0
-        sign = "-" if math.copysign(1.0, v) < 0 else ""
-    else:
-        sign = "-" if v < 0 else ""
-        s = f"{abs(v):.{digits - 1}e}"          # d.ddd e±xx, correctly rounded
-        m, e = s.split("e")
-        mant = "0." + m.replace(".", "")
-        exp = int(e) + 1
-    if abs(exp) <= 99:
-        es = f"E{'+' if exp >= 0 else '-'}{abs(exp):02d}"
-    else:
-        es = f"{'+' if exp >= 0 else '-'}{abs(exp):03d}"
-    text = sign + mant + es
-    if len(text) > width:
-        return "*" * width
-    return text.rjust(width)
 
 
 def read_grid_file(path: str | Path, n: int, what: str = "x", allow_extra: bool = False) -> np.ndarray:
@@ -100,7 +72,7 @@ def read_grid_files(dirpath: str | Path, nx: int, ny: int, allow_extra: bool = F
 
     Returns the normalised coordinates (x/L, y/L) as float arrays.  The 16n+1
     midpoint rule of the legacy is applied separately
-    (:func:`cml_dluls.geometry.oldgrid.legacy_old_grid`).
+    (:func:`cml_dluls.geometry.grid.old_grid`).
     """
     d = Path(dirpath)
     return (read_grid_file(d / "x.dat", nx, "x", allow_extra),
@@ -108,10 +80,10 @@ def read_grid_files(dirpath: str | Path, nx: int, ny: int, allow_extra: bool = F
 
 
 def _line(values, style: str) -> str:
-    if style == "legacy":   # 1500(E16.9,3X)
-        return "".join(format_fortran_e(v, 16, 9) + "   " for v in values)
+    if style == "legacy":   # 1500(E16.9,3X); no trailing blanks (gfortran)
+        return fortran_format("(1500(E16.9,3X))").write([float(v) for v in values])
     if style == "cmlair":   # 10000e23.15
-        return "".join(format_fortran_e(v, 23, 15) for v in values)
+        return fortran_format("(10000E23.15)").write([float(v) for v in values])
     if style == "exact":
         return "  ".join(repr(float(v)) for v in values)
     raise ValueError(f"unknown grid file style {style!r} (legacy, cmlair, exact)")
