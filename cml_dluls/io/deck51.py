@@ -33,6 +33,8 @@ Mapping onto :class:`~cml_dluls.io.deck.Deck` (6.4 units), decisions marked:
 * ``I_ey, I_ydst`` are ``eyoung, ydst`` (Poisson ratio defaults to 0.3,
   friction to 0: the :class:`~cml_dluls.io.deck.Contact` defaults).
 * Shock: acceleration along +z, so the deck direction is (0, 0, 1).
+* Actuator: no track-accessing menu; ``iact = 1`` turns at the constant
+  velocity ``vact`` (6.4 rows ``0 0`` / ``1 0``), ``iact = 0`` has no table.
 * ``ra`` only: the flyable-radius limits default to "no limit" (0, inf).
 * The ``*** Disk modeling`` menu goes to :class:`~cml_dluls.io.deck.DiskV51`
   (no 6.4 equivalent; the 6.4 disk model stays off).
@@ -47,7 +49,7 @@ import re
 from pathlib import Path
 
 from ..errors import InputError
-from .deck import (GAP_FROM_COORDS, MAX_CONTACT_ELEMENTS, MAX_GRID_POINTS, MAX_GRID_SECTIONS,
+from .deck import (GAP_FROM_COORDS, AccelPoint, MAX_CONTACT_ELEMENTS, MAX_GRID_POINTS, MAX_GRID_SECTIONS,
                    ContactElement, ContactZone, Deck, DiskStation, F, H, Line, Opt, RampPoint, Rows, Title,
                    Vec, leaf_items, log, read_layout, same_value, write_layout)
 
@@ -184,8 +186,29 @@ def _post_read(deck: Deck, scratch: dict) -> None:
         deck.contact.zones = [ContactZone(rsikm=asp["sigma"], ceta=asp["eta"], rasper=asp["rasp"],
                                           rcts=WHOLE_DISK[0], rcte=WHOLE_DISK[1], gldht=asp["gldht"])]
     deck.shock.sx, deck.shock.sy, deck.shock.sz = 0.0, 0.0, 1.0
+    deck.track_access.points = _v51_motion_rows(deck.actuator.iact)
     for what in src.defaults:
         log.info("%s: %s", src.name, what)
+
+
+def _v51_motion_rows(iact: int) -> list:
+    """Actuator-acceleration rows a v5.1 deck implies.
+
+    Decision: v5.1 has no track-accessing menu; with ``iact = 1`` the actuator
+    turns at the constant angular velocity ``vact`` (the load/unload runs of the
+    manual), which 6.4 expresses by the rows ``0 0`` and ``1 0``
+    (legacy-inputs.md 1.9: nap <= 1 would disable the motion); with ``iact = 0``
+    there is no table.
+    """
+    return [AccelPoint(0.0, 0.0), AccelPoint(1.0, 0.0)] if iact == 1 else []
+
+
+def actuator_motion(deck: Deck) -> str:
+    """How the actuator moves: ``"none"`` (nap <= 1), ``"constant"`` (all aact 0) or ``"profile"``."""
+    pts = deck.track_access.points
+    if len(pts) <= 1:
+        return "none"
+    return "constant" if all(p.aact == 0.0 for p in pts) else "profile"
 
 
 def _zone_for_v51(deck: Deck) -> tuple[ContactZone | None, list[str]]:
@@ -224,6 +247,12 @@ def _v51_copy(deck: Deck) -> tuple[Deck, dict, list[str]]:
     s = d.shock
     if not (s.sx == 0.0 and s.sy == 0.0 and s.sz > 0.0):
         lost.append(f"shock direction ({s.sx!r}, {s.sy!r}, {s.sz!r}): v5.1 shocks act along +z")
+    motion = actuator_motion(d)
+    implied = "constant" if d.actuator.iact == 1 else "none"
+    if motion != implied:
+        n = len(d.track_access.points)
+        lost.append(f"actuator motion: iact = {d.actuator.iact} with {n} acceleration row(s) ({motion}); "
+                    f"v5.1 implies {'constant velocity vact' if implied == 'constant' else 'no motion'}")
     return d, scratch, lost
 
 
@@ -259,7 +288,8 @@ V51_PATHS = frozenset(_layout_patterns(LAYOUT_51))
 V51_MAPPED = frozenset({"contact.zones.len", "contact.zones[*].rsikm", "contact.zones[*].ceta",
                         "contact.zones[*].rasper", "contact.zones[*].rcts", "contact.zones[*].rcte",
                         "contact.zones[*].gldht", "shock.sx", "shock.sy", "shock.sz",
-                        "problem.xf0", "problem.yf0"})
+                        "problem.xf0", "problem.yf0",
+                        "track_access.points.len", "track_access.points[*].t", "track_access.points[*].aact"})
 
 
 def held_view(deck: Deck) -> dict:
@@ -274,6 +304,7 @@ def held_view(deck: Deck) -> dict:
     view["contact.zone"] = None if zone is None else (zone.rsikm, zone.ceta, zone.rasper, zone.gldht)
     s = deck.shock
     view["shock.direction_is_z"] = (s.sx == 0.0 and s.sy == 0.0 and s.sz > 0.0)
+    view["actuator.motion"] = actuator_motion(deck)
     return view
 
 
