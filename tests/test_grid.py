@@ -20,7 +20,7 @@ from cml_dluls.geometry.grid import (Grid, GridControls, build_grid, controls_fr
                                      read_old_grid, round_grid_size, sectioned_axis,
                                      sectioned_grid, snap_axis, snap_controls, snap_grid,
                                      sort_dedup)
-from cml_dluls.io.listdirected import ListDirectedFile
+from cml_dluls.io.deck import read_deck
 from cml_dluls.profiles import CORRECTED, LEGACY
 
 ALL_CASES = sorted(p for p in list(ORACLE.iterdir()) + list(LEGACY_CASES.iterdir())
@@ -28,76 +28,8 @@ ALL_CASES = sorted(p for p in list(ORACLE.iterdir()) + list(LEGACY_CASES.iterdir
 
 
 # ---------------------------------------------------------------- test helpers
-def deck_grid_values(deck):
-    """The handful of dynluls.def values the grid needs (until the deck reader lands)."""
-    f = ListDirectedFile(deck)
-
-    def values(name, typ, count):
-        # a READ with an empty implied-do list still consumes one record
-        if count <= 0:
-            f.skip()
-            return []
-        return f.read([(name, typ)] * count)
-
-    f.skip()
-    f.skip()
-    xl, yl = f.read([("xl", float), ("yl", float)])
-    while not f.peek().startswith("*** Grid control"):
-        f.skip()
-    f.skip()
-    f.skip()
-    iadapt, isym, iold, nx, ny, nsx, nsy = f.read([(n, int) for n in
-                                                    ("iadapt", "isymmetry", "ioldgrid", "nx", "ny",
-                                                     "nsx", "nsy")])
-    f.skip()
-    xnt = values("xnt", float, nsx - 1)
-    f.skip()
-    nxt = values("nxt", int, nsx - 1)
-    f.skip()
-    dxr = f.read([("dxr", float)] * nsx)
-    f.skip()
-    ynt = values("ynt", float, nsy - 1)
-    f.skip()
-    nyt = values("nyt", int, nsy - 1)
-    f.skip()
-    dyr = f.read([("dyr", float)] * nsy)
-    f.skip()
-    difmax, decay, ipmax = f.read([("difmax", float), ("decay", float), ("ipmax", int)])
-    return dict(xl=xl, yl=yl, iadapt=iadapt, isymmetry=isym, ioldgrid=iold, nx=nx, ny=ny,
-                xnt=xnt, nxt=nxt, dxr=dxr, ynt=ynt, nyt=nyt, dyr=dyr, difmax=difmax,
-                decay=decay, ipmax=ipmax)
-
-
-def deck_run_values(deck):
-    """Operating point, attitude, solution control and air values of dynluls.def (minimal)."""
-    f = ListDirectedFile(deck)
-    v = {}
-    f.skip()
-    f.skip()
-    v["xl"], v["yl"], v["xg"], _yg, _zg = f.read(["xl", "yl", "xg", "yg", "zg"])
-    f.skip()
-    f.read(["f0", "xf0", "yf0"])
-    f.skip()
-    v["halt"], v["rpm"], _dt, _tf = f.read(["halt", "rpm", "dt", "tf"])
-    f.skip()
-    v["ra"], v["ra_if"], v["ra_of"] = f.read(["ra", "ra_if", "ra_of"])
-    f.skip()
-    f.skip()
-    v["iact"], v["xact"], v["dact"], v["vact"], v["skew"] = f.read(
-        [("iact", int), "xact", "dact", "vact", "skew"])
-    f.skip()
-    f.skip()
-    v["hm"], v["pitch"], v["roll"], _xd, _yd, _za = f.read(["hm", "hp", "hs", "xd", "yd", "za"])
-    f.skip()
-    f.skip()
-    v["iqpo"], v["akmax"], _emax, v["idisc"] = f.read([("iqpo", int), "akmax", "emax",
-                                                       ("idisc", int)])
-    while not f.peek().startswith("*** Air"):
-        f.skip()
-    f.skip()
-    f.skip()
-    v["p0"], v["mfp"], v["amu"], _tc = f.read(["p0", "mfp", "amu", "temp"])
-    return v
+def case_deck(case):
+    return read_deck(case)
 
 
 def case_geometry(case, yl, xl, profile=LEGACY):
@@ -108,14 +40,8 @@ def case_geometry(case, yl, xl, profile=LEGACY):
 
 
 def case_controls(case):
-    d = deck_grid_values(case / "dynluls.def")
-
-    class Deck:
-        pass
-
-    deck = Deck()
-    deck.__dict__.update(d)
-    geom = case_geometry(case, d["yl"], d["xl"])
+    deck = case_deck(case)
+    geom = case_geometry(case, deck.problem.yl, deck.problem.xl)
     c = GridControls.from_deck(deck, xt=geom.xt)
     return c, controls_from_geometry(geom, yl=c.yl)
 
@@ -129,26 +55,29 @@ def steady_solver_for(case, profile=LEGACY):
     from cml_dluls.airbearing.fv.reynolds import Clearance, ReynoldsSettings, ReynoldsSolver
     from cml_dluls.geometry.recess import add_attitude, face_recesses, node_recess
 
-    v = deck_run_values(case / "dynluls.def")
-    assert abs(v["halt"]) <= 1          # sea level: p0, mfp, viscosity as given
-    geom = case_geometry(case, v["yl"], v["xl"], profile)
+    d = case_deck(case)
+    pr, ini = d.problem, d.initial
+    assert abs(pr.halt) <= 1          # sea level: p0, mfp, viscosity as given
+    geom = case_geometry(case, pr.yl, pr.xl, profile)
     hm = 1.0e-8
-    hmin, hx0, hy = v["hm"] / 1.0e-08, -v["pitch"] * v["xl"] / hm, -v["roll"] * v["xl"] / hm
+    hmin, hx0, hy = ini.hm / 1.0e-08, -ini.hp * pr.xl / hm, -ini.hsID * pr.xl / hm
     twopi = 8.0 * math.atan(1.0)
-    bc = BearingConditions(omega=twopi * v["rpm"] / 60.0, ra=v["ra"],
-                           ske=twopi * (-v["skew"]) / 360.0, xg=v["xg"], yl=v["yl"],
-                           xl=v["xl"], amu=v["amu"], p0=v["p0"], hm=hm, iact=v["iact"],
-                           xact=v["xact"], dact=v["dact"], vact=v["vact"], ra_if=v["ra_if"],
-                           ra_of=v["ra_of"])
-    settings = ReynoldsSettings(flow=FlowModel.from_mean_free_path(v["iqpo"], v["mfp"], hm),
-                                idisc=v["idisc"], akmax=v["akmax"], solver="legacy",
+    ac = d.actuator
+    bc = BearingConditions(omega=twopi * pr.rpm / 60.0, ra=pr.ra,
+                           ske=twopi * (-ac.skeID) / 360.0, xg=pr.xg, yl=pr.yl,
+                           xl=pr.xl, amu=d.air.amu0, p0=d.air.p00, hm=hm, iact=ac.iact,
+                           xact=ac.xact, dact=ac.dact, vact=ac.vact, ra_if=pr.ra_if,
+                           ra_of=pr.ra_of)
+    settings = ReynoldsSettings(flow=FlowModel.from_mean_free_path(d.solution.iqpo, d.air.al0, hm),
+                                idisc=d.solution.idisc, akmax=d.solution.akmax, solver="legacy",
                                 profile=profile)
+    yl = pr.yl
     calls = []
 
     def solve(grid, p0):
         node = node_recess(geom, grid.x, grid.y)
         faces = face_recesses(geom, grid.x, grid.y)
-        sp = add_attitude(node, faces, grid.x, grid.y, v["yl"], hmin, hx0, hy)
+        sp = add_attitude(node, faces, grid.x, grid.y, yl, hmin, hx0, hy)
         clr = Clearance(sp.hnew, sp.hydnew, sp.hyunew, faces.eta, sp.hxlnew, sp.hxrnew,
                         faces.zta)
         bn = calc_bearing_number(grid.x, grid.y, bc)
@@ -285,7 +214,7 @@ def test_snap_properties_random():
         assert np.min(np.abs(out - c)) == 0.0
 
 
-@pytest.mark.parametrize("case", [c for c in ALL_CASES if deck_grid_values(c / "dynluls.def")["iadapt"] == 1],
+@pytest.mark.parametrize("case", [c for c in ALL_CASES if case_deck(c).grid.iadapt == 1],
                          ids=lambda p: f"{p.parent.name}/{p.name}")
 def test_oracle_x_grid_contains_every_snapped_rail_vertex(case):
     """The legacy x.dat/y.dat hold every control value when there are at most n - 2 of them
@@ -349,7 +278,7 @@ def test_old_grid_rejects_bad_sizes():
     assert e.value.field == "nx"
 
 
-@pytest.mark.parametrize("case", [c for c in ALL_CASES if deck_grid_values(c / "dynluls.def")["ioldgrid"] == 1],
+@pytest.mark.parametrize("case", [c for c in ALL_CASES if case_deck(c).grid.ioldgrid == 1],
                          ids=lambda p: p.name)
 def test_old_grid_cases_match_legacy_x_y(case):
     """Acceptance 2 for ioldgrid = 1, iadapt = 0 (shock-steady, unload-liftoff): the grid is
@@ -508,23 +437,24 @@ def test_build_grid_without_adaptation_is_sectioned_and_snapped():
 
 
 # ---------------------------------------------------------------- acceptance 2: full pipeline
-ADAPTIVE_CASES = [c for c in ALL_CASES if deck_grid_values(c / "dynluls.def")["iadapt"] == 1]
+ADAPTIVE_CASES = [c for c in ALL_CASES if case_deck(c).grid.iadapt == 1]
 
 
-def _check_pipeline_against_legacy(case):
+def _check_pipeline_against_legacy(case, expected_dir=None):
     from cml_dluls.io.fortran_format import format_e
 
+    expected_dir = expected_dir or case / "expected-legacy"
     c, ctrl = case_controls(case)
     solve = steady_solver_for(case)
     b = build_grid(c, ctrl, solve, profile=LEGACY)
-    akmax = deck_run_values(case / "dynluls.def")["akmax"]
+    akmax = case_deck(case).solution.akmax
     assert len(solve.calls) == 1 and solve.calls[0].residual < akmax   # one solve, converged
     for arr, name in ((b.grid.x, "x.dat"), (b.grid.y, "y.dat")):
-        expected = np.loadtxt(case / "expected-legacy" / name)
+        expected = np.loadtxt(expected_dir / name)
         assert arr.shape == expected.shape
         assert np.abs(arr - expected).max() < 1e-9
         # stronger: the E16.9 text the legacy wrote, digit for digit
-        tokens = (case / "expected-legacy" / name).read_text().split()
+        tokens = (expected_dir / name).read_text().split()
         assert [format_e(v, 16, 9).strip() for v in arr] == tokens
 
 
@@ -539,3 +469,22 @@ def test_pipeline_matches_legacy_grid_load():
 def test_pipeline_matches_legacy_grid_all_cases(case):
     """Acceptance 2 for every adaptive case of the oracle and the legacy cases."""
     _check_pipeline_against_legacy(case)
+
+
+@pytest.mark.slow
+def test_pipeline_v51_deck_matches_steady_98():
+    """steady-98-v51 is steady-98 written as a v5.1 deck; its references are steady-98's."""
+    _check_pipeline_against_legacy(ORACLE / "steady-98-v51", ORACLE / "steady-98" / "expected-legacy")
+
+
+def test_read_old_grid_extra_values(tmp_path):
+    (tmp_path / "x.dat").write_text(" ".join(f"{v:.9E}" for v in np.linspace(0, 1, 19)) + "\n")
+    (tmp_path / "y.dat").write_text("\n".join(f"{v:.9E}" for v in np.linspace(0, 0.8, 18)) + "\n")
+    # legacy: the first nx = 18 values, the rest ignored (the grid then ends before 1)
+    g = read_old_grid(tmp_path / "x.dat", tmp_path / "y.dat", 18, 18, LEGACY)
+    np.testing.assert_allclose(g.x, np.linspace(0, 1, 19)[:18], atol=1e-9)
+    np.testing.assert_allclose(g.y, np.linspace(0, 0.8, 18), atol=1e-9)
+    with pytest.raises(InputError):
+        read_old_grid(tmp_path / "x.dat", tmp_path / "y.dat", 18, 18, CORRECTED)
+    with pytest.raises(InputError):
+        read_old_grid(tmp_path / "x.dat", tmp_path / "y.dat", 18, 34, LEGACY)

@@ -207,15 +207,16 @@ class GridControls:
 
     @classmethod
     def from_deck(cls, deck, *, xt: float = 0.0, xl: Optional[float] = None) -> "GridControls":
-        """Build from any object with the deck's attribute names.
+        """Build from a :class:`cml_dluls.io.deck.Deck` (``deck.grid``, ``deck.problem``) or
+        any flat object with the deck's attribute names (``nx``, ``xnt``, ..., ``xl``, ``yl``).
 
-        ``xnt``/``ynt`` are divided by ``xl`` (``deck.xl`` by default) unless the
-        deck says they are already normalised (attribute ``grid_normalised``).
+        ``xt`` is the normalised taper length (``SliderGeometry.xt``).  ``xnt``/``ynt``
+        (metres in the deck) are divided by ``xl`` as ``norm_rail`` does.
         """
-        g = lambda name, default=None: getattr(deck, name, default)  # noqa: E731
-        length = float(xl if xl is not None else g("xl", 1.0))
-        if g("grid_normalised", False):
-            length = 1.0
+        grid = getattr(deck, "grid", deck)
+        prob = getattr(deck, "problem", deck)
+        g = lambda name, default=None: getattr(grid, name, default)  # noqa: E731
+        length = float(xl if xl is not None else getattr(prob, "xl"))
         # norm_rail: xnt(i) = xnt(i) / xl (a division, kept as such for the rounding)
         xnt = tuple(float(v) / length for v in (g("xnt", ()) or ()))
         ynt = tuple(float(v) / length for v in (g("ynt", ()) or ()))
@@ -226,7 +227,7 @@ class GridControls:
                    ynt=ynt, nyt=tuple(int(v) for v in (g("nyt", ()) or ())),
                    dyr=tuple(float(v) for v in (g("dyr", (1.0,)) or (1.0,))),
                    difmax=float(g("difmax", 100.0)), decay=float(g("decay", 50.0)),
-                   ipmax=int(g("ipmax", 0)), yl=float(g("yl")), xt=float(xt))
+                   ipmax=int(g("ipmax", 0)), yl=float(getattr(prob, "yl")), xt=float(xt))
 
 
 def sectioned_grid(c: GridControls) -> Grid:
@@ -420,13 +421,19 @@ def old_grid(x_values: Sequence[float], y_values: Sequence[float], nx: int, ny: 
 
 def read_old_grid(x_path: str | Path, y_path: str | Path, nx: int, ny: int,
                   profile: NumericsProfile | None = None) -> Grid:
-    """Read ``x.dat``/``y.dat`` list-directed with the deck sizes and apply :func:`old_grid`."""
-    from ..io.listdirected import ListDirectedFile
+    """Read ``x.dat``/``y.dat`` with the deck sizes and apply :func:`old_grid`.
 
-    fx = ListDirectedFile(x_path)
-    xv = fx.read([(f"x({i + 1})", float) for i in range(nx)])
-    fy = ListDirectedFile(y_path)
-    yv = fy.read([(f"y({j + 1})", float) for j in range(ny)])
+    The legacy reads the first nx (ny) values list-directed and ignores any
+    further values; the corrected profile (``oldgrid_midpoint_quirk`` off, the
+    switch of defect 20 "sizes not checked") rejects files holding more values
+    than the deck's size, which is nearly always an nx/ny that does not belong
+    to the file.  Fewer values are an error in both.
+    """
+    from ..io.grid_files import read_grid_file
+
+    quirk = True if profile is None else bool(profile.oldgrid_midpoint_quirk)
+    xv = read_grid_file(x_path, nx, "x", allow_extra=quirk)
+    yv = read_grid_file(y_path, ny, "y", allow_extra=quirk)
     return old_grid(xv, yv, nx, ny, profile, source=x_path)
 
 
