@@ -488,3 +488,37 @@ def test_read_old_grid_extra_values(tmp_path):
         read_old_grid(tmp_path / "x.dat", tmp_path / "y.dat", 18, 18, CORRECTED)
     with pytest.raises(InputError):
         read_old_grid(tmp_path / "x.dat", tmp_path / "y.dat", 18, 34, LEGACY)
+
+
+def test_build_grid_old_grid_with_adaptation_snaps_and_keeps_maps():
+    """ioldgrid = 1 with iadapt = 1: the saved grid is snapped before the solve (section 1
+    step 6), the adapted grid keeps the 16n+1 index maps, and x.dat is not rewritten."""
+    old = old_grid(np.linspace(0, 1, 33), np.linspace(0, 0.8, 34), 33, 34, CORRECTED)
+    ctrl = (np.array([0.4]), np.array([]))
+    seen = []
+
+    def solve(grid, p0):
+        seen.append(grid.x.copy())
+        X, _ = np.meshgrid(grid.x, grid.y, indexing="ij")
+        return 1 + np.exp(-((X - 0.6) / 0.1) ** 2)
+
+    c = GridControls(nx=33, ny=34, iadapt=1, ioldgrid=1, yl=0.8)
+    b = build_grid(c, ctrl, solve, old=old, profile=CORRECTED)
+    assert 0.4 in seen[0] and 0.4 in b.grid.x
+    assert b.grid.nx == 34 and b.grid.igp1 == 1 and not b.write_mesh
+    np.testing.assert_array_equal(b.grid.ixtr, old.ixtr)
+
+
+def test_grid_controls_from_deck_normalises_sections():
+    from types import SimpleNamespace
+
+    grid = SimpleNamespace(nx=66, ny=34, iadapt=0, isymmetry=1, ioldgrid=0, xnt=[4.25e-4],
+                           nxt=[20], dxr=[1.0, 1.05], ynt=[1.0e-4], nyt=[6], dyr=[1.0, 1.1],
+                           difmax=80.0, decay=60.0, ipmax=1)
+    deck = SimpleNamespace(grid=grid, problem=SimpleNamespace(xl=8.5e-4, yl=0.8235294))
+    c = GridControls.from_deck(deck, xt=0.01)
+    assert c.xnt == (4.25e-4 / 8.5e-4,) and c.ynt == (1.0e-4 / 8.5e-4,)
+    assert (c.difmax, c.decay, c.ipmax, c.xt, c.yl) == (80.0, 60.0, 1, 0.01, 0.8235294)
+    g = sectioned_grid(c)
+    assert abs(g.x[19] - 0.5) < 1e-14
+    np.testing.assert_allclose(g.y + g.y[::-1], 0.8235294, atol=1e-14)
