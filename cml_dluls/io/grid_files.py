@@ -12,8 +12,8 @@ and defect [20]; CML Air writes x.dat/y.dat/geom.dat as ``10000e23.15``
   (defect [20]); the 16n+1 midpoint insertion is done by
   :func:`cml_dluls.geometry.grid.old_grid`, not here.  This reader
   rejects files with fewer values than asked for (the legacy would fail or read
-  garbage) and, unless ``allow_extra``, files with more (usually an nx/ny that does
-  not match the file), and non-finite values.
+  garbage) and non-finite values; extra values are ignored with a warning (as the
+  legacy READ ignores them) unless ``allow_extra=False``.
 """
 from __future__ import annotations
 
@@ -22,7 +22,7 @@ from pathlib import Path
 
 import numpy as np
 
-from ..errors import InputError
+from ..errors import InputError, log
 from .fortran_format import fortran_format
 from .listdirected import ListDirectedFile, _tokenize_record, parse_fortran_float
 
@@ -30,8 +30,13 @@ __all__ = ["read_grid_file", "read_grid_files", "write_grid_files",
            "write_geometry_file", "read_geometry_file"]
 
 
-def read_grid_file(path: str | Path, n: int, what: str = "x", allow_extra: bool = False) -> np.ndarray:
-    """Read ``n`` grid coordinates from one grid file (list-directed)."""
+def read_grid_file(path: str | Path, n: int, what: str = "x", allow_extra: bool = True) -> np.ndarray:
+    """Read the first ``n`` grid coordinates of one grid file (list-directed).
+
+    Fewer values than ``n`` is an error.  More values: the legacy READ takes the first
+    ``n`` and ignores the rest; this is accepted with a warning (``allow_extra``, the
+    default, e.g. a 16n+2 x.dat read with a deck nx of 16n+1) or rejected.
+    """
     f = ListDirectedFile(path)
     if n < 1:
         raise InputError(path, None, f"number of {what} grid points must be >= 1, got {n}", f"n{what}")
@@ -55,18 +60,19 @@ def read_grid_file(path: str | Path, n: int, what: str = "x", allow_extra: bool 
                 raise f.error(f"{what}[{len(vals) + 1}] must be finite, found {t!r}", line,
                               f"{what}[{len(vals) + 1}]")
             vals.append(v)
-        if len(vals) >= n and allow_extra:
-            break
     if len(vals) < n:
         raise f.error(f"expected n{what} = {n} grid coordinates, the file holds only {len(vals)}",
                       max(1, len(f.lines)), f"n{what}")
-    if extra and not allow_extra:
-        raise f.error(f"expected n{what} = {n} grid coordinates, the file holds {n + extra} "
-                      f"(n{what} does not match the file)", extra_line, f"n{what}")
+    if extra:
+        if not allow_extra:
+            raise f.error(f"expected n{what} = {n} grid coordinates, the file holds {n + extra} "
+                          f"(n{what} does not match the file)", extra_line, f"n{what}")
+        log.warning("%s: holds %d values, only the first n%s = %d are used", f.name, n + extra,
+                    what, n)
     return np.array(vals)
 
 
-def read_grid_files(dirpath: str | Path, nx: int, ny: int, allow_extra: bool = False
+def read_grid_files(dirpath: str | Path, nx: int, ny: int, allow_extra: bool = True
                     ) -> tuple[np.ndarray, np.ndarray]:
     """Read ``x.dat`` (nx values) and ``y.dat`` (ny values) from ``dirpath``.
 
