@@ -322,6 +322,7 @@ class FortranFormat:
             _flatten(self._items[last_group:], rev)
             self._rev = rev
         self._plans: dict[int, _Plan] = {}
+        self._fast: dict[int, object] = {}
 
     # -- planning -----------------------------------------------------------
     def plan(self, n: int) -> _Plan:
@@ -377,43 +378,92 @@ class FortranFormat:
     # -- writing ------------------------------------------------------------
     def write(self, values: Sequence) -> str:
         """Text of one ``WRITE`` of ``values`` (records joined by newlines)."""
-        p = self.plan(len(values))
-        parts: list[str] = []
-        for b, dsc, v in zip(p.before, p.descs, values):
-            parts.append(b)
-            parts.append(dsc(v))
-        parts.append(p.end)
-        return "".join(parts)
+        n = len(values)
+        fast = self._fast.get(n)
+        if fast is None:
+            fast = self._fast[n] = _make_fast_writer(self.plan(n))
+        return fast(values)
 
     def write_rows(self, rows: np.ndarray | Sequence[Sequence]) -> list[str]:
-        """Vectorised :meth:`write` for many rows of equal length (one string each)."""
-        arr = rows if isinstance(rows, np.ndarray) else np.asarray(rows, dtype=object)
-        if arr.ndim != 2:
-            raise ValueError("write_rows needs a 2-D array")
-        nrow, ncol = arr.shape
-        if nrow == 0:
+        """:meth:`write` for many rows of equal length (one string per row)."""
+        lst = rows.tolist() if isinstance(rows, np.ndarray) else [list(r) for r in rows]
+        if not lst:
             return []
-        p = self.plan(ncol)
-        cols: list[list[str]] = []
-        for j, dsc in enumerate(p.descs):
-            col = arr[:, j]
-            if dsc.kind == "I":
-                col = np.asarray(col).astype(np.int64)
-            else:
-                col = np.asarray(col, dtype=float)
-            cols.append(dsc.column(col))
-        out: list[str] = []
-        befores = p.before
-        end = p.end
-        if all(b == befores[1] for b in befores[1:]) and "\n" not in "".join(befores):
-            first = befores[0]
-            sep = befores[1] if ncol > 1 else ""
-            for r in zip(*cols):
-                out.append(first + sep.join(r) + end)
-        else:
-            for r in zip(*cols):
-                out.append("".join(b + s for b, s in zip(befores, r)) + end)
+        n = len(lst[0])
+        fast = self._fast.get(n)
+        if fast is None:
+            fast = self._fast[n] = _make_fast_writer(self.plan(n))
+        out = []
+        for r in lst:
+            if len(r) != n:
+                raise ValueError("write_rows needs rows of equal length")
+            out.append(fast(r))
         return out
+
+
+# exponent text of Python's "%.{d-1}e" -> exponent of the 0.ddd form (two digits)
+_EXP_MAP = {("e%+03d" % k): ("E%+03d" % (k + 1)) for k in range(-99, 99)}
+
+
+def _make_fast_writer(plan: _Plan):
+    """A row writer for ``plan``: one ``%``-format call for all E items of the row.
+
+    Values the fast path cannot render (zero, NaN, Infinity, three-digit
+    exponents, narrow fields) go through :func:`format_e`, so the output is
+    the same as item-by-item formatting.
+    """
+    descs = plan.descs
+    before = plan.before
+    end = plan.end
+    # E items that take the fast path: two-digit exponent form with room for
+    # the sign and the leading zero; every other item is formatted on its own
+    e_idx = [i for i, dsc in enumerate(descs)
+             if dsc.kind == "E" and dsc.e is None and dsc.d >= 1 and dsc.w >= dsc.d + 7]
+    if not e_idx:
+        def slow(values):
+            parts: list[str] = []
+            for b, dsc, v in zip(before, descs, values):
+                parts.append(b)
+                parts.append(dsc(v))
+            parts.append(end)
+            return "".join(parts)
+        return slow
+    spec = "|".join("%%.%de" % (descs[i].d - 1) for i in e_idx)
+    info = [(i, descs[i].w, descs[i].d, " " * (descs[i].w - descs[i].d - 7), "0" * descs[i].d)
+            for i in e_idx]
+    fast_set = set(e_idx)
+    others = [(i, descs[i]) for i in range(len(descs)) if i not in fast_set]
+    exp_map = _EXP_MAP
+
+    def fast(values):
+        txt = [""] * len(descs)
+        try:
+            parts = (spec % tuple([float(values[i]) for i in e_idx])).split("|")
+        except (TypeError, ValueError):
+            parts = None
+        if parts is None:
+            for i, w, d, pad, zeros in info:
+                txt[i] = format_e(values[i], w, d)
+        else:
+            for (i, w, d, pad, zeros), p in zip(info, parts):
+                if p[0] == "-":
+                    sign = "-"
+                    p = p[1:]
+                else:
+                    sign = " "
+                c = p[0]
+                if c == "0":
+                    txt[i] = pad + sign + "0." + zeros + "E+00"
+                    continue
+                ex = exp_map.get(p[d + 1:]) if c != "n" and c != "i" else None
+                if ex is None:
+                    txt[i] = format_e(values[i], w, d)
+                else:
+                    txt[i] = pad + sign + "0." + c + p[2:d + 1] + ex
+        for i, dsc in others:
+            txt[i] = dsc(values[i])
+        return "".join([b + t for b, t in zip(before, txt)]) + end
+    return fast
 
 
 @lru_cache(maxsize=256)

@@ -480,10 +480,7 @@ class TimeHistoryWriter:
             raise ValueError(f"{self.spec.filename}: rows must be N x {self._n}")
         if arr.shape[0] == 0:
             return
-        obj = arr.astype(object)
-        for i in self._int_cols:
-            obj[:, i] = arr[:, i].astype(np.int64)
-        text = "\n".join(self._fmt.write_rows(obj)) + "\n"
+        text = "\n".join(self._fmt.write_rows(arr)) + "\n"
         self._fh.write(text)
         self.rows += arr.shape[0]
         if self._flush:
@@ -602,10 +599,7 @@ def write_field(path: str | os.PathLike, rows, fmt: str = FMT_FIELD) -> None:
         rows = rows[None, :]
     lines: list[str]
     if isinstance(rows, np.ndarray) and rows.ndim == 2:
-        if rows.dtype.kind in "iu":
-            lines = f.write_rows(rows.astype(object))
-        else:
-            lines = f.write_rows(np.asarray(rows, dtype=float))
+        lines = f.write_rows(rows)
     else:
         lines = [f.write(list(np.asarray(r).ravel().tolist())) for r in rows]
     with open(path, "w", newline="\n", encoding="ascii") as fh:
