@@ -285,7 +285,7 @@ def test_old_grid_cases_match_legacy_x_y(case):
     x.dat/y.dat as read, not snapped."""
     c, ctrl = case_controls(case)
     assert c.iadapt == 0
-    old = read_old_grid(case / "x.dat", case / "y.dat", c.nx, c.ny, LEGACY)
+    old = read_old_grid(case / "x.dat", case / "y.dat", c.nx, c.ny, LEGACY, deck=case_deck(case))
     b = build_grid(c, ctrl, None, old=old, profile=LEGACY)
     assert b.write_mesh is False
     xe = np.loadtxt(case / "expected-legacy" / "x.dat")
@@ -522,3 +522,12 @@ def test_grid_controls_from_deck_normalises_sections():
     g = sectioned_grid(c)
     assert abs(g.x[19] - 0.5) < 1e-14
     np.testing.assert_allclose(g.y + g.y[::-1], 0.8235294, atol=1e-14)
+
+
+def test_read_old_grid_size_error_names_the_deck_line():
+    case = ORACLE / "shock-steady"
+    deck = case_deck(case)
+    with pytest.raises(InputError) as e:
+        read_old_grid(case / "x.dat", case / "y.dat", 100, 98, LEGACY, deck=deck)
+    assert e.value.file == "dynluls.def" and e.value.line == deck.line_of("grid.nx")
+    assert e.value.field == "nx"

@@ -34,7 +34,7 @@ import numpy as np
 from numba import njit
 
 from ..errors import NumericalError
-from ..profiles import NumericsProfile
+from ..profiles import CORRECTED, NumericsProfile
 
 log = logging.getLogger("cml_dluls.geometry.adaptive")
 
@@ -298,7 +298,7 @@ class AdaptiveResult:
 
 def adaptive_grid(x: np.ndarray, y: np.ndarray, p: np.ndarray, *, difmax: float, decay: float,
                   ipmax: int, yl: float, xt: float = 0.0,
-                  profile: NumericsProfile | None = None) -> AdaptiveResult:
+                  profile: NumericsProfile = CORRECTED) -> AdaptiveResult:
     """One adaptive re-grid from the steady pressure ``p`` on (x, y) (section 5.4).
 
     ``xt`` is the normalised taper length (``rail.dat`` xt / xl); the taper
@@ -312,7 +312,7 @@ def adaptive_grid(x: np.ndarray, y: np.ndarray, p: np.ndarray, *, difmax: float,
     loop for ever; here it raises :class:`NumericalError` after
     ``TAPER_MAX_UNCOUNTED`` such rounds); the corrected profile counts it.
     """
-    quirk = True if profile is None else bool(getattr(profile, "adaptive_taper_round_quirk", True))
+    quirk = bool(profile.adaptive_taper_round_quirk)
     x = np.ascontiguousarray(x, dtype=np.float64)
     y = np.ascontiguousarray(y, dtype=np.float64)
     p = np.ascontiguousarray(p, dtype=np.float64)

@@ -29,7 +29,7 @@ import numpy as np
 from numba import njit
 
 from ..errors import InputError
-from ..profiles import NumericsProfile
+from ..profiles import CORRECTED, NumericsProfile
 from .adaptive import AdaptiveResult, adaptive_grid
 
 log = logging.getLogger("cml_dluls.geometry.grid")
@@ -362,7 +362,7 @@ def snap_grid(grid: Grid, controls: tuple[np.ndarray, np.ndarray], yl: float) ->
 # 5.1 old grid (ioldgrid = 1)
 # ---------------------------------------------------------------------------
 def old_grid(x_values: Sequence[float], y_values: Sequence[float], nx: int, ny: int,
-             profile: NumericsProfile | None = None, *, source: str | Path | None = None,
+             profile: NumericsProfile = CORRECTED, *, source: str | Path | None = None,
              line: int | None = None) -> Grid:
     """The grid of ``ioldgrid = 1`` from saved coordinates (section 5.1, defect 20).
 
@@ -382,7 +382,7 @@ def old_grid(x_values: Sequence[float], y_values: Sequence[float], nx: int, ny: 
     (``InputError`` on ``source``:``line``, field nx/ny): the Reynolds solver
     needs 16n+2.
     """
-    quirk = True if profile is None else bool(profile.oldgrid_midpoint_quirk)
+    quirk = bool(profile.oldgrid_midpoint_quirk)
     for name, n in (("nx", nx), ("ny", ny)):
         if n % 16 not in (1, 2) or n < 17:
             raise InputError(source, line,
@@ -420,21 +420,30 @@ def old_grid(x_values: Sequence[float], y_values: Sequence[float], nx: int, ny: 
 
 
 def read_old_grid(x_path: str | Path, y_path: str | Path, nx: int, ny: int,
-                  profile: NumericsProfile | None = None) -> Grid:
+                  profile: NumericsProfile = CORRECTED, deck=None) -> Grid:
     """Read ``x.dat``/``y.dat`` with the deck sizes and apply :func:`old_grid`.
 
     The legacy reads the first nx (ny) values list-directed and ignores any
     further values; the corrected profile (``oldgrid_midpoint_quirk`` off, the
     switch of defect 20 "sizes not checked") rejects files holding more values
     than the deck's size, which is nearly always an nx/ny that does not belong
-    to the file.  Fewer values are an error in both.
+    to the file.  Fewer values are an error in both.  ``deck`` (a
+    :class:`cml_dluls.io.deck.Deck`), when given, is named in size errors
+    (file and line of nx/ny).
     """
     from ..io.grid_files import read_grid_file
 
-    quirk = True if profile is None else bool(profile.oldgrid_midpoint_quirk)
+    quirk = bool(profile.oldgrid_midpoint_quirk)
+    source, line = x_path, None
+    if deck is not None and getattr(deck, "source", None) is not None:
+        source, line = deck.source.path, deck.line_of("grid.nx")
+    for name, n in (("nx", nx), ("ny", ny)):
+        if n % 16 not in (1, 2) or n < 17:
+            raise InputError(source, line,
+                             f"old grid (ioldgrid = 1) needs {name} = 16n+1 or 16n+2, got {n}", name)
     xv = read_grid_file(x_path, nx, "x", allow_extra=quirk)
     yv = read_grid_file(y_path, ny, "y", allow_extra=quirk)
-    return old_grid(xv, yv, nx, ny, profile, source=x_path)
+    return old_grid(xv, yv, nx, ny, profile, source=source, line=line)
 
 
 # ---------------------------------------------------------------------------
@@ -457,7 +466,7 @@ SteadySolver = Callable[[Grid, Optional[np.ndarray]], np.ndarray]
 def build_grid(controls: GridControls, rail_controls: tuple[np.ndarray, np.ndarray],
                solve_steady: Optional[SteadySolver] = None, *,
                old: Optional[Grid] = None,
-               profile: NumericsProfile | None = None) -> GridBuild:
+               profile: NumericsProfile = CORRECTED) -> GridBuild:
     """The grid of a run, in the legacy order (section 1 steps 5-9, section 5.4 step 10).
 
     ``rail_controls``: from :func:`snap_controls`.  ``solve_steady(grid, p0)``
