@@ -61,9 +61,10 @@ MAX_CONTACT_ELEMENTS = 9
 MAX_GRID_POINTS = 1001
 
 
-def fld(default: Any = None, unit: str = "", doc: str = "", factory: Callable | None = None):
-    """A dataclass field documented with its file unit and meaning."""
-    md = {"unit": unit, "doc": doc}
+def fld(default: Any = None, unit: str = "", doc: str = "", factory: Callable | None = None,
+        row: type | None = None):
+    """A dataclass field documented with its file unit and meaning (``row``: type of list rows)."""
+    md = {"unit": unit, "doc": doc, "row": row}
     if factory is not None:
         return field(default_factory=factory, metadata=md)
     return field(default=default, metadata=md)
@@ -190,9 +191,9 @@ class DiskAsperity:
 @dataclass
 class DiskTopography:
     """Disk topography (6.4 section 1.7); counts are the list lengths."""
-    waves: list = fld(unit="", doc="disk waviness rows (nf_wave)", factory=list)
-    zones: list = fld(unit="", doc="radial zone-profile rows (nf_zone)", factory=list)
-    asperities: list = fld(unit="", doc="single asperities (nf_asper)", factory=list)
+    waves: list = fld(unit="", doc="disk waviness rows (nf_wave)", factory=list, row=DiskWave)
+    zones: list = fld(unit="", doc="radial zone-profile rows (nf_zone)", factory=list, row=DiskZone)
+    asperities: list = fld(unit="", doc="single asperities (nf_asper)", factory=list, row=DiskAsperity)
     tout: list = fld(unit="s", doc="times of the disktop1..3.dat outputs (only if waves or asperities)",
                      factory=lambda: [0.0, 0.0, 0.0])
 
@@ -224,8 +225,8 @@ class SliderAsperity:
 @dataclass
 class SliderRoughness:
     """Slider roughness (6.4 section 1.8)."""
-    waves: list = fld(unit="", doc="slider waviness rows (ns_wave)", factory=list)
-    asperities: list = fld(unit="", doc="slider asperities (ns_asper)", factory=list)
+    waves: list = fld(unit="", doc="slider waviness rows (ns_wave)", factory=list, row=SliderWave)
+    asperities: list = fld(unit="", doc="slider asperities (ns_asper)", factory=list, row=SliderAsperity)
 
 
 @dataclass
@@ -238,7 +239,7 @@ class AccelPoint:
 @dataclass
 class TrackAccessing:
     """Track accessing (6.4 section 1.9): nap rows; 0 or 1 rows disable actuator motion."""
-    points: list = fld(unit="", doc="piecewise-linear angular acceleration (nap rows)", factory=list)
+    points: list = fld(unit="", doc="piecewise-linear angular acceleration (nap rows)", factory=list, row=AccelPoint)
 
 
 @dataclass
@@ -251,7 +252,7 @@ class SpeedPoint:
 @dataclass
 class StartStop:
     """Slider start/stop (6.4 section 1.10): nsp rows."""
-    points: list = fld(unit="", doc="piecewise-linear disk speed (first row t = 0, rpm = line 7 rpm)", factory=list)
+    points: list = fld(unit="", doc="piecewise-linear disk speed (first row t = 0, rpm = line 7 rpm)", factory=list, row=SpeedPoint)
 
 
 @dataclass
@@ -301,7 +302,7 @@ class Contact:
     ydst: float = fld(0.0, "Pa", "yield strength")
     pratio: float = fld(0.3, "-", "Poisson ratio")
     frcoe: float = fld(0.0, "-", "friction coefficient")
-    zones: list = fld(unit="", doc="radial contact zones (ncz <= 5)", factory=list)
+    zones: list = fld(unit="", doc="radial contact zones (ncz <= 5)", factory=list, row=ContactZone)
 
 
 @dataclass
@@ -354,7 +355,7 @@ class SuspensionModel:
     i_doflbx: int = fld(0, "-", "load-beam x DOF written to beam.dat")
     i_doflby: int = fld(0, "-", "load-beam y DOF written to beam.dat")
     elements: list = fld(unit="", doc="contact elements (i_nocele <= 9); element 1 is the dimple",
-                         factory=list)
+                         factory=list, row=ContactElement)
     susp_nb_1: float = fld(0.25, "-", "Newmark beta")
     susp_nb_2: float = fld(0.25, "-", "Newmark gamma / 2 (the file holds gamma/2)")
     susp_M_damp: float = fld(0.0, "1/s", "Rayleigh damping alpha (C = alpha M + beta K)")
@@ -375,7 +376,7 @@ class Ramp:
     ramp_clrnc: float = fld(0.0, "m", "ramp-disk clearance")
     x_ramp: float = fld(0.0, "m", "ramp distance from the actuator pivot (disk model only)")
     tht_ramp: float = fld(0.0, "deg", "ramp angle offset from the slider arm (disk model only)")
-    points: list = fld(unit="", doc="ramp height profile for the lift tab (nrp rows)", factory=list)
+    points: list = fld(unit="", doc="ramp height profile for the lift tab (nrp rows)", factory=list, row=RampPoint)
 
 
 @dataclass
@@ -461,13 +462,13 @@ class RotorHub:
     """Rotor hub (6.4 section 1.21)."""
     disk_intf: list = fld(unit="", doc="disk interface rows (no_disk_intf_dofs; >= 1 with the disk model)",
                           factory=list)
-    nodes: list = fld(unit="", doc="bearing nodes on the hub (no_crcm_node_hub)", factory=list)
+    nodes: list = fld(unit="", doc="bearing nodes on the hub (no_crcm_node_hub)", factory=list, row=BearingNode)
 
 
 @dataclass
 class Housing:
     """Housing (6.4 section 1.22)."""
-    nodes: list = fld(unit="", doc="bearing nodes on the housing (no_crcm_node_hsng)", factory=list)
+    nodes: list = fld(unit="", doc="bearing nodes on the housing (no_crcm_node_hsng)", factory=list, row=BearingNode)
 
 
 @dataclass
@@ -487,7 +488,7 @@ class BasePlate:
     """Base plate (6.4 section 1.23)."""
     no_base_dofs: int = fld(0, "-", "DOFs of the reduced base-plate model")
     base_ang: float = fld(0.0, "deg", "rotation of the drive frame")
-    nodes: list = fld(unit="", doc="interface nodes (no_base_intf_node)", factory=list)
+    nodes: list = fld(unit="", doc="interface nodes (no_base_intf_node)", factory=list, row=BaseInterfaceNode)
 
 
 @dataclass
@@ -503,7 +504,7 @@ class DiskV51:
     """v5.1 ``*** Disk modeling`` menu (no 6.4 equivalent; 6.4 has :class:`Disk`)."""
     idmod: int = fld(0, "-", "1 = disk matrices from disk_*.txt (or the default Table 6.1 disk)")
     disksize: int = fld(0, "-", "size of the disk matrices")
-    stations: list = fld(unit="", doc="radial stations, OD to ID (nsnodes)", factory=list)
+    stations: list = fld(unit="", doc="radial stations, OD to ID (nsnodes)", factory=list, row=DiskStation)
 
 
 @dataclass
@@ -582,6 +583,9 @@ def describe_fields(obj=Deck, prefix: str = "") -> list[tuple[str, str, str]]:
         typ = f.default_factory
         if isinstance(typ, type) and is_dataclass(typ):
             out.extend(describe_fields(typ, prefix + f.name + "."))
+        elif md.get("row") is not None:
+            out.append((prefix + f.name, md.get("unit", ""), md.get("doc", "")))
+            out.extend(describe_fields(md["row"], f"{prefix}{f.name}[*]."))
         else:
             out.append((prefix + f.name, md.get("unit", ""), md.get("doc", "")))
     return out
