@@ -14,7 +14,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from conftest import ORACLE
+from conftest import LEGACY_CASES, ORACLE
 from cml_dluls.errors import InputError
 from cml_dluls.io.fortran_format import (FortranFormat, format_e, format_e_array, format_i,
                                          fortran_format)
@@ -69,7 +69,7 @@ def test_narrow_fields_drop_the_optional_zero_then_star_fill():
     # a negative value has no room for the leading zero (gfortran omits it)
     assert format_e(-1e-7, 15, 9) == "-.100000000E-06"
     assert format_e(-1e-7, 14, 9) == "*" * 14
-    assert format_e(1e1000 if False else 1e-320, 12, 6, 2) == "*" * 12  # exponent needs 3 digits
+    assert format_e(1e-320, 12, 6, 2) == "*" * 12  # E2 exponent cannot hold -319
     assert format_e(-0.5, 12, 6, 2) == "-.500000E+00"
     assert format_e(12.5, 12, 3) == "   0.125E+02"
 
@@ -156,7 +156,10 @@ def test_other_time_histories_reproduced_short(tmp_path):
 
 @pytest.mark.slow
 def test_every_oracle_output_reproduced(tmp_path):
-    for ref in sorted(ORACLE.glob("*/expected-*")):
+    """Every output file of every oracle build and of the unpatched legacy cases."""
+    refs = sorted(ORACLE.glob("*/expected-*")) + sorted(LEGACY_CASES.glob("*/expected-legacy"))
+    assert len(refs) >= 22
+    for ref in refs:
         for p in sorted(ref.glob("*.dat")):
             if p.stem in FIELD_FILES:
                 rows = read_table(p)
@@ -346,3 +349,16 @@ def test_reader_errors(tmp_path):
     (tmp_path / "beam.dat").write_text(" 0.1E+00 0.100000000-100 -0.5+101 NaN Infinity\n")
     row = read_table(tmp_path / "beam.dat")[0]
     assert row[1] == 1e-101 and row[2] == -0.5e101 and np.isnan(row[3]) and row[4] == np.inf
+
+
+@pytest.mark.parametrize("case", sorted(p.name for p in ORACLE.iterdir()
+                                        if (p / "expected-corrected").is_dir()))
+def test_output_set_matches_the_oracle_file_set(case, tmp_path):
+    """The files opened for each oracle deck are the time histories the legacy build wrote."""
+    from cml_dluls.io.deck import read_deck
+    opts = OutputOptions.from_deck(read_deck(ORACLE / case))
+    with OutputSet(tmp_path, opts):
+        pass
+    want = {p.name for p in (ORACLE / case / "expected-corrected").glob("*.dat")
+            if p.stem not in FIELD_FILES}
+    assert {p.name for p in tmp_path.iterdir()} == want

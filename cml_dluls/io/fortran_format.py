@@ -133,9 +133,8 @@ def format_f(x: float, w: int, d: int) -> str:
         return _special(x, w)
     neg = math.copysign(1.0, x) < 0.0
     s = "%.*f" % (d, abs(x))
-    if neg and float(s) == 0.0 and x != 0.0:
-        # gfortran keeps the minus sign of a value that rounds to zero
-        pass
+    # gfortran keeps the minus sign of a negative value, even one that
+    # rounds to zero (-0.0001 with F6.2 gives " -0.00")
     sign = "-" if neg else ""
     if s.startswith("0.") and len(sign) + len(s) > w:
         s = s[1:]

@@ -385,6 +385,24 @@ class OutputOptions:
         if self.dialect not in ("6.4", "5.1"):
             raise ValueError(f"dialect must be '6.4' or '5.1', not {self.dialect!r}")
 
+    @classmethod
+    def from_deck(cls, deck, n_disk_dofs: int = 0, n_disk_intf_dofs: int = 0,
+                  n_fdb_values: int = 0) -> "OutputOptions":
+        """Options of a :class:`~cml_dluls.io.deck.Deck` (dialect from ``deck.source``).
+
+        The model sizes (disk DOFs, interface DOFs, fluid-bearing values) are
+        known only once the models are built, so they are passed in.
+        """
+        src = getattr(deck, "source", None)
+        dialect = getattr(src, "dialect", None) or "6.4"
+        luls, disk, supp = deck.luls, deck.disk, deck.support
+        return cls(dialect=dialect, luls_opt=int(luls.luls_opt), outp_opt=int(luls.outp_opt),
+                   disk_opt=int(disk.disk_opt), data_opt_disk=int(disk.data_opt_disk),
+                   supp_opt=int(supp.supp_opt), data_opt_supp=int(supp.data_opt_supp),
+                   n_contact_elements=len(deck.suspension.elements),
+                   n_disk_dofs=n_disk_dofs, n_disk_intf_dofs=n_disk_intf_dofs,
+                   n_fdb_values=n_fdb_values)
+
 
 def files_for_options(opts: OutputOptions) -> list[FileSpec]:
     """Time-history files opened by a run with these options (spec section 3).
