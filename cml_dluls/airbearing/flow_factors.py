@@ -58,7 +58,7 @@ def _fk_series_coefficients() -> tuple[np.ndarray, np.ndarray]:
 FK_A, FK_B = _fk_series_coefficients()
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy")
 def fk_full_qn(pn, d0, fa, fb):
     """Full Fukui-Kaneko ``qn`` (iqpo = 4) at ``pn``; ``fa, fb`` the series coefficients."""
     z = d0 * pn
@@ -105,7 +105,7 @@ def fk_full_qn(pn, d0, fa, fb):
     return (-1.0 / z + q2) * (6.0 / z) * pn
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy")
 def flow_qn(pn, iqpo, t1, t2, t3, t4, d0, fa, fb, zdat, qndat):
     """``qn = Q*pn`` of ``reynolds.f: flow`` for one face argument ``pn`` (§6.3)."""
     if iqpo == 0:
@@ -140,7 +140,7 @@ def flow_qn(pn, iqpo, t1, t2, t3, t4, d0, fa, fb, zdat, qndat):
         return (qn2 - qn1) * (z0 - z1) / (z2 - z1) + qn1
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy")
 def _flow_qn_array(pn, iqpo, t1, t2, t3, t4, d0, fa, fb, zdat, qndat):
     out = np.empty(pn.size)
     flat = pn.ravel()

@@ -124,3 +124,23 @@ def film_clearance(hxy: np.ndarray, recess, x: np.ndarray, y: np.ndarray, att: A
         crash_at = max(cand)
     return Clearance(h, hyd, hyu, np.asarray(recess.eta, float).copy(), hxl, hxr,
                      np.asarray(recess.zta, float).copy(), crash, crash_at)
+
+
+#: fine-stepping clamp of crashed heights (``dynamics.f: dynamic_solver_contact``, §12.3)
+CLAMP_BELOW_M = 1.0e-10
+CLAMP_TO_M = 2.0e-6
+
+
+def clamp_crashed(clr: Clearance, hm: float = 1.0e-8, single_precision: bool = False) -> Clearance:
+    """Every node/face height < 1e-10 m/h_m set to 2e-6 m/h_m (removes the air film, §12.3).
+
+    The second clamp of a fine sub-step uses the single-precision literal 2e-6
+    (``single_precision=True``, §14).  Returns a new :class:`Clearance`.
+    """
+    lo = CLAMP_BELOW_M / hm
+    to = (float(np.float32(CLAMP_TO_M)) if single_precision else CLAMP_TO_M) / hm
+    out = clr.copy()
+    for name in ("h", "hyd", "hyu", "hxl", "hxr"):
+        a = getattr(out, name)
+        a[a < lo] = to
+    return out

@@ -29,7 +29,7 @@ from ..flow_factors import flow_qn
 POWER_LAW, CENTRAL, UPWIND, HYBRID, EXPONENTIAL = 1, 2, 3, 4, 5
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy")
 def scheme_da(d, pe, idisc, exp_limit):
     """D·A(|Pe|) of the convection scheme ``idisc`` (§6.2 table).
 
@@ -51,7 +51,7 @@ def scheme_da(d, pe, idisc, exp_limit):
         return d * ape / (np.exp(ape) - 1.0)
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy")
 def face_da(pf, h, lam_sum, delta, idisc, exp_limit, iqpo, t1, t2, t3, t4, d0, fa, fb,
             zdat, qndat):
     """(D·A, F) of one sub-face of height ``h`` at face pressure ``pf``.
@@ -64,7 +64,7 @@ def face_da(pf, h, lam_sum, delta, idisc, exp_limit, iqpo, t1, t2, t3, t4, d0, f
     return scheme_da(d, f / d, idisc, exp_limit), f
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy")
 def face_coef(pf, hmin, hmax, phi, lam_sum, delta, upstream_low, idisc, exp_limit, flow):
     """Neighbour coefficient (per unit face length) and mean flux of one two-height face.
 
@@ -87,7 +87,7 @@ def face_coef(pf, hmin, hmax, phi, lam_sum, delta, upstream_low, idisc, exp_limi
     return c, phi * f1 + (1.0 - phi) * f2
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy")
 def node_faces(i, j, x, y, p, hyd, hyu, eta, hxl, hxr, zta, bx, by, idisc, exp_limit, flow):
     """Coefficients a_W, a_E, a_S, a_N and ΔF = Δy(F̄e − F̄w) + Δx(F̄n − F̄s) of node (i, j)."""
     dyp = y[j + 1] - y[j]
@@ -113,7 +113,7 @@ def node_faces(i, j, x, y, p, hyd, hyu, eta, hxl, hxr, zta, bx, by, idisc, exp_l
     return aw, ae, as_, an, dflux, xmxp * ymyp
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy")
 def coefficients(x, y, p, hyd, hyu, eta, hxl, hxr, zta, bx, by, idisc, exp_limit,
                  flow, transient, sq, h_new, h_old, p_old,
                  aw, ae, as_, an, ap, b):
@@ -143,7 +143,7 @@ def coefficients(x, y, p, hyd, hyu, eta, hxl, hxr, zta, bx, by, idisc, exp_limit
             ap[k, l] = apv
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy")
 def residual_norm(aw, ae, as_, an, ap, b, u):
     """Legacy residual R = Σ|a_P u_P − Σ a_nb u_nb − b| / Σ|a_P u_P| (§6.6).
 

@@ -31,7 +31,7 @@ SWEEPS_DOWN = 2
 SWEEPS_UP = (16, 16, 2)
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy")
 def tridag(a, b, c, d, n):
     """Thomas algorithm without pivoting (``math_utility.f: tridag``); solution in ``d``."""
     beta = np.empty(n)
@@ -46,7 +46,7 @@ def tridag(a, b, c, d, n):
         d[i] = gamma[i] - c[i] * d[i + 1] / beta[i]
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy")
 def adi_sweep(aw, ae, as_, an, ap, b, u, clip):
     """One ADI sweep on a level (x lines, x block correction, y lines, y block correction).
 
@@ -154,7 +154,7 @@ def adi_sweep(aw, ae, as_, an, ap, b, u, clip):
             u[k + 1, l + 1] = v
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy")
 def restrict(aw, ae, as_, an, ap, b, u, caw, cae, cas, can, cap, cb):
     """Additive-correction coarse operator on 2x2 aggregates and the restricted residual.
 
@@ -186,7 +186,7 @@ def restrict(aw, ae, as_, an, ap, b, u, caw, cae, cas, can, cap, cb):
             cb[kc, lc] = r
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy")
 def prolong_add(uc, u):
     """Add the coarse correction to the 4 fine unknowns of each aggregate (injection)."""
     mcx = uc.shape[0] - 2
@@ -202,7 +202,7 @@ def prolong_add(uc, u):
             u[i + 1, j + 1] += v
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy")
 def v_cycle(aw, ae, as_, an, ap, b, p, levels):
     """One additive-correction V-cycle followed by the fine sweep with the 0.05 clip.
 
@@ -259,7 +259,7 @@ def make_levels(nx: int, ny: int):
     return tuple(levels)
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy")
 def reyneq_legacy(x, y, p, hyd, hyu, eta, hxl, hxr, zta, bx, by, idisc, exp_limit, flow,
                   transient, sq, h_new, h_old, p_old, akmax, levels,
                   aw, ae, as_, an, ap, b):

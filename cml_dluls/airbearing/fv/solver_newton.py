@@ -75,7 +75,7 @@ def _pattern(mx: int, my: int):
     return m.indices.astype(np.int32), m.indptr.astype(np.int32), slots
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy")
 def _face_derivative(pf, hmin, hmax, phi, ls, delta, low, idisc, exp_limit, flow):
     h = FD_REL * max(abs(pf), 1e-3)
     cp, _ = face_coef(pf + h, hmin, hmax, phi, ls, delta, low, idisc, exp_limit, flow)
@@ -83,7 +83,7 @@ def _face_derivative(pf, hmin, hmax, phi, ls, delta, low, idisc, exp_limit, flow
     return (cp - cm) / (2.0 * h)
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy")
 def assemble(x, y, p, hyd, hyu, eta, hxl, hxr, zta, bx, by, idisc, exp_limit, flow,
              transient, sq, h_new, h_old, p_old, slots, data, res, want_jac):
     """Residual R (and Jacobian values into ``data`` if ``want_jac``); returns legacy norm."""
@@ -142,7 +142,7 @@ def assemble(x, y, p, hyd, hyu, eta, hxl, hxr, zta, bx, by, idisc, exp_limit, fl
     return akd / akn
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy")
 def assemble_picard(x, y, p, hyd, hyu, eta, hxl, hxr, zta, bx, by, idisc, exp_limit, flow,
                     transient, sq, h_new, h_old, p_old, slots, data, rhs):
     """Lagged-coefficient matrix A(P) and right-hand side (b plus boundary terms)."""
