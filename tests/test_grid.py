@@ -531,3 +531,17 @@ def test_read_old_grid_size_error_names_the_deck_line():
         read_old_grid(case / "x.dat", case / "y.dat", 100, 98, LEGACY, deck=deck)
     assert e.value.file == "dynluls.def" and e.value.line == deck.line_of("grid.nx")
     assert e.value.field == "nx"
+
+
+def test_grid_controls_reject_section_index_beyond_the_grid():
+    from types import SimpleNamespace
+
+    grid = SimpleNamespace(nx=66, ny=34, iadapt=0, isymmetry=1, ioldgrid=0, xnt=[4.25e-4],
+                           nxt=[20], dxr=[1.0, 1.05], ynt=[1.0e-4], nyt=[18], dyr=[1.0, 1.1])
+    deck = SimpleNamespace(grid=grid, problem=SimpleNamespace(xl=8.5e-4, yl=0.8))
+    with pytest.raises(InputError) as e:     # symmetric 34-point y grid: half ends at node 18
+        GridControls.from_deck(deck)
+    assert e.value.field == "nyt"
+    grid.nyt, grid.nxt = [6], [66]
+    with pytest.raises(InputError):
+        GridControls.from_deck(deck)

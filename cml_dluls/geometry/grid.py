@@ -220,6 +220,19 @@ class GridControls:
         # norm_rail: xnt(i) = xnt(i) / xl (a division, kept as such for the rounding)
         xnt = tuple(float(v) / length for v in (g("xnt", ()) or ()))
         ynt = tuple(float(v) / length for v in (g("ynt", ()) or ()))
+        if int(g("ioldgrid", 0)) == 0:
+            # section end indices must lie inside the grid the legacy actually builds
+            # (16n+2 sizes; the symmetric y grid's sections end at ny//2 + 1)
+            nxr, nyr = round_grid_size(int(g("nx"))), round_grid_size(int(g("ny")))
+            ylast = nyr // 2 + 1 if int(g("isymmetry", 0)) == 1 else nyr
+            for name, idx, last in (("nxt", g("nxt", ()) or (), nxr), ("nyt", g("nyt", ()) or (), ylast)):
+                for k, v in enumerate(idx):
+                    if not 1 < int(v) < last:
+                        msg = (f"{name}({k + 2}) = {v}: section end indices must lie strictly "
+                               f"between 1 and {last} (the grid end index)")
+                        if hasattr(deck, "error"):
+                            raise deck.error(f"grid.{name}[{k}]", msg, name)
+                        raise InputError(None, None, msg, name)
         return cls(nx=int(g("nx")), ny=int(g("ny")), iadapt=int(g("iadapt", 0)),
                    isymmetry=int(g("isymmetry", 0)), ioldgrid=int(g("ioldgrid", 0)),
                    xnt=xnt, nxt=tuple(int(v) for v in (g("nxt", ()) or ())),
