@@ -13,6 +13,7 @@ from pathlib import Path
 
 import numpy as np
 import pytest
+from hypothesis import given, settings, strategies as st
 
 from conftest import LEGACY_CASES, ORACLE
 from cml_dluls.errors import InputError
@@ -72,6 +73,34 @@ def test_narrow_fields_drop_the_optional_zero_then_star_fill():
     assert format_e(1e-320, 12, 6, 2) == "*" * 12  # E2 exponent cannot hold -319
     assert format_e(-0.5, 12, 6, 2) == "-.500000E+00"
     assert format_e(12.5, 12, 3) == "   0.125E+02"
+
+
+def _e_by_decimal(x: float, w: int, d: int) -> str:
+    """Independent Ew.d rendering: exact decimal value, rounded half-even to d digits."""
+    from decimal import Decimal, ROUND_HALF_EVEN
+    neg = math.copysign(1.0, x) < 0
+    if x == 0:
+        digits, exp = "0" * d, 0
+    else:
+        dec = abs(Decimal(x))
+        exp = dec.adjusted() + 1                       # 0.ddd x 10^exp
+        q = dec.scaleb(-exp).quantize(Decimal(1).scaleb(-d), rounding=ROUND_HALF_EVEN)
+        if q >= 1:
+            q, exp = q / 10, exp + 1
+            q = q.quantize(Decimal(1).scaleb(-d), rounding=ROUND_HALF_EVEN)
+        digits = str(q)[2:].ljust(d, "0")
+    et = ("E%+03d" % exp) if abs(exp) <= 99 else ("%+04d" % exp)
+    body = ("-" if neg else "") + "0." + digits + et
+    return body.rjust(w)
+
+
+@settings(max_examples=800, deadline=None)
+@given(st.floats(allow_nan=False, allow_infinity=False, width=64))
+def test_e16_9_matches_exact_decimal_rounding(x):
+    assert format_e(x, 16, 9) == _e_by_decimal(x, 16, 9)
+    assert format_e_array([x], 16, 9) == [_e_by_decimal(x, 16, 9)]
+    assert fortran_format("(E16.9,3X,E16.9)").write([x, -x]) == (
+        _e_by_decimal(x, 16, 9) + "   " + _e_by_decimal(-x, 16, 9))
 
 
 def test_integer_descriptor():
