@@ -349,7 +349,14 @@ def prepare_geometry(rail: Rail, xl: float | None = None, yl: float | None = Non
         hs = [v / hm for v in r.recess]
         hstep[k] = hs[0]
         if r.kind == 0:
-            plane = _ramp_plane(xs, ys, hs)
+            # d1..d3 belong to the file's first three vertices.  The legacy scans fit the
+            # plane after the colinear removal (which may have removed one of them);
+            # decision for the corrected scan: fit it through the vertices as written.
+            if options.colinear == "all":
+                px, py = [v / xl for v in r.x[:3]], [v / xl for v in r.y[:3]]
+            else:
+                px, py = xs, ys
+            plane = _ramp_plane(px, py, hs)
             if plane is None:
                 raise rail.error(f"rail {k + 1} is a ramp whose first three vertices are colinear "
                                  "(the plane through them is undefined)", r.line, "x")
