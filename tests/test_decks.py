@@ -503,3 +503,14 @@ def test_case_needs_the_type4_profile_file(tmp_path):
     with pytest.raises(InputError) as e:
         read_case(d)
     assert e.value.line == i + 4 and "w3.dat" in str(e.value)
+
+
+def test_nan_values_are_rejected_inf_is_kept():
+    text = STEADY.read_text()
+    with pytest.raises(InputError) as e:
+        parse_dynluls_def(text.replace("8.235294E-01", "NaN"))
+    assert e.value.line == 3 and "yl" in str(e.value)
+    d = parse_dynluls_def(text.replace("2.700000E-02  1.500000E-02  4.700000E-02",
+                                       "2.700000E-02  1.500000E-02  Inf"))
+    assert d.problem.ra_of == math.inf
+    assert parse_dynluls_def(format_dynluls_def(d)) == d

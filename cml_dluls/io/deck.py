@@ -753,6 +753,9 @@ class _Reader:
         return InputError(self.f.path, line, message, field_name)
 
     def check_value(self, spec: F, value, line: int, label: str):
+        if isinstance(value, float) and math.isnan(value):
+            # Decision: NaN is a legal Fortran real but never a meaningful run parameter
+            raise self.error(line, label, f"'{label}' is NaN")
         if spec.count:
             if value < 0:
                 raise self.error(line, label, f"count '{label}' must be >= 0, found {value}")
@@ -841,6 +844,8 @@ class _Reader:
         values = self.f.read(specs)
         lines = self.f.last_lines if n else [line]
         for k, (v, ln) in enumerate(zip(values, lines)):
+            if isinstance(v, float) and math.isnan(v):
+                raise self.error(ln, specs[k][0], f"'{specs[k][0]}' is NaN")
             if item.lo is not None and not (v >= item.lo):
                 raise self.error(ln, specs[k][0], f"'{specs[k][0]}' must be >= {item.lo:g}, found {v!r}")
             self.lines[f"{item.path}[{k}]"] = ln
