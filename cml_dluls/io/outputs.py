@@ -87,7 +87,7 @@ class FileSpec:
     """One legacy output file: name, Fortran unit, write-schedule group, columns, format."""
     filename: str
     unit: int | None
-    group: str            # 'A', 'B', 'C', 'D' (spec section 0) or 'v5.1'
+    group: str            # write schedule 'A', 'B', 'C', 'D' (spec section 0)
     columns: tuple[Column, ...]
     fmt: str
     description: str = ""
@@ -248,7 +248,10 @@ V51_FILES: dict[str, FileSpec] = {}
 _DOF = ("x", "y", "z", "rotx", "roty", "rotz")
 _DOF_UNIT = ("mm", "mm", "mm", "rad", "rad", "rad")
 for _s in [
-    FileSpec("attitude.dat", None, "v5.1", _cols(
+    # Decision: attitude.dat follows schedule C (a t = 0 row, then every
+    # accepted coarse step and every fine sub-step): legacy-outputs.md section 4
+    # lists "no t = 0 row" as a difference of the public slider.dat from it.
+    FileSpec("attitude.dat", None, "C", _cols(
         T,
         *[(f"u{n}" if not n.startswith("rot") else n, u, f"slider {n} displacement")
           for n, u in zip(_DOF, _DOF_UNIT)],
@@ -573,7 +576,7 @@ class OutputSet:
 
     @property
     def groups(self) -> dict[str, list[str]]:
-        """Open files per write-schedule group ('A', 'B', 'C', 'D', 'v5.1')."""
+        """Open files per write-schedule group ('A', 'B', 'C', 'D')."""
         out: dict[str, list[str]] = {}
         for stem, w in self.writers.items():
             out.setdefault(w.spec.group, []).append(stem)
