@@ -28,7 +28,9 @@ the ``legacy`` profile reproduces, runs them (PATCHES.md B1).  Softer issues
 motion disabled by nap <= 1) become ``Case.warnings`` and the run log.
 
 File reading is done by the io layer; this module only looks at which files
-exist.
+exist.  Files without a reader yet (``wave.def``, ``wN.dat``/``aN.dat``, the
+hub/housing/base and v5.1 disk matrices) are only checked for presence and
+listed in ``Case.files``.
 """
 from __future__ import annotations
 
@@ -70,6 +72,8 @@ class Case:
         grid: ``(x, y)`` nondimensional saved grid when ``ioldgrid = 1``, else None.
         files: the other input files the options use (name -> path), e.g.
             ``wave.def``, ``w1.dat``, ``shock_data.dat``, hub/disk matrices.
+        shock_table: the user shock profile (``shock_data.dat``,
+            :class:`cml_dluls.io.shock_data.ShockTable`) when ``shk_mod = 5`` uses it.
         warnings: non-fatal findings (also logged).
     """
     directory: Path
@@ -79,6 +83,7 @@ class Case:
     suspension: Any
     grid: tuple | None = None
     files: dict = field(default_factory=dict)
+    shock_table: Any = None
     warnings: list = field(default_factory=list)
 
     @property
@@ -264,10 +269,15 @@ def read_case(dirpath: str | Path = ".") -> Case:
         from .io.grid_files import read_grid_files
         grid = read_grid_files(d, deck.grid.nx, deck.grid.ny)
 
+    shock_table = None
+    if "shock_data.dat" in files:
+        from .io.shock_data import read_shock_data
+        shock_table = read_shock_data(files["shock_data.dat"])
+
     for w in warnings:
         log.warning("%s: %s", deck.file_name, w)
     return Case(directory=d, deck=deck, dialect=deck.source.dialect, rail=rail, suspension=susp,
-                grid=grid, files=files, warnings=warnings)
+                grid=grid, files=files, shock_table=shock_table, warnings=warnings)
 
 
 __all__ = ["Case", "read_case", "check_configuration", "check_ramp", "required_files",

@@ -16,7 +16,7 @@ from cml_dluls.case import read_case
 from cml_dluls.errors import InputError
 from cml_dluls.io.deck import GAP_FROM_COORDS, Deck, describe_fields, find_deck, read_deck
 from cml_dluls.io.deck51 import (format_dynamics_def, held_view, parse_dynamics_def, read_dynamics_def,
-                                 fields_lost_in_51)
+                                 fields_lost_in_51, fields_lost_in_64)
 from cml_dluls.io.deck64 import format_dynluls_def, parse_dynluls_def, read_dynluls_def
 
 from conftest import LEGACY_CASES, ORACLE
@@ -514,3 +514,35 @@ def test_nan_values_are_rejected_inf_is_kept():
                                        "2.700000E-02  1.500000E-02  Inf"))
     assert d.problem.ra_of == math.inf
     assert parse_dynluls_def(format_dynluls_def(d)) == d
+
+
+def test_case_user_shock_table(tmp_path):
+    d = _copy_inputs(ORACLE / "shock-disk", tmp_path / "c")
+    _edit(d / "dynluls.def", "1  0.000000E+00  0.000000E+00  1.000000E+00  5.000000E-06",
+          "5  0.000000E+00  0.000000E+00  1.000000E+00  5.000000E-06")
+    with pytest.raises(InputError) as e:
+        read_case(d)
+    assert e.value.line == 78 and "shock_data.dat" in str(e.value)
+    (d / "shock_data.dat").write_text("0.0 0.0\n1.0e-5 981.0\n2.0e-5 0.0\n")
+    c = read_case(d)
+    assert len(c.shock_table) == 3 and c.files["shock_data.dat"].name == "shock_data.dat"
+
+
+def test_case_user_shock_without_disk_model_is_rejected(tmp_path):
+    d = _copy_inputs(ORACLE / "shock-halfsine", tmp_path / "c")
+    _edit(d / "dynluls.def", "1  0.000000E+00  0.000000E+00  1.000000E+00  5.000000E-06",
+          "5  0.000000E+00  0.000000E+00  1.000000E+00  5.000000E-06")
+    (d / "shock_data.dat").write_text("0.0 0.0\n1.0e-5 981.0\n")
+    with pytest.raises(InputError) as e:
+        read_case(d)
+    assert e.value.line == 78 and "disk model" in str(e.value)
+
+
+def test_v51_disk_station_dofs_are_checked():
+    text = V51.read_text().replace("0  0  0\nzdof  rotx  roty\n", "1  12  2\nzdof  rotx  roty\n1 2 3\n4 5 13\n")
+    with pytest.raises(InputError) as e:
+        parse_dynamics_def(text)
+    assert "roty" in str(e.value) and e.value.line == text.splitlines().index("4 5 13") + 1
+    d = parse_dynamics_def(text.replace("4 5 13", "4 5 6"))
+    assert [(s.zdof, s.rotx, s.roty) for s in d.disk51.stations] == [(1, 2, 3), (4, 5, 6)]
+    assert any("disk51" in x for x in fields_lost_in_64(d))

@@ -320,8 +320,17 @@ def check_deck(deck: Deck) -> None:
             raise deck.error("start_stop.points[0].rpm", (
                 f"first start/stop rpm {p0.rpm!r} does not match the disk rpm {deck.problem.rpm!r} "
                 "(legacy: 'RPM does not match initial start/stop speed')"), "rpm")
-    if g.ioldgrid == 1 and g.nx > MAX_GRID_POINTS - 1:
-        raise deck.error("grid.nx", f"a saved grid may have at most {MAX_GRID_POINTS - 1} points", "nx")
+    ds = deck.disk51
+    if ds.disksize > 0:
+        for k, st in enumerate(ds.stations):
+            for attr in ("zdof", "rotx", "roty"):
+                v = getattr(st, attr)
+                if not 1 <= v <= ds.disksize:
+                    raise deck.error(f"disk51.stations[{k}].{attr}",
+                                     f"disk station {k + 1}: {attr} = {v} outside 1..disksize = {ds.disksize}", attr)
+    for name in ("nx", "ny"):
+        if g.ioldgrid == 1 and getattr(g, name) > MAX_GRID_POINTS - 1:
+            raise deck.error(f"grid.{name}", f"a saved grid may have at most {MAX_GRID_POINTS - 1} points", name)
 
 
 def _file_index(v: float) -> int | None:
