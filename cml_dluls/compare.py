@@ -49,7 +49,7 @@ import numpy as np
 
 from .errors import InputError
 from .io.outputs import FIELD_FILES, TIME_HISTORY_ORDER
-from .io.results import Table, read_time_history, detect_dialect
+from .io.results import detect_dialect, read_time_history
 from .io.tables import read_table
 
 __all__ = ["ColumnDeviation", "FileComparison", "Comparison", "join_on_time",

@@ -26,9 +26,9 @@ from ``dynluls.def`` (dynamics-def-v51.md, last paragraph).
 from __future__ import annotations
 
 import os
-from dataclasses import dataclass, field
+from dataclasses import dataclass
 from pathlib import Path
-from typing import IO, Iterable, Mapping, Sequence
+from typing import IO, Sequence
 
 import numpy as np
 

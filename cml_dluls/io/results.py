@@ -30,7 +30,7 @@ from typing import Iterable, Iterator
 import numpy as np
 
 from ..errors import InputError
-from .outputs import (FIELD_FILES, LEGACY_FILES, TIME_HISTORY_ORDER, V51_FILES, Column,
+from .outputs import (FIELD_FILES, LEGACY_FILES, TIME_HISTORY_ORDER, V51_FILES,
                       FileSpec, cestatii_spec, file_spec, vector_spec)
 from .tables import read_table, read_wrapped_table
 
