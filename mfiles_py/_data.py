@@ -25,8 +25,9 @@ from cml_dluls.io.tables import read_table
 G = 9.81
 
 #: fhhist.dat column 6 prints 1e22 when no node height is finite (legacy-outputs.md 1.1);
-#: values at or above this threshold are a sentinel, not a clearance, and are not plotted.
-CLEARANCE_SENTINEL = 1e21
+#: that value is a sentinel, not a clearance, and is not plotted.  (Other huge values of a
+#: run-away legacy run are data and are plotted as they are.)
+CLEARANCE_SENTINEL = 1e22
 
 
 @dataclass(frozen=True)

@@ -30,14 +30,25 @@ MS = 1e3  # s -> ms, the time unit of every time axis
 
 
 def new_figure(show: bool = False) -> Figure:
-    """An empty figure with constrained layout (pyplot-managed only when ``show``)."""
+    """An empty figure (pyplot-managed only when ``show``).
+
+    The panel layout is a fixed grid (:func:`grid`) rather than matplotlib's constrained
+    layout: the labels are known in advance, and the fixed grid renders twice as fast.
+    """
     if show:
         import matplotlib.pyplot as plt  # only for on-screen display
 
-        return plt.figure(figsize=FIGSIZE, dpi=DPI, layout="constrained")
-    fig = Figure(figsize=FIGSIZE, dpi=DPI, layout="constrained")
+        return plt.figure(figsize=FIGSIZE, dpi=DPI)
+    fig = Figure(figsize=FIGSIZE, dpi=DPI)
     FigureCanvasAgg(fig)
     return fig
+
+
+def grid(fig: Figure, nrows: int, ncols: int, title_lines: int = 1):
+    """The panel grid, leaving room at the top for ``title_lines`` lines of title."""
+    top = 0.915 - 0.022 * max(title_lines - 1, 0)
+    return fig.add_gridspec(nrows, ncols, left=0.07, right=0.985, bottom=0.06, top=top,
+                            hspace=0.5 if nrows > 2 else 0.32, wspace=0.2)
 
 
 def panel(fig: Figure, spec, letter: str, title: str, ylabel: str,
@@ -83,11 +94,11 @@ def finish(fig: Figure, name: str, run_path: Path, events: list[EventWindow],
     """Title (figure name, run directory, comments), event legend, optional PNG file."""
     lines = [f"{name}: {Path(run_path).resolve()}"]
     lines += [c for c in comments if c]
-    fig.suptitle("\n".join(lines), fontsize=12)
+    fig.suptitle("\n".join(lines), fontsize=12, y=0.99, va="top")
     handles = [Patch(color=ev.color, alpha=0.3, label=ev.label) for ev in events if ev.spans]
     if handles:
-        fig.legend(handles=handles, loc="outside upper right", fontsize=9, title="shaded",
-                   title_fontsize=9)
+        fig.legend(handles=handles, loc="upper right", bbox_to_anchor=(0.995, 0.995),
+                   fontsize=9, title="shaded", title_fontsize=9)
     if save is not None:
         save_png(fig, save, dpi)
     return fig

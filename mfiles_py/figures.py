@@ -26,7 +26,7 @@ from cml_dluls.errors import InputError
 
 from ._data import (CLEARANCE_SENTINEL, OutputTable, RunOutputs, event_windows, row_window,
                     shock_acceleration_g)
-from ._plotting import DPI, MS, finish, legend, new_figure, note, panel, shade_events, time_line
+from ._plotting import DPI, MS, finish, grid, legend, new_figure, note, panel, shade_events, time_line
 
 __all__ = ["displaceLUL", "displaceSHOCK", "force", "cestat", "lulbehav", "actmot"]
 
@@ -85,8 +85,7 @@ def _disk_z_um(run: RunOutputs) -> tuple[OutputTable, np.ndarray]:
 def _clearance_nm(fh: OutputTable) -> np.ndarray:
     """fhhist.dat col 6 in nm; the 1e22 'no finite node' sentinel (spec 1.1) is not plotted."""
     c = fh.col(6)
-    with np.errstate(invalid="ignore"):
-        c = np.where(c >= CLEARANCE_SENTINEL, np.nan, c)
+    c = np.where(np.isclose(c, CLEARANCE_SENTINEL, rtol=1e-12, atol=0.0), np.nan, c)
     return _scaled(c, NM)
 
 
@@ -131,7 +130,8 @@ def displaceLUL(n1=0, n2=0, comment1="", comment2="", comment3="", comment4="", 
     sl = w(sl)
 
     fig = new_figure(show)
-    gs = fig.add_gridspec(3, 2)
+    comments = (comment1, comment2, comment3, comment4)
+    gs = grid(fig, 3, 2, 1 + sum(1 for c in comments if c))
     a = panel(fig, gs[0, :], "a",
               "L/UL tab and slider-centre displacement (from the gram-load static position)",
               "displacement (µm)")
@@ -143,7 +143,7 @@ def displaceLUL(n1=0, n2=0, comment1="", comment2="", comment3="", comment4="", 
     events = w.events()
     shade_events(axes, events)
     return finish(fig, "displaceLUL", run.path, events,
-                  (comment1, comment2, comment3, comment4), save, dpi)
+                  comments, save, dpi)
 
 
 def displaceSHOCK(n1=0, n2=0, *, path=".", save=None, dpi=DPI, show=False):
@@ -171,7 +171,7 @@ def displaceSHOCK(n1=0, n2=0, *, path=".", save=None, dpi=DPI, show=False):
     sl = w(sl)
 
     fig = new_figure(show)
-    gs = fig.add_gridspec(3, 2)
+    gs = grid(fig, 3, 2)
     a = panel(fig, gs[0, 0], "a", "Applied shock acceleration", "acceleration (G)")
     time_line(a, acc.t, acc.col(2), "acceleration", color="tab:orange")
     b = panel(fig, gs[0, 1], "b", "Displacements (from the static position)",
@@ -203,7 +203,7 @@ def force(n1=0, n2=0, *, path=".", save=None, dpi=DPI, show=False):
     im = w(run.table("impact.dat", 2))
 
     fig = new_figure(show)
-    gs = fig.add_gridspec(2, 2)
+    gs = grid(fig, 2, 2)
     a = panel(fig, gs[0, 0], "a", "Air-bearing forces", "force (mN)")
     time_line(a, wl.t, _scaled(wl.col(5), MN), "positive", color="tab:blue")
     time_line(a, wl.t, _scaled(wl.col(8), MN), "negative", color="tab:red")
@@ -245,7 +245,7 @@ def cestat(n1=0, n2=0, *, path=".", save=None, dpi=DPI, show=False):
     ce = w.primary
 
     fig = new_figure(show)
-    gs = fig.add_gridspec(2, 2)
+    gs = grid(fig, 2, 2)
     a = panel(fig, gs[0, 0], "a", "Dimple spacing", "spacing (µm)")
     time_line(a, ce.t, _scaled(ce.col(3), UM_PER_MM), "dimple")
     b = panel(fig, gs[0, 1], "b", "Dimple contact force", "force (mN)", sharex=a)
@@ -300,7 +300,7 @@ def lulbehav(n1=0, n2=0, *, path=".", save=None, dpi=DPI, show=False):
     dact_mrad = _scaled(lul.col(5), MRAD)
 
     fig = new_figure(show)
-    gs = fig.add_gridspec(3, 2)
+    gs = grid(fig, 3, 2)
     a = panel(fig, gs[0, 0], "a", "Ramp profile under the tab and tab displacement",
               "height (µm, from the static tab position)")
     time_line(a, lul.t, ramp_um, "ramp under the tab", color="0.4", ls="--")
@@ -351,7 +351,7 @@ def actmot(n1=0, n2=0, *, path=".", save=None, dpi=DPI, show=False):
     lul = w(run.table("lultab.dat", 5))
 
     fig = new_figure(show)
-    gs = fig.add_gridspec(3, 2)
+    gs = grid(fig, 3, 2)
     a = panel(fig, gs[0, 0], "a", "Actuator angle", "dact (mrad)")
     time_line(a, lul.t, _scaled(lul.col(5), MRAD), "actuator angle", color="tab:green")
     b = panel(fig, gs[0, 1], "b", "Radial position of the slider", "radius (mm)", sharex=a)
