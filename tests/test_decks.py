@@ -546,3 +546,35 @@ def test_v51_disk_station_dofs_are_checked():
     d = parse_dynamics_def(text.replace("4 5 13", "4 5 6"))
     assert [(s.zdof, s.rotx, s.roty) for s in d.disk51.stations] == [(1, 2, 3), (4, 5, 6)]
     assert any("disk51" in x for x in fields_lost_in_64(d))
+
+
+def test_spindle_hub_housing_base_menus_by_hand():
+    lines = _lines(STEADY)
+    k = lines.index("K thrust")
+    lines[k + 2] = "1.0  2.0  3.0"                          # K_fdb(8, 1..3)
+    c = lines.index("C journal bottom")
+    lines[c + 1] = "4.0, 5.0, 6.0"                          # C_fdb(1, 1..3), commas
+    h = lines.index("no_crcm_node_hub")
+    lines[h + 1] = "1"
+    lines.insert(h + 3, "90  1 2 3  4 5 6  7 8 9")
+    s = lines.index("no_crcm_node_hsng")
+    lines[s + 1] = "2"
+    lines.insert(s + 3, "0  11 12 13  14 15 16  17 18 19")
+    lines.insert(s + 4, "180  21 22 23  24 25 26  27 28 29")
+    b = lines.index("no_base_dofs base_ang(deg)")
+    lines[b + 1] = "30  45.0"
+    n = lines.index("no_base_intf_node")
+    lines[n + 1] = "1"
+    lines.insert(n + 3, "270  1 2 3  31 32 33")
+    d = parse_dynluls_def(_text(lines))
+    assert d.spindle.K_fdb[7] == [1.0, 2.0, 3.0] and d.spindle.K_fdb[6] == [0.0, 0.0, 0.0]
+    assert d.spindle.C_fdb[0] == [4.0, 5.0, 6.0]
+    assert (d.hub.nodes[0].ang, d.hub.nodes[0].tz) == (90, 9)
+    assert [n.ang for n in d.housing.nodes] == [0, 180] and d.housing.nodes[1].ujy == 25
+    assert (d.base.no_base_dofs, d.base.base_ang) == (30, 45.0)
+    assert (d.base.nodes[0].ang, d.base.nodes[0].hz) == (270, 33)
+    assert parse_dynluls_def(format_dynluls_def(d)) == d
+    lines[h + 3] = "90  1 2 3  4 5 6  7 8 9.0"              # the row is INTEGER
+    with pytest.raises(InputError) as e:
+        parse_dynluls_def(_text(lines))
+    assert e.value.line == h + 4 and "tz" in str(e.value)

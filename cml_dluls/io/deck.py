@@ -631,7 +631,7 @@ class F:
 
     ``path`` is a deck path (or ``@name`` for a dialect scratch value handled by
     the dialect's hooks); ``name`` the variable name used in messages and
-    headers.  ``choices`` / ``lo`` / ``hi`` / ``integral`` check the value
+    headers.  ``choices`` / ``lo`` / ``hi`` check the value
     (an unknown option value is an InputError naming the line).  ``count``:
     the value is the length of the list at ``path`` (written as ``len``).
     ``to_deck`` / ``from_deck`` convert between the file and the deck units
@@ -644,7 +644,6 @@ class F:
     choices: tuple | None = None
     lo: float | None = None
     hi: float | None = None
-    integral: bool = False
     count: bool = False
     to_deck: Callable | None = None
     from_deck: Callable | None = None
@@ -762,8 +761,6 @@ class _Reader:
             left = len(self.f.lines) - self.f.pos
             if value > left:
                 raise self.error(line, label, f"count '{label}' = {value} exceeds the {left} lines left in the file")
-        if spec.integral and not (math.isfinite(value) and value == int(value)):
-            raise self.error(line, label, f"'{label}' must be a whole number, found {value!r}")
         if spec.choices is not None and value not in spec.choices:
             allowed = ", ".join(str(c) for c in spec.choices)
             raise self.error(line, label, f"unknown option {label} = {value!r} (allowed: {allowed})")
