@@ -110,6 +110,7 @@ class SliderGeometry:
     flx_up: np.ndarray
     fly_up: np.ndarray
     wbox: np.ndarray          # (nr, maxp, 4) xmin, xmax, ymin, ymax of each wall quad
+    rwbox: np.ndarray         # (nr, 4) union of the wall boxes of the profiled edges (a pre-filter)
     nwp: np.ndarray           # (nw,) int64 wall-profile point counts
     wpt: np.ndarray           # (nw, maxwp) distances / xl
     wrc: np.ndarray           # (nw, maxwp) recesses / hm
@@ -131,7 +132,7 @@ class SliderGeometry:
         """The arrays and scalars in the order the numba kernels take them."""
         return (self.npts, self.xr, self.yr, self.wall, self.kind, self.hstep, self.cramp,
                 self.bbox, self.walled, self.xwi, self.ywi, self.xwo, self.ywo,
-                self.flx_lo, self.fly_lo, self.flx_up, self.fly_up, self.wbox,
+                self.flx_lo, self.fly_lo, self.flx_up, self.fly_up, self.wbox, self.rwbox,
                 self.nwp, self.wpt, self.wrc, float(self.rebase), float(self.crown),
                 float(self.camber), float(self.twist), float(self.yl), float(self.xt),
                 float(self.ht), bool(self.apply_taper))
@@ -419,11 +420,21 @@ def prepare_geometry(rail: Rail, xl: float | None = None, yl: float | None = Non
             xs4 = (xwi[k, i], xwi[k, i + 1], xwo[k, i], xwo[k, i + 1])
             ys4 = (ywi[k, i], ywi[k, i + 1], ywo[k, i], ywo[k, i + 1])
             wbox[k, i] = (min(xs4), max(xs4), min(ys4), max(ys4))
+    rwbox = np.empty((nr, 4))
+    rwbox[:, 0] = rwbox[:, 2] = np.inf
+    rwbox[:, 1] = rwbox[:, 3] = -np.inf
+    for k in range(nr):
+        for i in range(int(npts[k])):
+            if wall[k, i] != 0:
+                rwbox[k, 0] = min(rwbox[k, 0], wbox[k, i, 0])
+                rwbox[k, 1] = max(rwbox[k, 1], wbox[k, i, 1])
+                rwbox[k, 2] = min(rwbox[k, 2], wbox[k, i, 2])
+                rwbox[k, 3] = max(rwbox[k, 3], wbox[k, i, 3])
 
     return SliderGeometry(
         xl=xl, yl=yl, hm=hm, npts=npts, xr=xr, yr=yr, wall=wall, kind=kind, hstep=hstep,
         cramp=cramp, bbox=bbox, walled=walled, xwi=xwi, ywi=ywi, xwo=xwo, ywo=ywo,
-        flx_lo=flx_lo, fly_lo=fly_lo, flx_up=flx_up, fly_up=fly_up, wbox=wbox,
+        flx_lo=flx_lo, fly_lo=fly_lo, flx_up=flx_up, fly_up=fly_up, wbox=wbox, rwbox=rwbox,
         nwp=nwp, wpt=wpt, wrc=wrc, rebase=rebase, crown=rail.crown / hm,
         camber=rail.camber / hm, twist=rail.twist / hm, xt=rail.taper_length / xl,
         ht=(rail.taper_length * rail.taper_angle) / hm, apply_taper=bool(options.apply_taper),

@@ -100,7 +100,7 @@ def _on_axis_boundary(px, py, xx, yy, n):
 def _in_quad(xv, yv, qx, qy):
     """Point-in-quadrilateral test of the wall code (``IsPointInQuad``).
 
-    ``qx``, ``qy`` hold the 4 corners followed by corners 0 and 1 again (6 entries).
+    ``qx``, ``qy`` (tuples) hold the 4 corners followed by corners 0 and 1 again.
     Horizontal edges (|dy| <= 1e-10) count a point on them as inside; a crossing
     through a vertex counts only when the polygon passes through the ray's level.
     """
@@ -128,7 +128,7 @@ def _in_quad(xv, yv, qx, qy):
 # ------------------------------------------------------------------ the recess
 @njit(cache=True, error_model="numpy")
 def _recess_at(xv, yv, npts, xr, yr, wall, kind, hstep, cramp, bbox, walled,
-               xwi, ywi, xwo, ywo, flx_lo, fly_lo, flx_up, fly_up, wbox,
+               xwi, ywi, xwo, ywo, flx_lo, fly_lo, flx_up, fly_up, wbox, rwbox,
                nwp, wpt, wrc, rebase, crown, camber, twist, yl, xt, ht, apply_taper):
     nr = npts.shape[0]
     recess = rebase
@@ -147,45 +147,36 @@ def _recess_at(xv, yv, npts, xr, yr, wall, kind, hstep, cramp, bbox, walled,
                 recess = xv * cramp[k, 0] + yv * cramp[k, 1] + cramp[k, 2]
             break
     # 2. wall profiles of raised step rails, last rail to first, every edge (4.3)
-    qx = np.empty(6)
-    qy = np.empty(6)
     rold = recess
     for k in range(nr - 1, -1, -1):
-        if not walled[k]:
+        if (not walled[k] or yv < rwbox[k, 2] or yv > rwbox[k, 3] or xv < rwbox[k, 0]
+                or xv > rwbox[k, 1]):
             continue
         for ip in range(npts[k]):
             iw = wall[k, ip]
             if (yv < wbox[k, ip, 2] or yv > wbox[k, ip, 3] or xv < wbox[k, ip, 0]
                     or xv > wbox[k, ip, 1] or iw == 0):
                 continue
+            x0 = xwi[k, ip]
+            x1 = xwi[k, ip + 1]
+            y0 = ywi[k, ip]
+            y1 = ywi[k, ip + 1]
             # flush band (rounded convex corners)
-            qx[0] = xwi[k, ip]
-            qx[1] = xwi[k, ip + 1]
-            qx[2] = flx_up[k, ip]
-            qx[3] = flx_lo[k, ip]
-            qy[0] = ywi[k, ip]
-            qy[1] = ywi[k, ip + 1]
-            qy[2] = fly_up[k, ip]
-            qy[3] = fly_lo[k, ip]
-            qx[4] = qx[0]
-            qx[5] = qx[1]
-            qy[4] = qy[0]
-            qy[5] = qy[1]
-            in_flush = _in_quad(xv, yv, qx, qy)
+            in_flush = _in_quad(xv, yv, (x0, x1, flx_up[k, ip], flx_lo[k, ip], x0, x1),
+                                (y0, y1, fly_up[k, ip], fly_lo[k, ip], y0, y1))
             # mitred wall band
-            qx[2] = xwo[k, ip + 1]
-            qx[3] = xwo[k, ip]
-            qy[2] = ywo[k, ip + 1]
-            qy[3] = ywo[k, ip]
-            in_wall = _in_quad(xv, yv, qx, qy)
+            x2 = xwo[k, ip + 1]
+            y2 = ywo[k, ip + 1]
+            in_wall = _in_quad(xv, yv, (x0, x1, x2, xwo[k, ip], x0, x1),
+                               (y0, y1, y2, ywo[k, ip], y0, y1))
             if in_flush and not in_wall:
                 continue  # convex corner: not on this wall
             if not (in_flush or in_wall):
                 continue
             w = iw - 1
             last = nwp[w] - 1
-            lam = (((qy[1] - qy[0]) * (xv - qx[0]) - (qx[1] - qx[0]) * (yv - qy[0]))
-                   / ((qy[1] - qy[0]) * (qx[2] - qx[0]) - (qx[1] - qx[0]) * (qy[2] - qy[0])))
+            lam = (((y1 - y0) * (xv - x0) - (x1 - x0) * (yv - y0))
+                   / ((y1 - y0) * (x2 - x0) - (x1 - x0) * (y2 - y0)))
             ew = lam * wpt[w, last] + (1.0 - lam) * wpt[w, 0]
             if in_flush:
                 # regular wall: interpolate the profile at the normal distance ew
@@ -233,11 +224,11 @@ def _recess_at(xv, yv, npts, xr, yr, wall, kind, hstep, cramp, bbox, walled,
 
 @njit(cache=True, error_model="numpy")
 def _recess_points(xs, ys, out, npts, xr, yr, wall, kind, hstep, cramp, bbox, walled,
-                   xwi, ywi, xwo, ywo, flx_lo, fly_lo, flx_up, fly_up, wbox,
+                   xwi, ywi, xwo, ywo, flx_lo, fly_lo, flx_up, fly_up, wbox, rwbox,
                    nwp, wpt, wrc, rebase, crown, camber, twist, yl, xt, ht, apply_taper):
     for m in range(xs.shape[0]):
         out[m] = _recess_at(xs[m], ys[m], npts, xr, yr, wall, kind, hstep, cramp, bbox, walled,
-                            xwi, ywi, xwo, ywo, flx_lo, fly_lo, flx_up, fly_up, wbox,
+                            xwi, ywi, xwo, ywo, flx_lo, fly_lo, flx_up, fly_up, wbox, rwbox,
                             nwp, wpt, wrc, rebase, crown, camber, twist, yl, xt, ht, apply_taper)
 
 
@@ -316,7 +307,7 @@ def _face_stats(vals, nav, eps):
 @njit(cache=True, error_model="numpy")
 def _faces(x, y, nav, eps, hxl, hxr, zta, hyd, hyu, eta,
            npts, xr, yr, wall, kind, hstep, cramp, bbox, walled,
-           xwi, ywi, xwo, ywo, flx_lo, fly_lo, flx_up, fly_up, wbox,
+           xwi, ywi, xwo, ywo, flx_lo, fly_lo, flx_up, fly_up, wbox, rwbox,
            nwp, wpt, wrc, rebase, crown, camber, twist, yl, xt, ht, apply_taper):
     nx = x.shape[0]
     ny = y.shape[0]
@@ -335,7 +326,7 @@ def _faces(x, y, nav, eps, hxl, hxr, zta, hyd, hyu, eta,
             for ks in range(nav):
                 vals[ks] = _recess_at(dsx[ks], dsy[0], npts, xr, yr, wall, kind, hstep, cramp,
                                       bbox, walled, xwi, ywi, xwo, ywo, flx_lo, fly_lo, flx_up,
-                                      fly_up, wbox, nwp, wpt, wrc, rebase, crown, camber, twist,
+                                      fly_up, wbox, rwbox, nwp, wpt, wrc, rebase, crown, camber, twist,
                                       yl, xt, ht, apply_taper)
             a, b, c = _face_stats(vals, nav, eps)
             hxl[i, j] = a
@@ -345,7 +336,7 @@ def _faces(x, y, nav, eps, hxl, hxr, zta, hyd, hyu, eta,
                 for ks in range(nav):
                     vals[ks] = _recess_at(dsx[ks], dsy[nav - 1], npts, xr, yr, wall, kind, hstep,
                                           cramp, bbox, walled, xwi, ywi, xwo, ywo, flx_lo, fly_lo,
-                                          flx_up, fly_up, wbox, nwp, wpt, wrc, rebase, crown,
+                                          flx_up, fly_up, wbox, rwbox, nwp, wpt, wrc, rebase, crown,
                                           camber, twist, yl, xt, ht, apply_taper)
                 a, b, c = _face_stats(vals, nav, eps)
                 hxl[i, j + 1] = a
@@ -355,7 +346,7 @@ def _faces(x, y, nav, eps, hxl, hxr, zta, hyd, hyu, eta,
             for ks in range(nav):
                 vals[ks] = _recess_at(dsx[0], dsy[ks], npts, xr, yr, wall, kind, hstep, cramp,
                                       bbox, walled, xwi, ywi, xwo, ywo, flx_lo, fly_lo, flx_up,
-                                      fly_up, wbox, nwp, wpt, wrc, rebase, crown, camber, twist,
+                                      fly_up, wbox, rwbox, nwp, wpt, wrc, rebase, crown, camber, twist,
                                       yl, xt, ht, apply_taper)
             a, b, c = _face_stats(vals, nav, eps)
             hyd[i, j] = a
@@ -365,7 +356,7 @@ def _faces(x, y, nav, eps, hxl, hxr, zta, hyd, hyu, eta,
                 for ks in range(nav):
                     vals[ks] = _recess_at(dsx[nav - 1], dsy[ks], npts, xr, yr, wall, kind, hstep,
                                           cramp, bbox, walled, xwi, ywi, xwo, ywo, flx_lo, fly_lo,
-                                          flx_up, fly_up, wbox, nwp, wpt, wrc, rebase, crown,
+                                          flx_up, fly_up, wbox, rwbox, nwp, wpt, wrc, rebase, crown,
                                           camber, twist, yl, xt, ht, apply_taper)
                 a, b, c = _face_stats(vals, nav, eps)
                 hyd[i + 1, j] = a
