@@ -28,6 +28,14 @@ def _copy(src, dst):
     return dst
 
 
+@pytest.mark.parametrize("ref", sorted(ORACLE.glob("*/expected-*")),
+                         ids=lambda p: f"{p.parent.name}/{p.name}")
+def test_every_reference_equals_itself(ref):
+    cmp = compare_dirs(ref, ref, rtol=0.0, atol=0.0)
+    assert cmp.ok and cmp.max_relative.deviation == 0.0
+    assert all(f.unmatched_reference == 0 and f.matched == f.reference_rows for f in cmp.files)
+
+
 def test_self_comparison_reports_zero(capsys):
     ref = ORACLE / "shock-steady" / "expected-corrected"
     rc, out = _run(capsys, ref, ref)
