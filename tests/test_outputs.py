@@ -390,3 +390,22 @@ def test_output_set_matches_the_oracle_file_set(case, tmp_path):
     want = {p.name for p in (ORACLE / case / "expected-corrected").glob("*.dat")
             if p.stem not in FIELD_FILES}
     assert {p.name for p in tmp_path.iterdir()} == want
+
+
+def test_write_schedule_groups(tmp_path):
+    """Spec section 0: which files get a row at t = 0, per coarse step, per fine sub-step."""
+    opts = OutputOptions(luls_opt=0, disk_opt=1, data_opt_disk=1, supp_opt=1, data_opt_supp=1,
+                         n_disk_dofs=4, n_disk_intf_dofs=1, n_fdb_values=2)
+    with OutputSet(tmp_path, opts) as out:
+        assert set(out.due("start")) == GROUP_A | {"actuator", "disk_atd"}
+        assert set(out.due("coarse")) == set(out)
+        assert set(out.due("substep")) == GROUP_B | {"actuator"}
+        assert set(out.due("interval_end")) == GROUP_A | {"disk_atd", "w_disk"}
+        with pytest.raises(ValueError):
+            out.due("later")
+    # the oracle agrees: group B has no t = 0 row and more rows than group A
+    # when fine stepping occurred; group C has exactly one row more than B
+    ref = ORACLE / "flying" / "expected-legacy"
+    n = {s: len(read_table(ref / f"{s}.dat")) for s in ("fhhist", "slider", "actuator")}
+    assert read_table(ref / "fhhist.dat")[0, 0] == 0.0 and read_table(ref / "slider.dat")[0, 0] > 0
+    assert n["slider"] > n["fhhist"] and n["actuator"] == n["slider"] + 1

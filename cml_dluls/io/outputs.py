@@ -37,7 +37,7 @@ from .fortran_format import FortranFormat, fortran_format
 __all__ = [
     "Column", "FileSpec", "OutputOptions", "TimeHistoryWriter", "OutputSet",
     "LEGACY_FILES", "V51_FILES", "TIME_HISTORY_ORDER", "FIELD_FILES",
-    "file_spec", "cestatii_spec", "vector_spec", "files_for_options",
+    "file_spec", "cestatii_spec", "vector_spec", "files_for_options", "EVENTS", "writes_at",
     "write_field", "write_grid_files", "write_topog", "write_pressure_field",
     "write_final_fields", "write_disktop", "write_floor_samples", "write_disk_mesh",
 ]
@@ -439,6 +439,45 @@ def files_for_options(opts: OutputOptions) -> list[FileSpec]:
 
 
 # ----------------------------------------------------------------------------
+# write schedule (spec section 0, "Write schedule groups")
+# ----------------------------------------------------------------------------
+
+#: the moments at which the time stepper writes rows
+EVENTS = ("start", "coarse", "substep", "interval_end")
+
+_SCHEDULE = {
+    # group: events written
+    "A": {"start", "coarse", "interval_end"},        # one row per coarse interval in fine mode
+    "B": {"coarse", "substep"},                      # no t = 0 row; every fine sub-step
+    "C": {"start", "coarse", "substep"},
+    "D": {"start", "coarse", "interval_end"},        # disk_atd (and v5.1 shock.dat)
+}
+_SCHEDULE_D = {
+    "w_disk": {"coarse", "interval_end"},            # no t = 0 row
+    "disk_intf": {"coarse"},                         # coarse steps only
+    "w_FDB": {"coarse"},
+}
+
+
+def writes_at(spec: FileSpec, event: str) -> bool:
+    """Whether a file gets a row at ``event`` (spec section 0).
+
+    Events: ``"start"`` (the t = 0 row), ``"coarse"`` (a normal step of size
+    dt), ``"substep"`` (one fine sub-step after a crash/non-convergence),
+    ``"interval_end"`` (the end of a fine-stepped coarse interval, after its
+    last sub-step).  Group A: t = 0, coarse steps and one row per fine
+    interval; B: coarse steps and every sub-step, no t = 0 row; C: t = 0,
+    coarse steps and every sub-step; D: disk_atd (v5.1 shock.dat) t = 0,
+    coarse, once per fine interval; w_disk coarse and once per fine interval;
+    disk_intf and w_FDB coarse steps only.
+    """
+    if event not in EVENTS:
+        raise ValueError(f"event must be one of {EVENTS}, not {event!r}")
+    events = _SCHEDULE_D.get(spec.stem) or _SCHEDULE[spec.group]
+    return event in events
+
+
+# ----------------------------------------------------------------------------
 # streaming writers
 # ----------------------------------------------------------------------------
 
@@ -573,6 +612,10 @@ class OutputSet:
 
     def write_named(self, name: str, **values) -> None:
         self[name].write_named(**values)
+
+    def due(self, event: str) -> list[str]:
+        """The open files that get a row at ``event`` (:func:`writes_at`)."""
+        return [stem for stem, w in self.writers.items() if writes_at(w.spec, event)]
 
     @property
     def groups(self) -> dict[str, list[str]]:
