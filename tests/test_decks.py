@@ -578,3 +578,14 @@ def test_spindle_hub_housing_base_menus_by_hand():
     with pytest.raises(InputError) as e:
         parse_dynluls_def(_text(lines))
     assert e.value.line == h + 4 and "tz" in str(e.value)
+
+
+def test_rich_deck_converts_with_its_6_4_additions_reported():
+    d = parse_dynluls_def(_text(_rich_deck_lines()))
+    lost = "\n".join(fields_lost_in_51(d))
+    for name in ("topography.waves", "topography.zones", "topography.asperities", "topography.tout",
+                 "roughness.waves", "roughness.asperities", "radial band"):
+        assert name in lost
+    d51 = parse_dynamics_def(format_dynamics_def(d))
+    assert held_view(d51) == held_view(d)
+    assert d51.topography.waves == [] and d51.roughness.asperities == []

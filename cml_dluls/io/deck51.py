@@ -297,11 +297,11 @@ def held_view(deck: Deck) -> dict:
 
     Two decks with equal views describe the same v5.1 run.  The zone and the
     shock direction are compared as v5.1 holds them (one whole-disk zone or
-    none; a unit +z direction).
+    none, as the asperity line it writes; a unit +z direction).
     """
     view = {k: v for k, v in leaf_items(deck).items() if _pattern(k) in V51_PATHS}
-    zone, _ = _zone_for_v51(deck)
-    view["contact.zone"] = None if zone is None else (zone.rsikm, zone.ceta, zone.rasper, zone.gldht)
+    _, scratch, _ = _v51_copy(deck)
+    view["contact.asperity_line"] = tuple(scratch[k] for k in ("gldht", "sigma", "eta", "rasp"))
     s = deck.shock
     view["shock.direction_is_z"] = (s.sx == 0.0 and s.sy == 0.0 and s.sz > 0.0)
     view["actuator.motion"] = actuator_motion(deck)
@@ -309,7 +309,7 @@ def held_view(deck: Deck) -> dict:
 
 
 def _describe(deck: Deck, path: str, value) -> str:
-    line = deck.line_of(path)
+    line = deck.line_of(path) or deck.line_of(path + "[0]")
     where = f" ({deck.file_name} line {line})" if line else ""
     return f"{path} = {value!r}{where}"
 

@@ -18,7 +18,11 @@ program would misuse (each an InputError naming the line and the field):
 * counts outside the fixed arrays (section 9): nsx, nsy <= 49, ncz <= 5,
   i_nocele <= 9, nx, ny <= 1001;
 * DOF indices outside 1..i_suspsize, slider DOFs not consecutive (1.17);
-* ftype/fatype 4 rows whose file index is not 1..10 (1.7).
+* ftype/fatype 4 rows whose file index is not 1..10 (1.7);
+* NaN values (a legal Fortran real, never a meaningful parameter).
+
+Decision: a ``/`` that ends a data line early is an InputError (the legacy
+READ leaves the remaining items at their previous, uninitialised values).
 """
 from __future__ import annotations
 
