@@ -505,16 +505,17 @@ class SuspensionModel:
         return kk
 
     def _factor(self, closed, ramp_on, fine):
-        ffac = self.ffac_for(fine)
+        """(augmented stiffness, block factors) for a status, cached: a status
+        change costs one Schur-complement factorisation, a step none."""
         key = (fine, tuple(bool(c) for c in closed), bool(ramp_on))
-        fac = self._factors.get(key)
-        kk = self.stiffness(closed, ramp_on, ffac)
-        if fac is None:
+        hit = self._factors.get(key)
+        if hit is None:
             if len(self._factors) > 64:
                 self._factors.clear()
-            fac = self.solver.factor(kk, self.step_size(fine))
-            self._factors[key] = fac
-        return kk, fac
+            kk = self.stiffness(closed, ramp_on, self.ffac_for(fine))
+            hit = (kk, self.solver.factor(kk, self.step_size(fine)))
+            self._factors[key] = hit
+        return hit
 
     # -------------------------------------------------------------- 9.2
     def static_deflection(self) -> StaticDeflection:
