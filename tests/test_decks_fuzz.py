@@ -9,7 +9,6 @@ fast set stays well under 30 s.
 from __future__ import annotations
 
 import re
-from pathlib import Path
 
 from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
