@@ -338,3 +338,48 @@ def test_geometry_command_sectioned_grid_from_run_dat(tmp_path):
     assert h.shape == (193, 193)
     # TFC3's base recess is 1.6 um; crown/camber make the centre protrude
     assert np.all(h <= 0.0 + 1e-7) and h.min() == pytest.approx(-1.6e-6, abs=5e-8)
+
+
+# ------------------------------------------------------------------ CML Air user geometry
+def _quadratic(X, Y):
+    return 1.0 + 2.0 * X + 3.0 * Y + X ** 2 - X * Y + 0.5 * Y ** 2
+
+
+def _udg_table():
+    from cml_dluls.io.rail import UserGeometry
+    xs, ys = np.linspace(0.0, 0.4, 9), np.linspace(0.0, 0.3, 7)
+    return UserGeometry((0.2, 0.6, 0.1, 0.4), [[_quadratic(X, Y) for Y in ys] for X in xs])
+
+
+def test_user_geometry_reproduces_a_quadratic_surface():
+    ug = _udg_table()
+    rail = make_rail([box(0.1, 0.9, 0.05, 0.75)], base=1e-6)
+    g0 = prepare_geometry(rail, hm=HM, options=CMLAIR_OPTIONS)
+    g1 = prepare_geometry(rail, hm=HM, options=CMLAIR_OPTIONS, user_geometry=[ug])
+    X = np.array([0.0, 0.13, 0.25, 0.399, 0.35])           # mm from the region's lower corner
+    Y = np.array([0.0, 0.21, 0.05, 0.299, 0.15])
+    px, py = (X + 0.2) * 1e-3 / L, (Y + 0.1) * 1e-3 / L
+    nm = (point_recess(g0, px, py) - point_recess(g1, px, py)) * HM / float(np.float32(1e-9))
+    assert np.allclose(nm, _quadratic(X, Y), rtol=1e-10)
+    # outside the region nothing changes
+    assert point_recess(g1, 0.15, 0.6) == point_recess(g0, 0.15, 0.6)
+
+
+def test_user_geometry_file_round_trip_and_command(tmp_path):
+    from cml_dluls.io.rail import read_user_geometries, read_user_geometry, write_user_geometry
+    ug = _udg_table()
+    write_user_geometry(ug, tmp_path / "Usergeom01.dat")
+    assert read_user_geometry(tmp_path / "Usergeom01.dat") == ug
+    assert len(read_user_geometries(tmp_path)) == 1
+    (tmp_path / "Usergeom01.dat").write_text("0.2 0.6 0.1\n")
+    with pytest.raises(InputError) as ei:
+        read_user_geometry(tmp_path / "Usergeom01.dat")
+    assert ei.value.line == 1
+    write_user_geometry(ug, tmp_path / "Usergeom01.dat")
+    (tmp_path / "rail.dat").write_text((SLIDERS / "tfc-TFC3" / "rail.dat").read_text())
+    args = ["geometry", str(tmp_path), "--uniform", "--nx", "33", "--ny", "33"]
+    assert main(args + ["--out", str(tmp_path / "with.dat")]) == 0
+    (tmp_path / "Usergeom01.dat").unlink()
+    assert main(args + ["--out", str(tmp_path / "without.dat")]) == 0
+    d = read_geometry_file(tmp_path / "with.dat") - read_geometry_file(tmp_path / "without.dat")
+    assert d.max() > 1e-9 and d.min() >= 0.0              # heights raise the surface (towards the disk)

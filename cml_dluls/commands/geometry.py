@@ -18,7 +18,8 @@ sampling tool should not change the requested grid).
 
 ``--variant`` selects the recess rules (rail-dat.md section 6):
 ``cmlair`` (default; the quick solver: taper applied, boundary nodes sampled 1e-8
-inside, CML Air's colinear removal, height scale = run.dat hm floored at 5 nm),
+inside, CML Air's colinear removal, height scale = run.dat hm floored at 5 nm,
+``UsergeomNN.dat`` files of DIR added),
 ``legacy`` (the dynamic code's ``pointrecess`` at the exact nodes: no taper,
 legacy colinear scan, hm = 10 nm) or ``corrected`` (exact nodes, taper applied,
 complete colinear removal).
@@ -47,12 +48,13 @@ def add_arguments(parser):
 
 
 def sample_geometry(rail, nx: int, ny: int, *, variant: str = "cmlair", run=None,
-                    uniform: bool = True):
+                    uniform: bool = True, user_geometry=()):
     """Grid and sampled recess (m, positive away from the disk) for ``rail``.
 
     Returns ``(x, y, recess)`` with ``x``/``y`` normalised by the slider length and
     ``recess[i, j]`` in metres.  ``run`` (a :class:`~cml_dluls.io.rundat.RunDat`) gives
-    the height scale and, unless ``uniform``, the grid sections.
+    the height scale and, unless ``uniform``, the grid sections.  ``user_geometry``:
+    CML Air ``UsergeomNN.dat`` tables (used by the ``cmlair`` variant only).
     """
     from ..geometry.cmlair import cmlair_height_scale, cmlair_node_recess, cmlair_section_grid
     from ..geometry.rails import CMLAIR_OPTIONS, LEGACY_HM, GeometryOptions, prepare_geometry
@@ -60,7 +62,7 @@ def sample_geometry(rail, nx: int, ny: int, *, variant: str = "cmlair", run=None
 
     if variant == "cmlair":
         hm = cmlair_height_scale(run.hm) if run is not None else LEGACY_HM
-        geom = prepare_geometry(rail, hm=hm, options=CMLAIR_OPTIONS)
+        geom = prepare_geometry(rail, hm=hm, options=CMLAIR_OPTIONS, user_geometry=user_geometry)
     elif variant == "legacy":
         geom = prepare_geometry(rail, hm=LEGACY_HM, options=GeometryOptions("legacy", False))
     elif variant == "corrected":
@@ -88,7 +90,7 @@ def sample_geometry(rail, nx: int, ny: int, *, variant: str = "cmlair", run=None
 
 def run(args) -> int:
     from ..io.grid_files import write_geometry_file, write_grid_files
-    from ..io.rail import read_rail
+    from ..io.rail import read_rail, read_user_geometries
     from ..io.rundat import read_run_dat
 
     d = Path(args.dir)
@@ -105,7 +107,11 @@ def run(args) -> int:
     for name, n in (("nx", nx), ("ny", ny)):
         if n < 2:
             raise InputError(None, None, f"--{name} must be at least 2, got {n}", name)
-    x, y, r = sample_geometry(rail, nx, ny, variant=args.variant, run=rd, uniform=args.uniform)
+    udg = read_user_geometries(d) if args.variant == "cmlair" else []
+    if udg:
+        log.info("geometry: %d user geometry file(s) Usergeom*.dat applied", len(udg))
+    x, y, r = sample_geometry(rail, nx, ny, variant=args.variant, run=rd, uniform=args.uniform,
+                              user_geometry=udg)
     write_geometry_file(args.out, -r)
     if args.grid_dir:
         gd = Path(args.grid_dir)

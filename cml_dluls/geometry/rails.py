@@ -28,6 +28,7 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass, field
+from typing import Sequence
 
 import numpy as np
 
@@ -123,6 +124,13 @@ class SliderGeometry:
     apply_taper: bool
     poi_x: np.ndarray = field(default_factory=lambda: np.zeros(0))
     poi_y: np.ndarray = field(default_factory=lambda: np.zeros(0))
+    #: CML Air user-defined geometry regions (rail-dat.md 4.6): bounds (nreg, 4) normalised
+    #: x_low, x_up, y_low, y_up; sizes (nreg, 2); tables (nreg, maxnx, maxny) in nm;
+    #: udg_scale converts nm to units of hm (single-precision 1e-9 / hm, as CML Air).
+    udg_bounds: np.ndarray = field(default_factory=lambda: np.zeros((0, 4)))
+    udg_sizes: np.ndarray = field(default_factory=lambda: np.zeros((0, 2), dtype=np.int64))
+    udg_tables: np.ndarray = field(default_factory=lambda: np.zeros((0, 1, 1)))
+    udg_scale: float = 0.0
 
     @property
     def n_rails(self) -> int:
@@ -135,7 +143,8 @@ class SliderGeometry:
                 self.flx_lo, self.fly_lo, self.flx_up, self.fly_up, self.wbox, self.rwbox,
                 self.nwp, self.wpt, self.wrc, float(self.rebase), float(self.crown),
                 float(self.camber), float(self.twist), float(self.yl), float(self.xt),
-                float(self.ht), bool(self.apply_taper))
+                float(self.ht), bool(self.apply_taper), self.udg_bounds, self.udg_sizes,
+                self.udg_tables, float(self.udg_scale))
 
 
 # ----------------------------------------------------------------- colinear
@@ -284,7 +293,8 @@ def _orientation(x, y, n) -> float:
 # ----------------------------------------------------------------- prepare
 def prepare_geometry(rail: Rail, xl: float | None = None, yl: float | None = None,
                      hm: float = LEGACY_HM, profile=None,
-                     options: GeometryOptions | None = None) -> SliderGeometry:
+                     options: GeometryOptions | None = None,
+                     user_geometry: Sequence | None = None) -> SliderGeometry:
     """Normalise ``rail`` and precompute everything the recess kernels need.
 
     Args:
@@ -297,6 +307,9 @@ def prepare_geometry(rail: Rail, xl: float | None = None, yl: float | None = Non
         profile: a :class:`~cml_dluls.profiles.NumericsProfile`; selects the options
             when ``options`` is not given (default: corrected behaviour).
         options: explicit :class:`GeometryOptions`.
+        user_geometry: CML Air ``UsergeomNN.dat`` tables
+            (:class:`~cml_dluls.io.rail.UserGeometry`), CML Air only; their heights are
+            subtracted after crown/camber/twist.
 
     Raises:
         InputError: a ramp rail whose first three vertices are colinear.
@@ -431,14 +444,42 @@ def prepare_geometry(rail: Rail, xl: float | None = None, yl: float | None = Non
                 rwbox[k, 2] = min(rwbox[k, 2], wbox[k, i, 2])
                 rwbox[k, 3] = max(rwbox[k, 3], wbox[k, i, 3])
 
+    udg = _user_geometry_arrays(user_geometry or (), xl, rail.width, hm)
     return SliderGeometry(
-        xl=xl, yl=yl, hm=hm, npts=npts, xr=xr, yr=yr, wall=wall, kind=kind, hstep=hstep,
+        **udg, xl=xl, yl=yl, hm=hm, npts=npts, xr=xr, yr=yr, wall=wall, kind=kind, hstep=hstep,
         cramp=cramp, bbox=bbox, walled=walled, xwi=xwi, ywi=ywi, xwo=xwo, ywo=ywo,
         flx_lo=flx_lo, fly_lo=fly_lo, flx_up=flx_up, fly_up=fly_up, wbox=wbox, rwbox=rwbox,
         nwp=nwp, wpt=wpt, wrc=wrc, rebase=rebase, crown=rail.crown / hm,
         camber=rail.camber / hm, twist=rail.twist / hm, xt=rail.taper_length / xl,
         ht=(rail.taper_length * rail.taper_angle) / hm, apply_taper=bool(options.apply_taper),
         poi_x=np.array([v / xl for v in rail.poi_x]), poi_y=np.array([v / xl for v in rail.poi_y]))
+
+
+#: CML Air multiplies the user heights (nm) by the single-precision literal 0.000000001.
+UDG_NM = float(np.float32(1.0e-9))
+
+
+def _user_geometry_arrays(ugs, xl: float, width: float, hm: float) -> dict:
+    """Flatten user-geometry tables for the kernels (``UserDefGeom.f90: ReadUDG``).
+
+    Bounds in mm are divided by ``xl * 1000``.  The old 2-word header gives bounds
+    (0, 1, 0, W) where W is the slider width **in metres** (ReadUDG runs before the width
+    is normalised) - both then treated as mm, a CML Air quirk reproduced here.
+    """
+    n = len(ugs)
+    if n == 0:
+        return {}
+    mx = max(u.shape[0] for u in ugs)
+    my = max(u.shape[1] for u in ugs)
+    b = np.zeros((n, 4))
+    sz = np.zeros((n, 2), dtype=np.int64)
+    t = np.zeros((n, mx, my))
+    for k, u in enumerate(ugs):
+        raw = u.bounds if u.bounds is not None else (0.0, 1.0, 0.0, width)
+        b[k] = [v / (xl * 1000.0) for v in raw]
+        sz[k] = u.shape
+        t[k, :u.shape[0], :u.shape[1]] = np.asarray(u.table, dtype=np.float64)
+    return dict(udg_bounds=b, udg_sizes=sz, udg_tables=t, udg_scale=UDG_NM / hm)
 
 
 def rail_vertices(geom: SliderGeometry | Rail, **kwargs) -> list[tuple[np.ndarray, np.ndarray]]:

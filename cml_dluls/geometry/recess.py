@@ -129,7 +129,8 @@ def _in_quad(xv, yv, qx, qy):
 @njit(cache=True, error_model="numpy")
 def _recess_at(xv, yv, npts, xr, yr, wall, kind, hstep, cramp, bbox, walled,
                xwi, ywi, xwo, ywo, flx_lo, fly_lo, flx_up, fly_up, wbox, rwbox,
-               nwp, wpt, wrc, rebase, crown, camber, twist, yl, xt, ht, apply_taper):
+               nwp, wpt, wrc, rebase, crown, camber, twist, yl, xt, ht, apply_taper,
+               udg_b, udg_n, udg_t, udg_scale):
     nr = npts.shape[0]
     recess = rebase
     # 1. rails, last to first; the first containing the point decides (rail-dat 4.1)
@@ -219,17 +220,71 @@ def _recess_at(xv, yv, npts, xr, yr, wall, kind, hstep, cramp, bbox, walled,
     crwn = 4.0 * crown * xv * (1.0 - xv)
     cmbr = 4.0 * camber * yv * (yl - yv) / (yl * yl)
     twst = 4.0 * twist * (xv - 0.5) * (yv - 0.5 * yl) / yl
-    return recess - crwn - cmbr - twst
+    recess = recess - crwn - cmbr - twst
+    # 5. CML Air user-defined geometry (nm, positive towards the disk)
+    if udg_b.shape[0] > 0:
+        recess = recess - _udg_height(xv, yv, udg_b, udg_n, udg_t) * udg_scale
+    return recess
+
+
+@njit(cache=True, error_model="numpy")
+def _quad_interp(x, x0, x1, y0, y1, y2, h):
+    a = y0
+    b = (y1 - y0) / h
+    c = (y2 - (2.0 * y1) + y0) / (2.0 * (h * h))
+    return a + b * (x - x0) + c * (x - x0) * (x - x1)
+
+
+@njit(cache=True, error_model="numpy")
+def _udg_height(xv, yv, udg_b, udg_n, udg_t):
+    """Sum of the user-geometry heights at (xv, yv): quadratic interpolation over the three
+    table rows/columns from the one below the point (``UDGHeight``)."""
+    total = 0.0
+    for r in range(udg_b.shape[0]):
+        xlo = udg_b[r, 0]
+        xup = udg_b[r, 1]
+        ylo = udg_b[r, 2]
+        yup = udg_b[r, 3]
+        if not (xv >= xlo and xv <= xup and yv >= ylo and yv <= yup):
+            continue
+        nx = udg_n[r, 0]
+        ny = udg_n[r, 1]
+        lx = xup - xlo
+        ly = yup - ylo
+        dx = lx / (nx - 1)
+        dy = ly / (ny - 1)
+        if xv < xup - dx:
+            i0 = int((xv - xlo) * ((nx - 1.0) / lx))
+            if i0 > nx - 3:   # guard against round-off (CML Air would read past the table)
+                i0 = nx - 3
+        else:
+            i0 = nx - 3
+        if yv < yup - dy:
+            j0 = int((yv - ylo) * ((ny - 1.0) / ly))
+            if j0 > ny - 3:
+                j0 = ny - 3
+        else:
+            j0 = ny - 3
+        z0 = _quad_interp(yv - ylo, j0 * dy, (j0 + 1) * dy, udg_t[r, i0, j0], udg_t[r, i0, j0 + 1],
+                          udg_t[r, i0, j0 + 2], dy)
+        z1 = _quad_interp(yv - ylo, j0 * dy, (j0 + 1) * dy, udg_t[r, i0 + 1, j0],
+                          udg_t[r, i0 + 1, j0 + 1], udg_t[r, i0 + 1, j0 + 2], dy)
+        z2 = _quad_interp(yv - ylo, j0 * dy, (j0 + 1) * dy, udg_t[r, i0 + 2, j0],
+                          udg_t[r, i0 + 2, j0 + 1], udg_t[r, i0 + 2, j0 + 2], dy)
+        total = total + _quad_interp(xv - xlo, i0 * dx, (i0 + 1) * dx, z0, z1, z2, dx)
+    return total
 
 
 @njit(cache=True, error_model="numpy")
 def _recess_points(xs, ys, out, npts, xr, yr, wall, kind, hstep, cramp, bbox, walled,
                    xwi, ywi, xwo, ywo, flx_lo, fly_lo, flx_up, fly_up, wbox, rwbox,
-                   nwp, wpt, wrc, rebase, crown, camber, twist, yl, xt, ht, apply_taper):
+                   nwp, wpt, wrc, rebase, crown, camber, twist, yl, xt, ht, apply_taper,
+               udg_b, udg_n, udg_t, udg_scale):
     for m in range(xs.shape[0]):
         out[m] = _recess_at(xs[m], ys[m], npts, xr, yr, wall, kind, hstep, cramp, bbox, walled,
                             xwi, ywi, xwo, ywo, flx_lo, fly_lo, flx_up, fly_up, wbox, rwbox,
-                            nwp, wpt, wrc, rebase, crown, camber, twist, yl, xt, ht, apply_taper)
+                            nwp, wpt, wrc, rebase, crown, camber, twist, yl, xt, ht, apply_taper,
+                            udg_b, udg_n, udg_t, udg_scale)
 
 
 def point_recess(geom: SliderGeometry, x, y) -> np.ndarray:
@@ -308,7 +363,8 @@ def _face_stats(vals, nav, eps):
 def _faces(x, y, nav, eps, hxl, hxr, zta, hyd, hyu, eta,
            npts, xr, yr, wall, kind, hstep, cramp, bbox, walled,
            xwi, ywi, xwo, ywo, flx_lo, fly_lo, flx_up, fly_up, wbox, rwbox,
-           nwp, wpt, wrc, rebase, crown, camber, twist, yl, xt, ht, apply_taper):
+           nwp, wpt, wrc, rebase, crown, camber, twist, yl, xt, ht, apply_taper,
+               udg_b, udg_n, udg_t, udg_scale):
     nx = x.shape[0]
     ny = y.shape[0]
     dsx = np.empty(nav)
@@ -327,7 +383,8 @@ def _faces(x, y, nav, eps, hxl, hxr, zta, hyd, hyu, eta,
                 vals[ks] = _recess_at(dsx[ks], dsy[0], npts, xr, yr, wall, kind, hstep, cramp,
                                       bbox, walled, xwi, ywi, xwo, ywo, flx_lo, fly_lo, flx_up,
                                       fly_up, wbox, rwbox, nwp, wpt, wrc, rebase, crown, camber, twist,
-                                      yl, xt, ht, apply_taper)
+                                      yl, xt, ht, apply_taper,
+                            udg_b, udg_n, udg_t, udg_scale)
             a, b, c = _face_stats(vals, nav, eps)
             hxl[i, j] = a
             hxr[i, j] = b
@@ -337,7 +394,8 @@ def _faces(x, y, nav, eps, hxl, hxr, zta, hyd, hyu, eta,
                     vals[ks] = _recess_at(dsx[ks], dsy[nav - 1], npts, xr, yr, wall, kind, hstep,
                                           cramp, bbox, walled, xwi, ywi, xwo, ywo, flx_lo, fly_lo,
                                           flx_up, fly_up, wbox, rwbox, nwp, wpt, wrc, rebase, crown,
-                                          camber, twist, yl, xt, ht, apply_taper)
+                                          camber, twist, yl, xt, ht, apply_taper,
+                            udg_b, udg_n, udg_t, udg_scale)
                 a, b, c = _face_stats(vals, nav, eps)
                 hxl[i, j + 1] = a
                 hxr[i, j + 1] = b
@@ -347,7 +405,8 @@ def _faces(x, y, nav, eps, hxl, hxr, zta, hyd, hyu, eta,
                 vals[ks] = _recess_at(dsx[0], dsy[ks], npts, xr, yr, wall, kind, hstep, cramp,
                                       bbox, walled, xwi, ywi, xwo, ywo, flx_lo, fly_lo, flx_up,
                                       fly_up, wbox, rwbox, nwp, wpt, wrc, rebase, crown, camber, twist,
-                                      yl, xt, ht, apply_taper)
+                                      yl, xt, ht, apply_taper,
+                            udg_b, udg_n, udg_t, udg_scale)
             a, b, c = _face_stats(vals, nav, eps)
             hyd[i, j] = a
             hyu[i, j] = b
@@ -357,7 +416,8 @@ def _faces(x, y, nav, eps, hxl, hxr, zta, hyd, hyu, eta,
                     vals[ks] = _recess_at(dsx[nav - 1], dsy[ks], npts, xr, yr, wall, kind, hstep,
                                           cramp, bbox, walled, xwi, ywi, xwo, ywo, flx_lo, fly_lo,
                                           flx_up, fly_up, wbox, rwbox, nwp, wpt, wrc, rebase, crown,
-                                          camber, twist, yl, xt, ht, apply_taper)
+                                          camber, twist, yl, xt, ht, apply_taper,
+                            udg_b, udg_n, udg_t, udg_scale)
                 a, b, c = _face_stats(vals, nav, eps)
                 hyd[i + 1, j] = a
                 hyu[i + 1, j] = b

@@ -53,7 +53,8 @@ from ..errors import InputError, log
 from .listdirected import ListDirectedFile, _tokenize_record, format_list, parse_fortran_float, parse_fortran_int
 
 __all__ = ["RailPolygon", "WallProfile", "Rail", "read_rail", "write_rail", "parse_rail_text",
-           "format_rail"]
+           "format_rail", "UserGeometry", "read_user_geometry", "read_user_geometries",
+           "write_user_geometry"]
 
 KNOWN_FORMAT_VERSION = "4.26"
 
@@ -336,3 +337,87 @@ def format_rail(rail: Rail) -> str:
 def write_rail(rail: Rail, path: str | Path) -> None:
     """Write ``rail`` as a rail.dat that :func:`read_rail` reads back to equal values."""
     Path(path).write_text(format_rail(rail))
+
+
+# --------------------------------------------------------------------- Usergeom files
+@dataclass
+class UserGeometry:
+    """One CML Air user-defined geometry file ``UsergeomNN.dat`` (rail-dat.md 4.6).
+
+    CML Air only (``UserDefGeom.f90``); the dynamic code has no equivalent.
+
+    Attributes:
+        bounds: ``(x_low, x_up, y_low, y_up)`` in **mm** from the 4-word header line, or
+            ``None`` for the old 2-word header (then CML Air uses 0..1 and 0..W/L, divided
+            by L in mm like the 4-word values, which it treats as mm: a CML Air quirk kept
+            by the geometry layer).
+        table: ``nx`` rows of ``ny`` heights in **nm**, positive towards the disk (subtracted
+            from the recess), on the uniform grid spanning the bounds.
+    """
+
+    bounds: tuple[float, float, float, float] | None
+    table: list[list[float]]
+    path: str | None = field(default=None, compare=False, repr=False)
+
+    @property
+    def shape(self) -> tuple[int, int]:
+        return (len(self.table), len(self.table[0]) if self.table else 0)
+
+
+def read_user_geometry(path: str | Path) -> UserGeometry:
+    """Read one ``UsergeomNN.dat``: header ``xlow xup ylow yup`` (mm) then ``nx ny``, then
+    ``nx`` records of ``ny`` values (nm); or the old header ``nx ny`` alone.
+
+    Decision: tables need at least 3 x 3 points (the quadratic interpolation reads three
+    rows and columns; CML Air would index out of bounds).
+    """
+    f = ListDirectedFile(path)
+    r = _Reader(f)
+    if f.at_end():
+        raise f.error("empty user geometry file", 1, "header")
+    words = len(_tokenize_record(f.peek())[0])
+    if words == 4:
+        b, _ = r.line_values([("x_low", float), ("x_up", float), ("y_low", float), ("y_up", float)],
+                             "user geometry bounds 'xlow xup ylow yup' (mm)")
+        bounds = tuple(b)
+        if not (bounds[1] > bounds[0] and bounds[3] > bounds[2]):
+            raise f.error("user geometry bounds must satisfy xlow < xup and ylow < yup", 1, "x_up")
+    elif words == 2:
+        bounds = None
+    else:
+        raise f.error(f"the first line must hold 4 values (xlow xup ylow yup, mm) or 2 (nx ny), "
+                      f"found {words}", 1, "header")
+    (nx, ny), line = r.line_values([("nx", int), ("ny", int)], "user geometry size 'nx ny'")
+    if nx < 3 or ny < 3:
+        raise f.error(f"user geometry tables need nx, ny >= 3, found {nx} x {ny}", line, "nx")
+    table = []
+    for i in range(nx):
+        row, _ = r.list_values(ny, float, f"h[{i + 1}]", f"user geometry row {i + 1} of {nx}")
+        table.append(row)
+    return UserGeometry(bounds, table, path=str(path))
+
+
+def read_user_geometries(dirpath: str | Path) -> list[UserGeometry]:
+    """All ``Usergeom01.dat``, ``Usergeom02.dat``, ... in ``dirpath`` (CML Air stops at the
+    first missing number)."""
+    out = []
+    d = Path(dirpath)
+    k = 1
+    while k < 100:
+        p = d / f"Usergeom{k:02d}.dat"
+        if not p.is_file():
+            break
+        out.append(read_user_geometry(p))
+        k += 1
+    return out
+
+
+def write_user_geometry(ug: UserGeometry, path: str | Path) -> None:
+    """Write a ``UsergeomNN.dat`` that :func:`read_user_geometry` reads back exactly."""
+    lines = []
+    if ug.bounds is not None:
+        lines.append(format_list([float(v) for v in ug.bounds]))
+    nx, ny = ug.shape
+    lines.append(format_list([nx, ny]))
+    lines += [format_list([float(v) for v in row]) for row in ug.table]
+    Path(path).write_text("\n".join(lines) + "\n")
