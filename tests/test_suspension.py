@@ -404,3 +404,38 @@ def test_oracle_first_step_suspension_load(profile, build):
     trial = model.solve(init.state, loads)
     # wload prints 9 digits of an 8.8 mN force; fldz is 0.3-0.6 mN after cancellation
     assert trial.fldz == pytest.approx(sl[1], rel=5e-8)
+
+
+@pytest.mark.parametrize("case", ["flying", "shock", "unload"])
+def test_legacy_cases_initial_state_and_first_load(case):
+    """Unpatched-public-build toy cases (legacy-cases/, 8 DOFs, dt = 5e-8): the first
+    rows are the susp_0 state (legacy update u_1 = u_0), fldz the first-step RHS."""
+    from conftest import LEGACY_CASES
+    from cml_dluls.io.deck64 import read_dynluls_def
+    from cml_dluls.io.suspension_files import read_suspension
+    from cml_dluls.io.tables import read_table
+    from cml_dluls.structure.from_deck import (actuator_params_from_deck, initial_attitude_from_deck,
+                                               suspension_params_from_deck)
+    d = LEGACY_CASES / case
+    deck = read_dynluls_def(d / "dynluls.def")
+    model = SuspensionModel(read_suspension(d, size=deck.suspension.i_suspsize),
+                            suspension_params_from_deck(deck), LEGACY)
+    ap = actuator_params_from_deck(deck)
+    init = model.initial_state(initial_attitude_from_deck(deck), vact=ap.vact0, dact=ap.dact0)
+    st = init.state
+    ref = {name: read_table(d / "expected-legacy" / name)[:2]
+           for name in ("cestatii.dat", "slider.dat", "lultab.dat", "wload.dat")}
+    ce, sl, lul = ref["cestatii.dat"][0], ref["slider.dat"][0], ref["lultab.dat"][0]
+    assert model.contact_forces(st)[0] == pytest.approx(ce[3], rel=2e-9)      # 9.8486 mN
+    np.testing.assert_allclose(model.contact_gaps(st), [ce[2], ce[5]], rtol=1e-9, atol=1e-15)
+    np.testing.assert_allclose(model.slider_displacements(st), sl[2:], rtol=2e-9, atol=1e-15)
+    assert model.tab_displacement(st) == pytest.approx(lul[2], rel=2e-8, abs=1e-15)
+    assert int(lul[1]) == int(st.ramp_on)
+    assert st.ramp_u - model.static.ztab0 == pytest.approx(lul[5], rel=6e-9, abs=1e-15)
+    w = ref["wload.dat"][1]
+    p = deck.problem
+    loads = slider_loads_from_forces(f=w[1], xf=w[2], yf=w[3], xg=p.xg, yg=p.yg, xl=p.xl,
+                                     ske=-math.radians(deck.actuator.skeID))
+    trial = model.solve(st, loads, vact=ap.vact0, dact=ap.dact0)
+    # ~8 mN force printed with 9 digits against a 0.5-1.6 mN RHS
+    assert trial.fldz == pytest.approx(sl[1], rel=5e-8)
