@@ -90,8 +90,13 @@ def note(ax, text: str) -> None:
 
 
 def finish(fig: Figure, name: str, run_path: Path, events: list[EventWindow],
-           comments: tuple[str, ...] = (), save=None, dpi: int = DPI) -> Figure:
-    """Title (figure name, run directory, comments), event legend, optional PNG file."""
+           comments: tuple[str, ...] = (), save=None, dpi: int = DPI,
+           show: bool = False) -> Figure:
+    """Title (figure name, run directory, comments), event legend, optional PNG file.
+
+    With ``show`` the figure is then displayed (``pyplot.show()``, blocking in a script as
+    the MATLAB figure windows stay open).
+    """
     lines = [f"{name}: {Path(run_path).resolve()}"]
     lines += [c for c in comments if c]
     fig.suptitle("\n".join(lines), fontsize=12, y=0.99, va="top")
@@ -101,6 +106,10 @@ def finish(fig: Figure, name: str, run_path: Path, events: list[EventWindow],
                    fontsize=9, title="shaded", title_fontsize=9)
     if save is not None:
         save_png(fig, save, dpi)
+    if show:
+        import matplotlib.pyplot as plt
+
+        plt.show()
     return fig
 
 

@@ -9,7 +9,7 @@ file set, the legacy Fortran's own outputs) or of the v5.1 output set of
 ``path=``, a directory or a :class:`mfiles_py.RunOutputs` to share the reading between
 figures), returns the :class:`matplotlib.figure.Figure`, and writes a PNG when ``save=``
 is given (``dpi=``, default 100: 1300 x 900 pixels).  ``show=True`` makes the figure through
-pyplot so that it can be shown on screen; otherwise rendering is headless (Agg).
+pyplot and shows it on screen (``pyplot.show()``); otherwise rendering is headless (Agg).
 
 Units (the manual's): time in ms, spacing in nm, angles in µrad (actuator angle in mrad),
 forces in mN, suspension displacements in µm.
@@ -26,7 +26,7 @@ from cml_dluls.errors import InputError
 
 from ._data import (CLEARANCE_SENTINEL, OutputTable, RunOutputs, event_windows, row_window,
                     shock_acceleration_g)
-from ._plotting import DPI, MS, finish, grid, legend, new_figure, note, panel, shade_events, time_line
+from ._plotting import DPI, finish, grid, legend, new_figure, note, panel, shade_events, time_line
 
 __all__ = ["displaceLUL", "displaceSHOCK", "force", "cestat", "lulbehav", "actmot"]
 
@@ -143,7 +143,7 @@ def displaceLUL(n1=0, n2=0, comment1="", comment2="", comment3="", comment4="", 
     events = w.events()
     shade_events(axes, events)
     return finish(fig, "displaceLUL", run.path, events,
-                  comments, save, dpi)
+                  comments, save, dpi, show)
 
 
 def displaceSHOCK(n1=0, n2=0, *, path=".", save=None, dpi=DPI, show=False):
@@ -184,7 +184,7 @@ def displaceSHOCK(n1=0, n2=0, *, path=".", save=None, dpi=DPI, show=False):
                                      "cdef", fh, a)
     events = w.events()
     shade_events(axes, events)
-    return finish(fig, "displaceSHOCK", run.path, events, (), save, dpi)
+    return finish(fig, "displaceSHOCK", run.path, events, (), save, dpi, show)
 
 
 def force(n1=0, n2=0, *, path=".", save=None, dpi=DPI, show=False):
@@ -220,7 +220,7 @@ def force(n1=0, n2=0, *, path=".", save=None, dpi=DPI, show=False):
     time_line(d, im.t, _scaled(im.col(2), MN), "impact force", color="tab:brown")
     events = w.events()
     shade_events([a, b, c, d], events)
-    return finish(fig, "force", run.path, events, (), save, dpi)
+    return finish(fig, "force", run.path, events, (), save, dpi, show)
 
 
 def _contact_elements(ce: OutputTable) -> int:
@@ -262,7 +262,7 @@ def cestat(n1=0, n2=0, *, path=".", save=None, dpi=DPI, show=False):
         legend(ax)
     events = w.events()
     shade_events([a, b, c, d], events)
-    return finish(fig, "cestat", run.path, events, (), save, dpi)
+    return finish(fig, "cestat", run.path, events, (), save, dpi, show)
 
 
 def _derivative(t: np.ndarray, y: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
@@ -331,7 +331,7 @@ def lulbehav(n1=0, n2=0, *, path=".", save=None, dpi=DPI, show=False):
     legend(f)
     events = w.events()
     shade_events([a, c, d, e, f], events)
-    return finish(fig, "lulbehav", run.path, events, (), save, dpi)
+    return finish(fig, "lulbehav", run.path, events, (), save, dpi, show)
 
 
 def actmot(n1=0, n2=0, *, path=".", save=None, dpi=DPI, show=False):
@@ -370,4 +370,4 @@ def actmot(n1=0, n2=0, *, path=".", save=None, dpi=DPI, show=False):
     time_line(f, act.t, act.col(7), "disk speed", color="k")
     events = w.events()
     shade_events([a, b, c, d, e, f], events)
-    return finish(fig, "actmot", run.path, events, (), save, dpi)
+    return finish(fig, "actmot", run.path, events, (), save, dpi, show)

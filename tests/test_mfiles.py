@@ -425,3 +425,17 @@ def test_figures_are_headless_agg():
     assert isinstance(fig.canvas, FigureCanvasAgg)
     w, h = fig.get_size_inches() * fig.dpi
     assert w >= 800 and h >= 600
+
+
+def test_show_uses_a_pyplot_figure(monkeypatch):
+    """show=True: the figure is made by pyplot (so a window can show it) and shown."""
+    import matplotlib.pyplot as plt
+
+    shown = []
+    monkeypatch.setattr(plt, "show", lambda *a, **k: shown.append(True))
+    fig = render(mfiles_py.cestat, 0, 0, path=ORACLE / "load" / "expected-legacy", show=True)
+    try:
+        assert shown == [True]
+        assert fig.number in plt.get_fignums()
+    finally:
+        plt.close(fig)

@@ -50,10 +50,9 @@ def run(args) -> int:
             raise InputError(None, None, "at most 4 comments", field="--comment")
         extra = tuple(args.comment)
     fig = func(n1, n2, *extra, path=run_dir, save=out, dpi=args.dpi, show=args.show)
-    print(f"wrote {out}")
+    print(f"wrote {out}")  # after the window (if any) is closed
     if args.show:
         import matplotlib.pyplot as plt
 
-        plt.show()
         plt.close(fig)
     return 0
