@@ -172,3 +172,45 @@ def test_floor_enters_faces_as_node_average():
     assert b.h[0, j] == a.h[0, j]
     c = film_clearance(hxy, faces, x, y, att, 0.8, floor=floor, profile=CORRECTED)
     assert c.h[0, j] - a.h[0, j] == pytest.approx(floor[0, j])
+
+
+@pytest.mark.parametrize("idisc", [1, 2, 3, 4, 5])
+@pytest.mark.parametrize("iqpo", [0, 2, 3, 4, 5])
+def test_newton_jacobian_matches_finite_differences(idisc, iqpo):
+    """J·v of the Newton solver against central differences of the residual R(P)."""
+    from cml_dluls.airbearing.fv.solver_newton import NewtonSolver, assemble
+
+    nx = ny = 18
+    yl = 0.8
+    x, y = uniform_grid(nx, ny, yl)
+    hxy, faces = step_recess(x, y, xs=0.55, depth=1.5)
+    clr = film_clearance(hxy, faces, x, y, Attitude(1.0, -2.0, 0.1), yl)
+    bx = np.full((nx, ny), 20.0)
+    by = np.full((nx, ny), 2.0)
+    rng = np.random.default_rng(iqpo * 10 + idisc)
+    p = np.ones((nx, ny))
+    p[1:-1, 1:-1] = 1.0 + 0.5 * rng.random((nx - 2, ny - 2))
+    flow = FlowModel.from_mean_free_path(iqpo, MFP).params()
+    ns = NewtonSolver(nx, ny)
+    common = (x, y, None, clr.hyd, clr.hyu, clr.eta, clr.hxl, clr.hxr, clr.zta, bx, by, idisc,
+              True, flow, True, 50.0, clr.h, clr.h * 1.01, p.copy(), ns.slots)
+
+    def resid(pp):
+        r = np.zeros(ns.res.size)
+        args = common[:2] + (pp,) + common[3:]
+        assemble(*args, np.zeros(ns.data.size), r, False, ns.work)
+        return r
+
+    args = common[:2] + (p,) + common[3:]
+    data = np.zeros(ns.data.size)
+    assemble(*args, data, np.zeros(ns.res.size), True, ns.work)
+    jac = ns._matrix(data)
+    v = rng.standard_normal((nx - 2) * (ny - 2))
+    eps = 1e-6
+    pp = p.copy()
+    pm = p.copy()
+    pp[1:-1, 1:-1] += eps * v.reshape(ny - 2, nx - 2).T
+    pm[1:-1, 1:-1] -= eps * v.reshape(ny - 2, nx - 2).T
+    fd = (resid(pp) - resid(pm)) / (2 * eps)
+    jv = jac @ v
+    assert np.abs(jv - fd).max() < 1e-5 * np.abs(jv).max()

@@ -220,3 +220,36 @@ class FlowModel:
         """Flow factor Q relative to continuum (``qn/pn``)."""
         pn = np.asarray(pn, dtype=float)
         return self.qn(pn) / pn
+
+
+@njit(cache=True, error_model="numpy")
+def flow_qn_deriv(pn, iqpo, t1, t2, t3, t4, d0, fa, fb, zdat, qndat):
+    """(qn, d qn/d pn) of :func:`flow_qn`; analytic except iqpo 4 (central difference)."""
+    if iqpo == 0:
+        return pn, 1.0
+    elif iqpo == 1:
+        return pn + t1, 1.0
+    elif iqpo == 2:
+        return pn + t1 + t2 / pn, 1.0 - t2 / (pn * pn)
+    elif iqpo == 3:
+        q = flow_qn(pn, iqpo, t1, t2, t3, t4, d0, fa, fb, zdat, qndat)
+        return q, 1.0 - t2 / (pn * pn) + 2.0 * t3 / (pn * pn * pn) + 3.0 * t4 / (pn * pn * pn * pn)
+    elif iqpo == 4:
+        q = fk_full_qn(pn, d0, fa, fb)
+        h = 1.0e-6 * abs(pn)
+        return q, (fk_full_qn(pn + h, d0, fa, fb) - fk_full_qn(pn - h, d0, fa, fb)) / (2.0 * h)
+    else:
+        z0 = d0 * pn
+        loc = int(200.0 * np.log10(abs(z0)) + 401.0)
+        if loc >= FK_TABLE_SIZE:
+            q = pn + t1 + t2 / pn - t3 / (pn * pn) - t4 / (pn * pn * pn)
+            return q, 1.0 - t2 / (pn * pn) + 2.0 * t3 / (pn * pn * pn) + 3.0 * t4 / (pn * pn * pn * pn)
+        if loc < 1:
+            q = -pn * 6.0 / SQRT_PI * np.log(z0) / z0
+            return q, -6.0 / (SQRT_PI * d0) / pn
+        z1 = zdat[loc - 1]
+        qn1 = qndat[loc - 1]
+        z2 = zdat[loc]
+        qn2 = qndat[loc]
+        slope = (qn2 - qn1) / (z2 - z1)
+        return slope * (z0 - z1) + qn1, slope * d0

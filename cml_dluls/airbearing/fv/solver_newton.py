@@ -27,7 +27,8 @@ import scipy.sparse as sp
 from numba import njit
 from scipy.sparse.linalg import splu
 
-from .discretisation import face_coef, node_faces
+from ..flow_factors import flow_qn_deriv
+from .discretisation import node_faces
 
 #: relative step of the central difference for a_nb'
 FD_REL = 1.0e-6
@@ -76,33 +77,112 @@ def _pattern(mx: int, my: int):
 
 
 @njit(cache=True, error_model="numpy")
-def _face_derivative(pf, hmin, hmax, phi, ls, delta, low, idisc, exp_limit, flow):
-    h = FD_REL * max(abs(pf), 1e-3)
-    cp, _ = face_coef(pf + h, hmin, hmax, phi, ls, delta, low, idisc, exp_limit, flow)
-    cm, _ = face_coef(pf - h, hmin, hmax, phi, ls, delta, low, idisc, exp_limit, flow)
-    return (cp - cm) / (2.0 * h)
+def _scheme_g(d, f, idisc, exp_limit):
+    """G(D) = D·A(|F|/D) and dG/dD for the scheme ``idisc``."""
+    af = abs(f)
+    pe = af / d
+    if idisc == 1:
+        u = 1.0 - 0.1 * pe
+        if u <= 0.0 or d * u ** 5 <= 0.0:
+            return 0.0, 0.0
+        u4 = u * u * u * u
+        return d * u4 * u, u4 * u + 0.5 * u4 * pe
+    elif idisc == 2:
+        return d * (1.0 - 0.5 * pe), 1.0
+    elif idisc == 3:
+        return d, 1.0
+    elif idisc == 4:
+        g = d * (1.0 - 0.5 * pe)
+        if g <= 0.0:
+            return 0.0, 0.0
+        return g, 1.0
+    else:
+        if pe == 0.0:
+            if exp_limit:
+                return d, 1.0
+            return d * pe / (np.exp(pe) - 1.0), 1.0
+        em = np.expm1(pe)
+        return d * pe / (np.exp(pe) - 1.0), pe * pe * np.exp(pe) / (em * em)
+
+
+@njit(cache=True, error_model="numpy")
+def _sub_face(pf, h, lam_sum, delta, idisc, exp_limit, flow):
+    iqpo, t1, t2, t3, t4, d0, fa, fb, zdat, qndat = flow
+    qn, dq = flow_qn_deriv(pf * h, iqpo, t1, t2, t3, t4, d0, fa, fb, zdat, qndat)
+    d = qn * h * h / delta
+    f = h * lam_sum / 2.0
+    g, dg = _scheme_g(d, f, idisc, exp_limit)
+    return g, dg * dq * h * h * h / delta, f
+
+
+@njit(cache=True, error_model="numpy")
+def _faces(p, hlo, hhi, phi, lam, coord, along, idisc, exp_limit, flow,
+           g_out, dg_out, fp_out, fm_out, f_out):
+    """Face quantities once per face (x faces if ``along == 0``, else y faces).
+
+    G = φG⁻ + (1 − φ)G⁺, dG/dP_f, max(F, 0) and max(−F, 0) means, mean flux F̄; the
+    face between nodes (i−1, j) and (i, j) is stored at (i, j) (x) / (i, j−1), (i, j) (y).
+    """
+    nx, ny = p.shape
+    if along == 0:
+        i0, i1, j0, j1 = 1, nx, 1, ny - 1
+    else:
+        i0, i1, j0, j1 = 1, nx - 1, 1, ny
+    for j in range(j0, j1):
+        for i in range(i0, i1):
+            if along == 0:
+                pa = p[i - 1, j]
+                la = lam[i - 1, j]
+                delta = coord[i] - coord[i - 1]
+            else:
+                pa = p[i, j - 1]
+                la = lam[i, j - 1]
+                delta = coord[j] - coord[j - 1]
+            pf = (pa + p[i, j]) / 2.0
+            ls = la + lam[i, j]
+            w = phi[i, j]
+            g1, dg1, f1 = _sub_face(pf, hlo[i, j], ls, delta, idisc, exp_limit, flow)
+            g2 = 0.0
+            dg2 = 0.0
+            f2 = 0.0
+            if w != 1.0:
+                g2, dg2, f2 = _sub_face(pf, hhi[i, j], ls, delta, idisc, exp_limit, flow)
+            g_out[i, j] = w * g1 + (1.0 - w) * g2
+            dg_out[i, j] = w * dg1 + (1.0 - w) * dg2
+            fp_out[i, j] = w * max(f1, 0.0) + (1.0 - w) * max(f2, 0.0)
+            fm_out[i, j] = w * max(-f1, 0.0) + (1.0 - w) * max(-f2, 0.0)
+            f_out[i, j] = w * f1 + (1.0 - w) * f2
 
 
 @njit(cache=True, error_model="numpy")
 def assemble(x, y, p, hyd, hyu, eta, hxl, hxr, zta, bx, by, idisc, exp_limit, flow,
-             transient, sq, h_new, h_old, p_old, slots, data, res, want_jac):
-    """Residual R (and Jacobian values into ``data`` if ``want_jac``); returns legacy norm."""
+             transient, sq, h_new, h_old, p_old, slots, data, res, want_jac, work):
+    """Residual R (and Jacobian values into ``data`` if ``want_jac``); returns legacy norm.
+
+    ``work`` holds 10 (nx, ny) arrays for the face quantities.
+    """
     nx = x.size
     ny = y.size
     mx = nx - 2
+    gx, dgx, fpx, fmx, fx, gy, dgy, fpy, fmy, fy = work
+    _faces(p, hyd, hyu, eta, bx, x, 0, idisc, exp_limit, flow, gx, dgx, fpx, fmx, fx)
+    _faces(p, hxl, hxr, zta, by, y, 1, idisc, exp_limit, flow, gy, dgy, fpy, fmy, fy)
     akd = 0.0
     akn = 0.0
     for j in range(1, ny - 1):
         ymyp = (y[j + 1] - y[j - 1]) / 2.0
         for i in range(1, nx - 1):
             xmxp = (x[i + 1] - x[i - 1]) / 2.0
-            cw, ce, cs, cn, dflux, area = node_faces(i, j, x, y, p, hyd, hyu, eta, hxl, hxr,
-                                                     zta, bx, by, idisc, exp_limit, flow)
+            cw = ymyp * (gx[i, j] + fpx[i, j])
+            ce = ymyp * (gx[i + 1, j] + fmx[i + 1, j])
+            cs = xmxp * (gy[i, j] + fpy[i, j])
+            cn = xmxp * (gy[i, j + 1] + fmy[i, j + 1])
+            ap = (cw + ce + cs + cn - ymyp * fx[i, j] + ymyp * fx[i + 1, j]
+                  - xmxp * fy[i, j] + xmxp * fy[i, j + 1])
             pc = p[i, j]
-            ap = cw + ce + cs + cn + dflux
             bb = 0.0
             if transient:
-                amult = area * sq
+                amult = xmxp * ymyp * sq
                 bb = amult * h_old[i, j] * p_old[i, j]
                 ap = ap + amult * h_new[i, j]
             r = (ap * pc - cw * p[i - 1, j] - ce * p[i + 1, j] - cs * p[i, j - 1]
@@ -112,24 +192,10 @@ def assemble(x, y, p, hyd, hyu, eta, hxl, hxr, zta, bx, by, idisc, exp_limit, fl
             akd += abs(r)
             akn += abs(ap * pc)
             if want_jac:
-                dw = ymyp * _face_derivative((p[i - 1, j] + pc) / 2.0, hyd[i, j], hyu[i, j],
-                                             eta[i, j], bx[i - 1, j] + bx[i, j],
-                                             x[i] - x[i - 1], True, idisc, exp_limit, flow)
-                de = ymyp * _face_derivative((p[i + 1, j] + pc) / 2.0, hyd[i + 1, j],
-                                             hyu[i + 1, j], eta[i + 1, j],
-                                             bx[i + 1, j] + bx[i, j], x[i + 1] - x[i],
-                                             False, idisc, exp_limit, flow)
-                ds = xmxp * _face_derivative((p[i, j - 1] + pc) / 2.0, hxl[i, j], hxr[i, j],
-                                             zta[i, j], by[i, j - 1] + by[i, j],
-                                             y[j] - y[j - 1], True, idisc, exp_limit, flow)
-                dn = xmxp * _face_derivative((p[i, j + 1] + pc) / 2.0, hxl[i, j + 1],
-                                             hxr[i, j + 1], zta[i, j + 1],
-                                             by[i, j + 1] + by[i, j], y[j + 1] - y[j],
-                                             False, idisc, exp_limit, flow)
-                tw = 0.5 * dw * (pc - p[i - 1, j])
-                te = 0.5 * de * (pc - p[i + 1, j])
-                ts = 0.5 * ds * (pc - p[i, j - 1])
-                tn = 0.5 * dn * (pc - p[i, j + 1])
+                tw = 0.5 * ymyp * dgx[i, j] * (pc - p[i - 1, j])
+                te = 0.5 * ymyp * dgx[i + 1, j] * (pc - p[i + 1, j])
+                ts = 0.5 * xmxp * dgy[i, j] * (pc - p[i, j - 1])
+                tn = 0.5 * xmxp * dgy[i, j + 1] * (pc - p[i, j + 1])
                 if slots[row, 0] >= 0:
                     data[slots[row, 0]] = -cw + tw
                 if slots[row, 1] >= 0:
@@ -182,7 +248,12 @@ def assemble_picard(x, y, p, hyd, hyu, eta, hxl, hxr, zta, bx, by, idisc, exp_li
 
 
 class NewtonSolver:
-    """Reusable Newton solver for one grid size (keeps the sparsity pattern)."""
+    """Reusable Newton solver for one grid size (keeps the sparsity pattern and work arrays).
+
+    Each iteration factorises the Jacobian (SuperLU, minimum-degree ordering of AᵀA+A)
+    unless the previous step converged fast (residual reduced ≥ 10×): then the factors
+    are reused for a chord step, and refreshed if that step reduces the residual < 3×.
+    """
 
     def __init__(self, nx: int, ny: int):
         self.nx, self.ny = nx, ny
@@ -190,10 +261,12 @@ class NewtonSolver:
         self.indices, self.indptr, self.slots = _pattern(self.mx, self.my)
         self.data = np.zeros(self.indices.size)
         self.res = np.zeros(self.mx * self.my)
+        self.work = tuple(np.zeros((nx, ny)) for _ in range(10))
 
-    def _matrix(self):
+    def _matrix(self, data=None):
         n = self.mx * self.my
-        return sp.csc_matrix((self.data, self.indices, self.indptr), shape=(n, n))
+        return sp.csc_matrix((self.data if data is None else data, self.indices, self.indptr),
+                             shape=(n, n))
 
     def solve(self, x, y, p, hyd, hyu, eta, hxl, hxr, zta, bx, by, idisc, exp_limit, flow,
               transient, sq, h_new, h_old, p_old, tol, max_iter=MAX_NEWTON):
@@ -203,16 +276,33 @@ class NewtonSolver:
         mx, my = self.mx, self.my
         trial = p.copy()
         targs = (x, y, trial) + args[3:]
-        ak = assemble(*args, self.data, self.res, True)
+        work = self.work
+        ak = assemble(*args, self.data, self.res, True, work)
         picard = 0
         it = 0
+        lu = None
+        chord = False
+        res_new = np.empty_like(self.res)
+        data_new = np.empty_like(self.data)
+        # from the ambient start (P = 1) Newton's first step overshoots; a Picard step
+        # (exact solve with the lagged coefficients) gives a good first iterate
+        force_picard = bool(np.all(p[1:-1, 1:-1] == 1.0))
         while it < max_iter:
-            if ak < tol and it > 0:
-                break
-            if not np.isfinite(ak):
+            if (ak < tol and it > 0) or not np.isfinite(ak):
                 break
             it += 1
-            lu = splu(self._matrix(), permc_spec="MMD_AT_PLUS_A")
+            if force_picard:
+                force_picard = False
+                picard += 1
+                rhs = np.empty(mx * my)
+                assemble_picard(*args, data_new, rhs)
+                sol = splu(self._matrix(data_new), permc_spec="MMD_AT_PLUS_A").solve(rhs)
+                s2 = sol.reshape(my, mx).T
+                p[1:-1, 1:-1] = np.where(s2 > 0.0, s2, 0.05)
+                ak = assemble(*args, self.data, self.res, True, work)
+                continue
+            if lu is None or not chord:
+                lu = splu(self._matrix(), permc_spec="MMD_AT_PLUS_A")
             delta = -lu.solve(self.res)
             d2 = delta.reshape(my, mx).T
             interior = p[1:-1, 1:-1]
@@ -220,27 +310,34 @@ class NewtonSolver:
             lam = 1.0
             neg = interior + d2 < POSITIVITY_FRACTION * interior
             if neg.any():
-                lam = float(np.min(((POSITIVITY_FRACTION - 1.0) * interior[neg]) / d2[neg]))
-                lam = min(1.0, lam)
+                lam = min(1.0, float(np.min(((POSITIVITY_FRACTION - 1.0) * interior[neg])
+                                            / d2[neg])))
             accepted = False
-            res_new = np.empty_like(self.res)
-            data_new = np.empty_like(self.data)
             for _ in range(MAX_BACKTRACK):
                 trial[1:-1, 1:-1] = interior + lam * d2
-                ak_new = assemble(*targs, data_new, res_new, True)
+                ak_new = assemble(*targs, data_new, res_new, True, work)
                 if ak_new < ak or ak_new < tol:
                     accepted = True
                     break
+                if chord:
+                    break
                 lam *= 0.5
+            if not accepted and chord:
+                chord = False          # stale factors: refactorise and retry this iteration
+                it -= 1
+                continue
             if not accepted:
                 # Picard step: exact solve of the lagged linear system
                 picard += 1
                 rhs = np.empty(mx * my)
-                assemble_picard(*args, self.data, rhs)
-                sol = splu(self._matrix(), permc_spec="MMD_AT_PLUS_A").solve(rhs)
-                trial[1:-1, 1:-1] = np.where(sol.reshape(my, mx).T > 0.0,
-                                             sol.reshape(my, mx).T, 0.05)
-                ak_new = assemble(*targs, data_new, res_new, True)
+                assemble_picard(*args, data_new, rhs)
+                sol = splu(self._matrix(data_new), permc_spec="MMD_AT_PLUS_A").solve(rhs)
+                s2 = sol.reshape(my, mx).T
+                trial[1:-1, 1:-1] = np.where(s2 > 0.0, s2, 0.05)
+                ak_new = assemble(*targs, data_new, res_new, True, work)
+            ratio = ak_new / ak if ak > 0 else 0.0
+            chord = accepted and lam == 1.0 and ((not chord and ratio < 0.1)
+                                                 or (chord and ratio < 1.0 / 3.0))
             p[1:-1, 1:-1] = trial[1:-1, 1:-1]
             self.data, data_new = data_new, self.data
             self.res, res_new = res_new, self.res
