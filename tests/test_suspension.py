@@ -439,3 +439,38 @@ def test_legacy_cases_initial_state_and_first_load(case):
     trial = model.solve(st, loads, vact=ap.vact0, dact=ap.dact0)
     # ~8 mN force printed with 9 digits against a 0.5-1.6 mN RHS
     assert trial.fldz == pytest.approx(sl[1], rel=5e-8)
+
+
+@pytest.mark.parametrize("case", ["flying", "unload"])
+def test_legacy_cases_first_steps_reproduced(case):
+    """Three legacy steps driven by the reference air-bearing force (wload.dat): slider z,
+    dimple force, tab and fldz match the unpatched build to its 9 printed digits.  (The
+    toy model's z DOFs are decoupled from pitch/in-plane, so the unlogged shear loads do
+    not enter these columns.)"""
+    from conftest import LEGACY_CASES
+    from cml_dluls.io.deck64 import read_dynluls_def
+    from cml_dluls.io.suspension_files import read_suspension
+    from cml_dluls.io.tables import read_table
+    from cml_dluls.structure.from_deck import (actuator_params_from_deck, initial_attitude_from_deck,
+                                               suspension_params_from_deck)
+    d = LEGACY_CASES / case
+    deck = read_dynluls_def(d / "dynluls.def")
+    model = SuspensionModel(read_suspension(d, size=deck.suspension.i_suspsize),
+                            suspension_params_from_deck(deck), LEGACY)
+    ap = actuator_params_from_deck(deck)
+    st = model.initial_state(initial_attitude_from_deck(deck), vact=ap.vact0, dact=ap.dact0).state
+    ref = {name: read_table(d / "expected-legacy" / name)[:4]
+           for name in ("cestatii.dat", "slider.dat", "lultab.dat", "wload.dat")}
+    p = deck.problem
+    for k in range(3):
+        w = ref["wload.dat"][k + 1]
+        loads = slider_loads_from_forces(f=w[1], xf=w[2], yf=w[3], xg=p.xg, yg=p.yg, xl=p.xl,
+                                         ske=-math.radians(deck.actuator.skeID))
+        trial = model.solve(st, loads, vact=ap.vact0, dact=ap.dact0)
+        st, ev = model.advance(st, trial)
+        assert ev == []
+        sl, ce, lul = ref["slider.dat"][k], ref["cestatii.dat"][k], ref["lultab.dat"][k]
+        assert model.slider_displacements(st)[2] == pytest.approx(sl[4], rel=2e-9)
+        assert model.contact_forces(st)[0] == pytest.approx(ce[3], rel=2e-9)
+        assert model.tab_displacement(st) == pytest.approx(lul[2], rel=2e-9)
+        assert trial.fldz == pytest.approx(sl[1], rel=5e-8)
