@@ -473,4 +473,5 @@ def test_legacy_cases_first_steps_reproduced(case):
         assert model.slider_displacements(st)[2] == pytest.approx(sl[4], rel=2e-9)
         assert model.contact_forces(st)[0] == pytest.approx(ce[3], rel=2e-9)
         assert model.tab_displacement(st) == pytest.approx(lul[2], rel=2e-9)
-        assert trial.fldz == pytest.approx(sl[1], rel=5e-8)
+        # fldz is a small difference of ~10 mN terms: absolute tolerance of the inputs' digits
+        assert trial.fldz == pytest.approx(sl[1], abs=2e-8)
