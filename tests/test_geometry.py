@@ -383,3 +383,15 @@ def test_user_geometry_file_round_trip_and_command(tmp_path):
     assert main(args + ["--out", str(tmp_path / "without.dat")]) == 0
     d = read_geometry_file(tmp_path / "with.dat") - read_geometry_file(tmp_path / "without.dat")
     assert d.max() > 1e-9 and d.min() >= 0.0              # heights raise the surface (towards the disk)
+
+
+def test_geometry_command_on_a_saved_grid(tmp_path):
+    ref = SLIDERS / "tfc-TFC3" / "cmlair" / "geom"
+    (tmp_path / "rail.dat").write_text((SLIDERS / "tfc-TFC3" / "rail.dat").read_text())
+    for name in ("x.dat", "y.dat"):
+        (tmp_path / name).write_text((ref / name).read_text())
+    assert main(["geometry", str(tmp_path), "--old-grid", "--out", str(tmp_path / "g.dat")]) == 0
+    ours = read_geometry_file(tmp_path / "g.dat")
+    assert ours.shape == (193, 193)
+    # the saved coordinates carry 15 digits only: agreement to 1e-12 m, not bytes
+    assert np.max(np.abs(ours - read_geometry_file(ref / "geom.dat.gz"))) <= 1e-12

@@ -9,6 +9,8 @@ Grid:
 
 * ``--uniform``: CML Air's uniform grid (``get_grids`` with one section of ratio 1),
   nx x ny nodes over 0..1 and 0..W/L;
+* ``--old-grid``: the saved grid ``DIR/x.dat``, ``DIR/y.dat`` (e.g. CML Air's final,
+  adapted grid), nx/ny values of each (default: all values in the files);
 * otherwise the sectioned grid of ``DIR/run.dat`` (grid-control section: nsx, nsy,
   isymm, section ends, indices and ratios), as CML Air builds it before any
   adaptation (``grid.f90: get_grids``); ``--nx``/``--ny`` default to run.dat's values.
@@ -40,6 +42,8 @@ def add_arguments(parser):
     parser.add_argument("--nx", type=int, default=None, help="number of x nodes")
     parser.add_argument("--ny", type=int, default=None, help="number of y nodes")
     parser.add_argument("--uniform", action="store_true", help="uniform grid (else run.dat's sections)")
+    parser.add_argument("--old-grid", action="store_true",
+                        help="sample on DIR/x.dat and DIR/y.dat (sizes: --nx/--ny or all values)")
     parser.add_argument("--out", required=True, help="output file (geom.dat layout)")
     parser.add_argument("--variant", choices=("cmlair", "legacy", "corrected"), default="cmlair",
                         help="recess rules: CML Air quick solver (default), dynamic legacy code, corrected")
@@ -48,13 +52,14 @@ def add_arguments(parser):
 
 
 def sample_geometry(rail, nx: int, ny: int, *, variant: str = "cmlair", run=None,
-                    uniform: bool = True, user_geometry=()):
+                    uniform: bool = True, user_geometry=(), grid=None):
     """Grid and sampled recess (m, positive away from the disk) for ``rail``.
 
     Returns ``(x, y, recess)`` with ``x``/``y`` normalised by the slider length and
     ``recess[i, j]`` in metres.  ``run`` (a :class:`~cml_dluls.io.rundat.RunDat`) gives
     the height scale and, unless ``uniform``, the grid sections.  ``user_geometry``:
-    CML Air ``UsergeomNN.dat`` tables (used by the ``cmlair`` variant only).
+    CML Air ``UsergeomNN.dat`` tables (used by the ``cmlair`` variant only).  ``grid``:
+    explicit ``(x, y)`` node coordinates (normalised), overriding ``uniform``/``run``.
     """
     from ..geometry.cmlair import cmlair_height_scale, cmlair_node_recess, cmlair_section_grid
     from ..geometry.rails import CMLAIR_OPTIONS, LEGACY_HM, GeometryOptions, prepare_geometry
@@ -70,7 +75,9 @@ def sample_geometry(rail, nx: int, ny: int, *, variant: str = "cmlair", run=None
     else:
         raise ValueError(f"unknown variant {variant!r}")
     xl, yl = geom.xl, geom.yl
-    if uniform:
+    if grid is not None:
+        x, y = (np.asarray(v, dtype=np.float64) for v in grid)
+    elif uniform:
         x = cmlair_section_grid(nx, 1.0)
         y = cmlair_section_grid(ny, yl)
     else:
@@ -97,21 +104,36 @@ def run(args) -> int:
     rail = read_rail(d / "rail.dat")
     run_path = d / "run.dat"
     rd = read_run_dat(run_path) if run_path.is_file() else None
-    if not args.uniform and rd is None:
-        raise InputError(run_path, None, "no run.dat to take the grid sections from "
-                         "(use --uniform for a uniform grid)", "nsx")
-    nx = args.nx if args.nx is not None else (rd.nx if rd is not None else None)
-    ny = args.ny if args.ny is not None else (rd.ny if rd is not None else None)
-    if nx is None or ny is None:
-        raise InputError(None, None, "--nx and --ny are required without run.dat", "nx")
-    for name, n in (("nx", nx), ("ny", ny)):
-        if n < 2:
-            raise InputError(None, None, f"--{name} must be at least 2, got {n}", name)
+    grid = None
+    if args.old_grid:
+        from ..io.grid_files import read_grid_file
+        from ..io.listdirected import ListDirectedFile
+
+        def _count(p):
+            return sum(len(line.split()) for line in ListDirectedFile(p).lines)
+
+        nx = args.nx if args.nx is not None else _count(d / "x.dat")
+        ny = args.ny if args.ny is not None else _count(d / "y.dat")
+        for name, n in (("nx", nx), ("ny", ny)):
+            if n < 2:
+                raise InputError(d / f"{name[1]}.dat", None, f"{name} must be at least 2, got {n}", name)
+        grid = (read_grid_file(d / "x.dat", nx, "x"), read_grid_file(d / "y.dat", ny, "y"))
+    else:
+        if not args.uniform and rd is None:
+            raise InputError(run_path, None, "no run.dat to take the grid sections from "
+                             "(use --uniform for a uniform grid)", "nsx")
+        nx = args.nx if args.nx is not None else (rd.nx if rd is not None else None)
+        ny = args.ny if args.ny is not None else (rd.ny if rd is not None else None)
+        if nx is None or ny is None:
+            raise InputError(None, None, "--nx and --ny are required without run.dat", "nx")
+        for name, n in (("nx", nx), ("ny", ny)):
+            if n < 2:
+                raise InputError(None, None, f"--{name} must be at least 2, got {n}", name)
     udg = read_user_geometries(d) if args.variant == "cmlair" else []
     if udg:
         log.info("geometry: %d user geometry file(s) Usergeom*.dat applied", len(udg))
     x, y, r = sample_geometry(rail, nx, ny, variant=args.variant, run=rd, uniform=args.uniform,
-                              user_geometry=udg)
+                              user_geometry=udg, grid=grid)
     write_geometry_file(args.out, -r)
     if args.grid_dir:
         gd = Path(args.grid_dir)

@@ -319,6 +319,8 @@ def prepare_geometry(rail: Rail, xl: float | None = None, yl: float | None = Non
     xl = float(rail.length if xl is None else xl)
     yl = float(rail.width / xl if yl is None else yl)
     hm = float(hm)
+    if not (xl > 0.0 and yl > 0.0 and hm > 0.0) or not all(map(math.isfinite, (xl, yl, hm))):
+        raise ValueError(f"prepare_geometry: xl, yl and hm must be positive (got {xl}, {yl}, {hm})")
     nw = len(rail.walls)
     nr = len(rail.rails)
 
