@@ -1,1 +1,27 @@
-"""simulation layer (see cml_dluls/__init__.py)."""
+"""The coupled time loop (issue 4): state, setup, stepper, controller.
+
+* :mod:`.setup` -- pre-processing (grid, air bearing, suspension, t = 0 state);
+* :mod:`.state` -- the time-varying state (dataclasses);
+* :mod:`.stepper` -- one coarse step with the coupling iteration, fine stepping;
+* :mod:`.controller` -- the loop, output schedules, progress, interruption.
+
+``run(path, profile="corrected", tf=None) -> Results`` is the Python API of
+``../shared/spec/cli.md``.
+"""
+from __future__ import annotations
+
+
+def run(path=".", profile="corrected", tf=None, **kwargs):
+    """Run the simulation of a run directory; returns :class:`~cml_dluls.io.results.Results`.
+
+    ``profile``: ``"corrected"`` (default), ``"legacy"`` or a
+    :class:`~cml_dluls.profiles.NumericsProfile`; ``tf`` overrides the final time (s);
+    keyword options: ``out`` (output directory, default ``path``), ``air_bearing``
+    (``"fv"``), ``quiet`` (default True), ``solver`` (Reynolds solver ``"legacy"`` /
+    ``"newton"``), ``max_steps``.
+    """
+    from .controller import run_case
+    return run_case(path, profile=profile, tf=tf, **kwargs)
+
+
+__all__ = ["run"]

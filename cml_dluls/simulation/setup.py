@@ -1,0 +1,278 @@
+"""Pre-processing of a run: everything built once before the time loop.
+
+``legacy-numerics.md`` section 1 (program flow, steps 2-12), 2 (units and air
+properties), 5 (grid) and 12.1 (t = 0).  :func:`build_model` turns a read
+:class:`~cml_dluls.case.Case` into a :class:`Model`: the slider geometry on the
+final (sectioned / snapped / adapted) grid, the air bearing on that grid, the
+suspension with its static deflection and ``susp_0`` state, actuator, shock
+and contact parameters, and the steady pressure at t = 0.
+
+The model is read-only during the run; the time-varying quantities live in
+:mod:`.state`.
+"""
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field
+from typing import Optional
+
+import numpy as np
+
+from ..airbearing.bearing import BearingConditions
+from ..airbearing.flow_factors import FlowModel
+from ..airbearing.fv.bearing_fv import FVAirBearing
+from ..airbearing.fv.reynolds import ReynoldsSettings
+from ..contact.asperity import AsperityParams, ContactZone
+from ..contact.impact import BulkImpactModel
+from ..errors import InputError, NotImplementedYet
+from ..geometry.grid import (Grid, GridControls, build_grid, controls_from_geometry,
+                             read_old_grid)
+from ..geometry.rails import prepare_geometry
+from ..geometry.recess import face_recesses, node_recess, point_recess
+from ..profiles import NumericsProfile
+from ..structure.actuator import (ActuatorParams, actuator_geometry, initial_actuator_state,
+                                  ActuatorState)
+from ..structure.from_deck import (actuator_params_from_deck, base_angle_rad,
+                                   initial_attitude_from_deck, shock_params_from_deck,
+                                   suspension_params_from_deck)
+from ..structure.shock import PI_SINGLE, ShockParams, actuator_centre_distance, normalised_direction
+from ..structure.suspension import InitialState, SuspensionModel
+from ..airbearing.fv.clearance import Attitude
+
+__all__ = ["Model", "build_model", "air_properties", "HM", "AIR_BEARINGS"]
+
+#: reference spacing h_m (section 2.1: forced to 1e-8 m)
+HM = 1.0e-8
+AIR_BEARINGS = ("fv", "fe")
+#: Reynolds solver of the pre-processing steady solves (the adaptive grid depends on it)
+PREPROCESS_SOLVER = "legacy"
+
+
+def air_properties(deck, profile: NumericsProfile) -> tuple[float, float, float]:
+    """(p0 Pa, mean free path m, viscosity Pa s) of section 2.3.
+
+    |halt| > 1 m: standard atmosphere at the altitude for p0, the user temperature
+    for the mean free path and Sutherland's viscosity (pi and 110.4 are
+    single-precision literals in the legacy, section 14); otherwise the deck values.
+    """
+    a, halt = deck.air, deck.problem.halt
+    if abs(halt) <= 1.0:
+        return float(a.p00), float(a.al0), float(a.amu0)
+    single = profile.single_precision_literals
+    pi = PI_SINGLE if single else math.pi
+    c110 = float(np.float32(110.4)) if single else 110.4
+    tstd = 288.15 - 0.0065 * halt
+    p0 = 101325.0 * (tstd / 288.15) ** 5.25588
+    tk = a.tempCel + 273.15
+    dm, na, rgas = 3.65e-10, 6.02213e23, 8.31432
+    mfp = rgas * tk / (math.sqrt(2.0) * pi * dm * dm * na * p0)
+    mu = 1.458e-6 * tk ** 1.5 / (tk + c110)
+    return p0, mfp, mu
+
+
+@dataclass
+class Model:
+    """Everything fixed during a run (see the module docstring).
+
+    Lengths follow the legacy: in-plane coordinates divided by ``xl``, heights
+    in units of ``hm``; the suspension in mm/mN (section 2.4).
+    """
+
+    case: object
+    deck: object
+    profile: NumericsProfile
+    air_bearing: str
+    xl: float
+    yl: float
+    xg: float
+    yg: float
+    zg: float
+    dt: float
+    tf: float
+    dtfac: int
+    emax: float
+    grid: Grid
+    geom: object
+    hxy: np.ndarray
+    faces: object
+    bearing: FVAirBearing
+    conditions: BearingConditions
+    susp: SuspensionModel
+    init: InitialState
+    actuator: ActuatorParams
+    actuator0: ActuatorState
+    shock: ShockParams
+    shock_dir: np.ndarray
+    base_ang: float
+    len_c2c: float
+    asperity: Optional[AsperityParams]
+    impact: BulkImpactModel
+    poi_x: np.ndarray
+    poi_y: np.ndarray
+    thh: np.ndarray
+    attitude0: Attitude           #: attitude of the t = 0 steady solve
+    p0_steady: np.ndarray         #: steady pressure at t = 0 (reyneq(1))
+    initial_residual: float
+    write_mesh: bool
+    omega: float                  #: disk speed at t = 0 (0 when rpm = 0, section 12.1)
+    hm: float = HM
+    warnings: list = field(default_factory=list)
+
+    @property
+    def luls_opt(self) -> int:
+        return int(self.deck.luls.luls_opt)
+
+    @property
+    def disk_modelled(self) -> bool:
+        return self.deck.disk.disk_opt == 1 and self.luls_opt == 0
+
+
+def _check_supported(deck) -> None:
+    """Options whose models are not coupled yet: a clear message instead of wrong numbers."""
+    t = deck.topography
+    if t.waves or t.zones or t.asperities:
+        raise NotImplementedYet("disk topography (waviness, zones, asperities) in the time loop")
+    r = deck.roughness
+    if r.waves or r.asperities:
+        raise NotImplementedYet("slider roughness in the time loop")
+    if deck.track.inwave != 0:
+        raise NotImplementedYet("measured track profile (wave.def) in the time loop")
+    if deck.flutter.kft != 0:
+        raise NotImplementedYet("disk flutter in the time loop")
+    if deck.disk.disk_opt == 1 and deck.luls.luls_opt == 0:
+        raise NotImplementedYet("the FE disk model coupling (disk_opt = 1) in the time loop")
+
+
+def _reynolds_settings(deck, profile, mfp, solver) -> ReynoldsSettings:
+    s = deck.solution
+    return ReynoldsSettings(flow=FlowModel.from_mean_free_path(s.iqpo, mfp, HM), idisc=s.idisc,
+                            akmax=s.akmax, solver=solver, profile=profile)
+
+
+def build_model(case, profile: NumericsProfile, *, air_bearing: str = "fv",
+                tf: Optional[float] = None, solver: Optional[str] = None) -> Model:
+    """Pre-process ``case`` (section 1 steps 2-12, section 12.1 items 1-3).
+
+    ``solver``: the Reynolds solver of the time loop (``"legacy"`` or ``"newton"``;
+    default: legacy for the legacy profile, Newton otherwise).  The pre-processing
+    steady solve before adaptation always uses the legacy iteration, so the
+    adapted grid reproduces the legacy x.dat/y.dat in every profile (decision: the
+    grid depends on the O(akmax) details of the converged pressure).
+    """
+    if air_bearing not in AIR_BEARINGS:
+        raise InputError(None, None, f"unknown air bearing {air_bearing!r} (fv, fe)",
+                         field="--air-bearing")
+    if air_bearing == "fe":
+        raise NotImplementedYet("the FE air bearing (--air-bearing fe) is not implemented yet")
+    deck = case.deck
+    _check_supported(deck)
+    pr = deck.problem
+    xl, yl, xg, yg, zg = float(pr.xl), float(pr.yl), float(pr.xg), float(pr.yg), float(pr.zg)
+    if solver is None:
+        solver = "legacy" if profile.name == "legacy" else "newton"
+    p0, mfp, amu = air_properties(deck, profile)
+
+    # ---- geometry and grid (section 1 steps 5-9)
+    geom = prepare_geometry(case.rail, xl=xl, yl=yl, profile=profile)
+    controls = GridControls.from_deck(deck, xt=geom.xt)
+    rail_ctrl = controls_from_geometry(geom, yl=controls.yl)
+    old = None
+    if deck.grid.ioldgrid == 1:
+        d = case.directory
+        old = read_old_grid(d / "x.dat", d / "y.dat", deck.grid.nx, deck.grid.ny, profile, deck)
+
+    act = actuator_params_from_deck(deck)
+    act0 = initial_actuator_state(act, profile)
+    omega_ref = act.initial_omega()                    # squeeze-number reference (section 2.2)
+    omega = 0.0 if pr.rpm == 0.0 else omega_ref        # section 12.1 item 2
+    conditions = BearingConditions(
+        omega=omega, ra=float(pr.ra), ske=act.ske_init, xg=xg, yl=yl, xl=xl, amu=amu, p0=p0,
+        hm=HM, iact=int(deck.actuator.iact), xact=float(deck.actuator.xact),
+        dact=float(deck.actuator.dact), vact=float(deck.actuator.vact), ra_init=float(pr.ra),
+        ske_init=act.ske_init, ra_if=float(pr.ra_if), ra_of=float(pr.ra_of))
+
+    # initial attitude of the deck (section 3)
+    ia = initial_attitude_from_deck(deck)
+    hmin_in = deck.initial.hm / HM
+    att_in = Attitude(hmin_in, ia.hx0, ia.hy)
+
+    pre_settings = _reynolds_settings(deck, profile, mfp, PREPROCESS_SOLVER)
+
+    def bearing_on(g: Grid, settings: ReynoldsSettings) -> FVAirBearing:
+        hxy = node_recess(geom, g.x, g.y)
+        faces = face_recesses(geom, g.x, g.y)
+        return FVAirBearing(g.x, g.y, hxy, faces, conditions, settings, omega0=omega_ref,
+                            zg=zg, igp1=bool(getattr(g, "igp1", 0)))
+
+    def solve_steady(g: Grid, p_guess):
+        b = bearing_on(g, pre_settings)
+        clr = b.clearance(att_in)
+        if clr.crash:
+            raise InputError(case.deck_path, deck.line_of("initial.hm"),
+                             "the initial attitude puts the slider into the disk (crash at t = 0)",
+                             field="hm")
+        return b.solve_steady(att_in, p_guess, clearance=clr).p
+
+    build = build_grid(controls, rail_ctrl, solve_steady if omega != 0.0 else None, old=old,
+                       profile=profile)
+    grid = build.grid
+
+    # ---- suspension (section 1 step 11, section 9)
+    sp = suspension_params_from_deck(deck)
+    susp = SuspensionModel(case.suspension, sp, profile)
+    init = susp.initial_state(ia, vact=act0.vact, aact=0.0, dact=act0.dact)
+
+    # ---- the air bearing of the time loop and the steady state at t = 0
+    bearing = bearing_on(grid, _reynolds_settings(deck, profile, mfp, solver))
+    if deck.grid.iadapt == 1:
+        # grid.f adaptive: steady solve on the adapted grid at the input attitude, from the
+        # interpolated pressure
+        att0, guess = att_in, build.pressure_guess
+    else:
+        # dynamic_solver: steady solve at the attitude after susp_0 (hmin kept, section 13)
+        att0 = Attitude(hmin_in, init.hx0, init.hy)
+        guess = None
+    clr0 = bearing.clearance(att0)
+    if clr0.crash:
+        raise InputError(case.deck_path, deck.line_of("initial.hm"),
+                         "the initial attitude puts the slider into the disk (crash at t = 0)",
+                         field="hm")
+    pre_bearing = bearing_on(grid, pre_settings) if solver != PREPROCESS_SOLVER else bearing
+    if omega != 0.0:
+        st0 = pre_bearing.solve_steady(att0, guess, clearance=clr0)
+        p_steady, res0 = st0.p, st0.residual
+    else:
+        p_steady, res0 = np.ones((grid.nx, grid.ny)), 0.0
+
+    shock = shock_params_from_deck(deck, case.shock_table)
+    base_ang = base_angle_rad(deck, PI_SINGLE if profile.single_precision_literals else math.pi)
+    len_c2c = actuator_centre_distance(False, int(deck.luls.luls_opt), float(pr.ra),
+                                       float(deck.actuator.xact), float(deck.actuator.skeID),
+                                       profile)
+    c = deck.contact
+    asperity = None
+    if c.icmod in (1, 2) and c.zones:
+        asperity = AsperityParams(
+            model=int(c.icmod),
+            zones=tuple(ContactZone(z.rcts, z.rcte, z.rsikm, z.ceta, z.rasper, z.gldht)
+                        for z in c.zones),
+            youngs_modulus=float(c.eyoung), friction=float(c.frcoe),
+            yield_coefficient=1.282 + 1.158 * float(c.pratio), yield_strength=float(c.ydst))
+    impact = BulkImpactModel(float(c.eyoung), float(c.pratio), profile)
+
+    rail = case.rail
+    poi_x = np.asarray(rail.poi_x[:4], float) / xl
+    poi_y = np.asarray(rail.poi_y[:4], float) / xl
+    thh = np.asarray(point_recess(geom, poi_x, poi_y), float)
+
+    t_final = float(pr.tf if tf is None else tf)
+    return Model(case=case, deck=deck, profile=profile, air_bearing=air_bearing, xl=xl, yl=yl,
+                 xg=xg, yg=yg, zg=zg, dt=float(pr.dt), tf=t_final,
+                 dtfac=int(deck.suspension.i_dtfac), emax=float(deck.solution.emax), grid=grid,
+                 geom=geom, hxy=bearing.hxy, faces=bearing.faces, bearing=bearing,
+                 conditions=conditions, susp=susp, init=init, actuator=act, actuator0=act0,
+                 shock=shock, shock_dir=normalised_direction((shock.direction), profile),
+                 base_ang=base_ang, len_c2c=len_c2c, asperity=asperity, impact=impact,
+                 poi_x=poi_x, poi_y=poi_y, thh=thh, attitude0=att0, p0_steady=p_steady,
+                 initial_residual=float(res0), write_mesh=build.write_mesh, omega=omega,
+                 warnings=list(getattr(case, "warnings", [])))

@@ -1,0 +1,421 @@
+"""One step of the coupled slider / air-bearing / suspension system.
+
+``legacy-numerics.md`` section 12 (``dynamics.f: dynamic_solver``,
+``dynamic_solver_contact``):
+
+* :meth:`Stepper.initial` -- section 12.1, t = 0: forces on the steady pressure,
+  one suspension solve (its acceleration discarded), the t = 0 log rows;
+* :meth:`Stepper.coarse_step` -- section 12.2: the coupling iteration
+  (fixed point, at most 12 passes, relative-change test on zc, hx0, hy), then
+  the commit (impact/release conditions, actuator, logs);
+* :meth:`Stepper.fine_steps` -- section 12.3: ``dtfac`` sub-steps after a crash
+  (or a diverging iteration), with the impact model, the film clamp and the
+  predictor solve of each sub-step.
+
+What lags one step, as in the legacy (section 17 item 2): the actuator angle,
+radius and skew and the bearing numbers (updated after the step), dfx, the IMF
+spacing ``spa``; the air bearing of a step starts from the previous accepted
+level (h, pold) and from the latest pressure iterate.
+
+The stepper writes nothing itself: it hands rows to a ``sink``
+(:class:`~.controller.OutputWriter`) at the points where the legacy writes them.
+"""
+from __future__ import annotations
+
+import math
+from dataclasses import replace
+from typing import Optional
+
+import numpy as np
+
+from ..airbearing.fv.clearance import clamp_crashed
+from ..airbearing.fv.reynolds import Clearance
+from ..airbearing.interface import AirBearingState
+from ..contact.asperity import AsperityResult, asperity_contact
+from ..contact.impact import ImpactResult
+from ..contact.surface_forces import SurfaceForce, electrostatic_force, intermolecular_force
+from ..errors import NumericalError
+from ..structure.actuator import actuator_geometry, advance_actuator
+from ..structure.shock import (shock_acceleration, slider_drive_angle,
+                               suspension_shock_components)
+from ..structure.suspension import slider_loads_from_forces
+from .setup import Model
+from .state import FineMaxima, ForceSet, MinClearance, RunState, SliderAttitude
+
+__all__ = ["Stepper", "MAX_COUPLING_ITERATIONS", "relative_changes", "not_converged"]
+
+#: at most 12 coupling passes per step (section 12.2 f, 15)
+MAX_COUPLING_ITERATIONS = 12
+#: divergence test from the 11th pass (section 12.2 e)
+DIVERGENCE_TEST_FROM = 10
+#: ... and, in the coarse loop, only after 2 ms (section 12.2 e, defect 3)
+DIVERGENCE_TEST_AFTER_S = 2.0e-3
+#: over-relaxation of a diverging fine-step iteration (section 12.3 item 2)
+OVER_RELAXATION = 1.5
+#: a fly height beyond this (m) is reported as divergence (exit 3)
+DIVERGED_FH_M = 1.0e-3
+
+
+def relative_changes(pre: SliderAttitude, new: SliderAttitude, legacy: bool) -> np.ndarray:
+    """Coupling error measures e1..e3 (section 12.2 d).
+
+    Legacy (``coupling_relative_convergence``): |Δzc/zc|, |Δhx0/hx0|, |Δhy/hy| in
+    IEEE arithmetic (0/0 = NaN counts as converged, x/0 = inf does not, defect 2).
+    Corrected: the same for zc and hx0, the roll change relative to the larger of
+    |hy| and |hx0| (the pitch slope sets the scale of a tilt), so a roll near zero
+    neither stalls nor fakes convergence (decision recorded in the report).
+    """
+    with np.errstate(divide="ignore", invalid="ignore"):
+        a = np.array([pre.zc, pre.hx0, pre.hy])
+        b = np.array([new.zc, new.hx0, new.hy])
+        if legacy:
+            return np.abs((a - b) / b)
+        scale = np.abs(b)
+        scale[2] = max(abs(new.hy), abs(new.hx0))
+        scale = np.where(scale > 0.0, scale, 1.0)
+        return np.abs(a - b) / scale
+
+
+def not_converged(e: np.ndarray, emax: float) -> bool:
+    """Any e_m > emax (NaN compares false, i.e. counts as converged, as in the legacy)."""
+    return bool(np.any(e > emax))
+
+
+def _diverging(e: np.ndarray, e_pre: np.ndarray, emax: float) -> bool:
+    return bool(np.any((e > e_pre) & (e > emax)))
+
+
+class Stepper:
+    """Advances a :class:`RunState` of a :class:`Model`; rows go to ``sink``."""
+
+    def __init__(self, model: Model, sink):
+        self.m = model
+        self.sink = sink
+        self.profile = model.profile
+        self.legacy_conv = model.profile.coupling_relative_convergence
+        self.imf_on = model.deck.imf.imf_opt == 1
+        self.elecpot = float(model.deck.imf.elecpot)
+        self.frcoe = float(model.deck.contact.frcoe)
+        self.actuator_moves = (model.actuator.nap != 0 or model.actuator.nsp != 0)
+        g = model.grid
+        self.x, self.y = g.x, g.y
+        self.igp1 = bool(getattr(g, "igp1", 0))
+        # step counters for the timing breakdown of the benchmark
+        self.timers = {"air_bearing": 0.0, "suspension": 0.0, "contact": 0.0}
+
+    # ------------------------------------------------------------------ helpers
+    def _clearance(self, att: SliderAttitude) -> Clearance:
+        return self.m.bearing.clearance(att.for_bearing(self.m.xg))
+
+    def _omega(self) -> float:
+        return self.m.bearing.conditions.omega
+
+    def _shock(self, t_new: float, pivot: int = 0):
+        """acc_val at the new time level and the suspension body accelerations (section 10)."""
+        m = self.m
+        acc, _ = shock_acceleration(m.shock, t_new, self.profile, pivot)
+        if acc == 0.0:
+            acc = 0.0   # the legacy assigns 0.0d0 outside the pulse (prints -0.0 in disk_atd)
+        phi = slider_drive_angle(m.bearing.bearing.ra, float(m.deck.actuator.xact), m.len_c2c,
+                                 m.base_ang, self.profile)
+        comps = suspension_shock_components(acc, m.shock_dir, phi, m.luls_opt, self.profile)
+        return acc, comps
+
+    def _asperity(self, clr: Clearance) -> AsperityResult:
+        m = self.m
+        if m.asperity is None:
+            return AsperityResult()
+        b = m.bearing.bearing
+        return asperity_contact(m.asperity, x=self.x, y=self.y, h=clr.h, hxl=clr.hxl, hxr=clr.hxr,
+                                hyu=clr.hyu, hyd=clr.hyd, xl=m.xl, hm=m.hm, xg=m.xg, yg=m.yg,
+                                zg=m.zg, yl=m.yl, skew=b.ske, radius=b.ra,
+                                disk_moving=self._omega() != 0.0, p0=m.conditions.p0,
+                                igp1=self.igp1, profile=self.profile)
+
+    def _impact(self, clr: Clearance) -> ImpactResult:
+        m = self.m
+        return m.impact(x=self.x, y=self.y, h=clr.h, hm=m.hm, xl=m.xl, yl=m.yl, xg=m.xg, yg=m.yg)
+
+    def _surface(self, st: RunState, clr: Clearance, prev_elec: SurfaceForce):
+        """IMF (``calc_ABS_force`` with imf_opt = 1, lagged spacing) and electrostatic force."""
+        m = self.m
+        imf = SurfaceForce()
+        if self.imf_on:
+            spa = st.spa if st.spa is not None else np.zeros((self.x.size, self.y.size))
+            imf, spa = intermolecular_force(x=self.x, y=self.y, spacing=spa, xl=m.xl, yl=m.yl,
+                                            xg=m.xg, yg=m.yg, hamaker_a=float(m.deck.imf.ahc),
+                                            hamaker_b=float(m.deck.imf.bhc), igp1=self.igp1,
+                                            profile=self.profile)
+            st.spa = spa
+        if self._omega() == 0.0:
+            elec = prev_elec   # the legacy returns before zeroing when omega = 0
+        else:
+            elec = electrostatic_force(x=self.x, y=self.y, h=clr.h, hm=m.hm, xl=m.xl, yl=m.yl,
+                                       xg=m.xg, yg=m.yg, potential=self.elecpot,
+                                       disk_moving=True, igp1=self.igp1)
+        return imf, elec
+
+    def _loads(self, f: ForceSet):
+        a, asp, imp, imf, el = f.abs, f.asperity, f.impact, f.imf, f.elec
+        return slider_loads_from_forces(
+            f=a.f, xf=a.xf, yf=a.yf, xg=self.m.xg, yg=self.m.yg, xl=self.m.xl,
+            ske=self.m.bearing.bearing.ske, fcr=asp.force, fcont=imp.force, fvdw=imf.force,
+            felecst=el.force, txr=asp.pitch_moment, tyr=asp.roll_moment,
+            fsctx=imp.pitch_moment, fscty=imp.roll_moment, tshear=a.tshear, rshear=a.rshear,
+            yfvdw=imf.pitch_moment, xfvdw=imf.roll_moment, telecst=el.pitch_moment,
+            relecst=el.roll_moment, fshear=a.fshear, zshear=a.zshear, tzr=asp.yaw_moment,
+            frcoe=self.frcoe)
+
+    def _solve_bearing(self, st: RunState, att: SliderAttitude, clr: Clearance, dt: float,
+                       p_guess: np.ndarray) -> AirBearingState:
+        import time
+        t0 = time.perf_counter()
+        ab = self.m.bearing.step(att.for_bearing(self.m.xg), dt, st.accepted, p_guess,
+                                 clearance=clr)
+        self.timers["air_bearing"] += time.perf_counter() - t0
+        return ab
+
+    def _solve_susp(self, st_susp, forces: ForceSet, act, shock, fine: bool, dt=None):
+        import time
+        t0 = time.perf_counter()
+        tr = self.m.susp.solve(st_susp, self._loads(forces), vact=act.vact, aact=act.aact,
+                               dact=act.dact, shock=shock, fine=fine, dt=dt)
+        self.timers["suspension"] += time.perf_counter() - t0
+        return tr
+
+    def _attitude_from(self, trial) -> SliderAttitude:
+        # no disk model: w_trn = Dw_x = Dw_y = 0 (section 11); zc = zc_susp - w/hm
+        return SliderAttitude(trial.zc_susp - 0.0 / self.m.hm, trial.hx0_susp + 0.0,
+                              trial.hy_susp + 0.0)
+
+    def _check(self, st: RunState, att: SliderAttitude, where: str) -> None:
+        """NaN / divergence detection: never write silent NaN rows (exit 3)."""
+        fh = att.hmin(self.m.xg) * self.m.hm
+        if not att.finite():
+            raise NumericalError(f"non-finite slider attitude ({where})", time=st.t, step=st.step)
+        if abs(fh) > DIVERGED_FH_M:
+            raise NumericalError(f"solution diverged: fly height {fh:.3e} m ({where})",
+                                 time=st.t, step=st.step)
+
+    def _spa(self, st: RunState, att: SliderAttitude) -> None:
+        """spa(i, j) = nominal node spacing (m) + floor + 0.12 nm (section 12.4, for the IMF)."""
+        if not self.imf_on:
+            return
+        m = self.m
+        plane = (att.hmin(m.xg) - att.hx0 * (1.0 - self.x[:, None])
+                 + att.hy * (self.y[None, :] - 0.5 * m.yl))
+        st.spa = (m.hxy + plane) * m.hm + 0.12e-9
+
+    def _after_step_actuator(self, st: RunState, dt: float) -> None:
+        """``adv_actuator`` at the new time, its log row, then the bearing numbers if needed."""
+        m = self.m
+        act = advance_actuator(m.actuator, st.act, st.t, dt)
+        self.sink.actuator(act)
+        if act.omega != 0.0 and self.actuator_moves:
+            c = replace(m.bearing.conditions, omega=act.omega, dact=act.dact, vact=act.vact)
+            bn = m.bearing.set_conditions(c)
+            act = replace(act, ra=bn.ra, ske=bn.ske,
+                          skeeft=bn.skeeft if bn.skeeft is not None else act.skeeft)
+        st.act = act
+        st.dfx = st.dfx + st.act.ra * dt * st.act.omega / m.xl
+
+    def _min_clearance(self, clr: Clearance) -> MinClearance:
+        h = clr.h
+        k = int(np.argmin(h)) if np.all(np.isfinite(h)) else -1
+        if k < 0:
+            finite = np.where(np.isfinite(h), h, np.inf)
+            k = int(np.argmin(finite))
+            if not finite.flat[k] < 1.0e30:
+                return MinClearance()
+        i, j = divmod(k, h.shape[1])
+        return MinClearance(float(h[i, j]), i, j)
+
+    # ------------------------------------------------------------------ 12.1
+    def initial(self) -> RunState:
+        """Section 12.1: state and log rows at t = 0."""
+        m = self.m
+        clr0 = m.bearing.clearance(m.attitude0)
+        ab0 = AirBearingState(m.attitude0, m.p0_steady.copy(), clr0,
+                              m.bearing.forces(m.p0_steady, clr0), m.initial_residual, 0)
+        st = RunState(t=0.0, step=0, attitude=SliderAttitude(m.attitude0.zc(m.xg), m.attitude0.hx0,
+                                                            m.attitude0.hy),
+                      susp=m.init.state, trial=None, accepted=ab0, p=ab0.p, act=m.actuator0,
+                      dfx=0.0, forces=ForceSet(ab0.forces))
+        imf, elec = self._surface(st, clr0, SurfaceForce())
+        st.forces = ForceSet(ab0.forces, self._asperity(clr0), ImpactResult(), imf, elec)
+        acc, comps = 0.0, suspension_shock_components(0.0, m.shock_dir, self._phi(), m.luls_opt,
+                                                       self.profile)
+        trial = self._solve_susp(st.susp, st.forces, st.act, comps, fine=False, dt=m.dt)
+        st.trial = trial   # its acceleration is discarded: the committed state stays susp_0's
+        st.acc_val = acc
+        st.attitude = self._attitude_from(trial)
+        self._check(st, st.attitude, "t = 0 suspension solve")
+        self._spa(st, st.attitude)
+        mc = self._min_clearance(clr0)
+        self.sink.group_a(st, mc, None)
+        # adv_actuator at t = 0 (actuator row t = 0), disk row t = 0
+        act = advance_actuator(m.actuator, st.act, 0.0, m.dt)
+        self.sink.actuator(act)
+        st.act = act
+        self.sink.disk_atd(st)
+        return st
+
+    def _phi(self) -> float:
+        m = self.m
+        return slider_drive_angle(m.bearing.bearing.ra, float(m.deck.actuator.xact), m.len_c2c,
+                                  m.base_ang, self.profile)
+
+    # ------------------------------------------------------------------ 12.2
+    def coarse_step(self, st: RunState) -> RunState:
+        """Section 12.2: one coarse step t_n -> t_n + dt (fine-stepped on a crash)."""
+        m = self.m
+        dt = m.dt
+        t_new = st.t + dt
+        acc, comps = self._shock(t_new)
+        st.acc_val = acc
+        e = np.full(3, 1.0e4)
+        att = st.attitude
+        p_iter = st.p
+        ab = None
+        trial = None
+        clr = None
+        forces = None
+        for k in range(1, MAX_COUPLING_ITERATIONS + 1):
+            clr = self._clearance(att)
+            if clr.crash:
+                return self.fine_steps(st, att, p_iter)
+            pre, e_pre = att, e
+            if self._omega() != 0.0:
+                ab = self._solve_bearing(st, att, clr, dt, p_iter)
+            else:
+                ab = AirBearingState(att.for_bearing(m.xg), p_iter, clr,
+                                     m.bearing.forces(p_iter, clr, st.forces.abs), 0.0, 0, dt)
+            p_iter = ab.p
+            imf, elec = self._surface(st, clr, st.forces.elec)
+            forces = ForceSet(ab.forces, self._asperity(clr), ImpactResult(), imf, elec)
+            st.forces = forces
+            trial = self._solve_susp(st.susp, forces, st.act, comps, fine=False)
+            att = self._attitude_from(trial)
+            e = relative_changes(pre, att, self.legacy_conv)
+            if k > DIVERGENCE_TEST_FROM and _diverging(e, e_pre, m.emax) and st.t > DIVERGENCE_TEST_AFTER_S:
+                return self.fine_steps(st, att, p_iter)
+            if not not_converged(e, m.emax):
+                break
+        self._check(st, att, "coupling iteration")
+        if not np.isfinite(ab.forces.f):
+            raise NumericalError("non-finite air-bearing force", time=t_new, step=st.step + 1)
+        # ---- commit (section 12.2 item 5)
+        st.t = t_new
+        st.step += 1
+        st.susp, events = m.susp.advance(st.susp, trial)
+        st.trial = trial
+        st.attitude = att
+        self.sink.group_b(st, events)
+        self.sink.disk_atd(st)
+        st.accepted = ab
+        st.p = ab.p
+        self._after_step_actuator(st, dt)
+        self._spa(st, att)
+        self.sink.group_a(st, self._min_clearance(clr), None)
+        return st
+
+    # ------------------------------------------------------------------ 12.3
+    def fine_steps(self, st: RunState, att: SliderAttitude, p_iter: np.ndarray) -> RunState:
+        """Section 12.3: ``dtfac`` sub-steps of dt/dtfac from attitude ``att``."""
+        m = self.m
+        nsub = m.dtfac
+        dtf = m.dt / float(nsub)
+        maxima = FineMaxima()
+        mc = MinClearance()
+        legacy = self.legacy_conv
+        single = self.profile.single_precision_literals
+        st.fine_intervals += 1
+        p = p_iter
+        for ksub in range(1, nsub + 1):
+            e = np.full(3, 1.0e4)
+            clr = self._clearance(att)
+            crash = clr.crash
+            impact = self._impact(clr) if crash else ImpactResult()
+            acc, comps = self._shock(st.t + dtf)
+            st.acc_val = acc
+            trial = None
+            ab = None
+            for k in range(1, MAX_COUPLING_ITERATIONS + 1):
+                pre, e_pre = att, e
+                asp = self._asperity(clr)
+                used = clamp_crashed(clr, m.hm) if crash else clr
+                ab = self._solve_bearing(st, att, used, dtf, p)
+                p = ab.p
+                imf, elec = self._surface(st, used, st.forces.elec)
+                forces = ForceSet(ab.forces, asp, impact, imf, elec)
+                st.forces = forces
+                trial = self._solve_susp(st.susp, forces, st.act, comps, fine=True)
+                att = self._attitude_from(trial)
+                clr = self._clearance(att)
+                crash = clr.crash
+                impact = self._impact(clr) if crash else ImpactResult()
+                e = relative_changes(pre, att, legacy)
+                if k > DIVERGENCE_TEST_FROM and _diverging(e, e_pre, m.emax):
+                    r = OVER_RELAXATION
+                    att = SliderAttitude(r * att.zc + (1.0 - r) * pre.zc,
+                                         r * att.hx0 + (1.0 - r) * pre.hx0,
+                                         r * att.hy + (1.0 - r) * pre.hy)
+                if not not_converged(e, m.emax):
+                    break
+            self._check(st, att, "fine sub-step iteration")
+            # ---- commit of the sub-step (section 12.3 item 3)
+            st.t = st.t + dtf
+            st.fine_steps += 1
+            st.susp, events = m.susp.advance(st.susp, trial)
+            st.trial = trial
+            self.sink.group_b(st, events)
+            asp = self._asperity(clr)
+            used = clamp_crashed(clr, m.hm, single_precision=single) if crash else clr
+            ab = self._solve_bearing(st, att, used, dtf, p)
+            p = ab.p
+            imf, elec = self._surface(st, used, st.forces.elec)
+            forces = ForceSet(ab.forces, asp, impact, imf, elec)
+            st.forces = forces
+            st.accepted = ab
+            st.p = p
+            # predictor solve for the next sub-step (not committed)
+            pred = self._solve_susp(st.susp, forces, st.act, comps, fine=True)
+            att = self._attitude_from(pred)
+            st.attitude = att
+            if asp.force > maxima.contact[0]:
+                maxima = replace(maxima, contact=(asp.force, asp.pitch_moment, asp.roll_moment,
+                                                  asp.area_ratio))
+            if impact.force > maxima.impact[0]:
+                maxima = replace(maxima, impact=(impact.force, impact.pitch_moment,
+                                                 impact.roll_moment, 0.0))
+            clr = self._clearance(att)
+            mc = self._running_min(mc, clr)
+            self._after_step_actuator(st, dtf)
+            if not np.isfinite(ab.forces.f):
+                raise NumericalError("non-finite air-bearing force", time=st.t, step=st.step)
+        self._check(st, att, "fine sub-step predictor")
+        st.step += 1
+        self._spa(st, att)
+        self.sink.group_a(st, mc, maxima)
+        self.sink.disk_atd(st)
+        return st
+
+    def _running_min(self, mc: MinClearance, clr: Clearance) -> MinClearance:
+        """Running minimum over node heights, south faces (i = 2..nx-1, j = 2..ny) and
+        west faces (i = 2..nx, j = 2..ny-1), in the legacy scan order (section 12.3 item 3)."""
+        cands = []
+        h = clr.h
+        k = int(np.argmin(h))
+        cands.append((h.flat[k], divmod(k, h.shape[1])))
+        s = clr.hxl[1:-1, 1:]
+        k = int(np.argmin(s))
+        i, j = divmod(k, s.shape[1])
+        cands.append((s[i, j], (i + 1, j + 1)))
+        w = clr.hyd[1:, 1:-1]
+        k = int(np.argmin(w))
+        i, j = divmod(k, w.shape[1])
+        cands.append((w[i, j], (i + 1, j + 1)))
+        for v, (i, j) in cands:
+            if v < mc.value:
+                mc = MinClearance(float(v), int(i), int(j))
+        return mc
