@@ -76,3 +76,42 @@ def test_mutated_rail_files_raise_only_input_errors(text):
     with np.errstate(all="ignore"):
         r = point_recess(geom, np.array([0.1, 0.5, 0.95]), np.array([0.1, 0.4, 0.8]))
     assert r.shape == (3,)
+
+
+RUN_SOURCES = [(SLIDERS / "tfc-TFC3" / "run.dat").read_text(errors="replace"),
+               (SLIDERS / "flying-td-model-1" / "run.dat").read_text(errors="replace")]
+
+
+@st.composite
+def mutated_run(draw):
+    lines = draw(st.sampled_from(RUN_SOURCES)).splitlines()
+    for _ in range(draw(st.integers(1, 3))):
+        kind = draw(st.sampled_from(["delete", "duplicate", "truncate", "text"]))
+        i = draw(st.integers(0, len(lines) - 1))
+        if kind == "delete":
+            del lines[i]
+        elif kind == "duplicate":
+            lines.insert(i, lines[i])
+        elif kind == "truncate":
+            lines[i] = lines[i][:draw(st.integers(0, max(0, len(lines[i]) - 1)))]
+        else:
+            toks = list(NUM.finditer(lines[i]))
+            if toks:
+                m = toks[draw(st.integers(0, len(toks) - 1))]
+                lines[i] = lines[i][:m.start()] + draw(st.sampled_from(["abc", "-7", "1.5"])) + \
+                    lines[i][m.end():]
+        if not lines:
+            break
+    return "\n".join(lines) + "\n"
+
+
+@settings(max_examples=80, deadline=None, suppress_health_check=[HealthCheck.too_slow])
+@given(mutated_run())
+def test_mutated_run_dat_raise_only_input_errors(text):
+    from cml_dluls.io.rundat import parse_run_dat_text
+    try:
+        parse_run_dat_text(text, name="run.dat")
+    except InputError as e:
+        assert e.file == "run.dat"
+        assert isinstance(e.line, int) and e.line >= 1
+        assert str(e).startswith(f"run.dat:{e.line}: ")
