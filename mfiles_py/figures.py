@@ -56,6 +56,23 @@ class _Window:
         self.run = run
         self.t0, self.t1, self.tol = row_window(primary, n1, n2)
         self.primary = self(primary)
+        self._primary_all = primary
+
+    def notes(self) -> tuple[str, ...]:
+        """A title line naming the first non-finite row of the primary file, if any.
+
+        Legacy runs run away to NaN (legacy-outputs.md section 6.1); the row number tells
+        the reader which ``n2`` keeps to the physical part of the history.
+        """
+        tab = self._primary_all
+        t = tab.t
+        inside = (t >= self.t0 - self.tol) & (t <= self.t1 + self.tol)
+        bad = np.flatnonzero(inside & ~np.isfinite(tab.data).all(axis=1))
+        if not bad.size:
+            return ()
+        i = int(bad[0])
+        when = f"t = {t[i] * 1e3:.6g} ms" if np.isfinite(t[i]) else "non-finite t"
+        return (f"{tab.name}: NaN/Inf values from row {i + 1} ({when})",)
 
     def __call__(self, tab: OutputTable) -> OutputTable:
         return tab.window(self.t0, self.t1, self.tol)
@@ -130,8 +147,8 @@ def displaceLUL(n1=0, n2=0, comment1="", comment2="", comment3="", comment4="", 
     sl = w(sl)
 
     fig = new_figure(show)
-    comments = (comment1, comment2, comment3, comment4)
-    gs = grid(fig, 3, 2, 1 + sum(1 for c in comments if c))
+    comments = tuple(c for c in (comment1, comment2, comment3, comment4) if c) + w.notes()
+    gs = grid(fig, 3, 2, 1 + len(comments))
     a = panel(fig, gs[0, :], "a",
               "L/UL tab and slider-centre displacement (from the gram-load static position)",
               "displacement (µm)")
@@ -171,7 +188,7 @@ def displaceSHOCK(n1=0, n2=0, *, path=".", save=None, dpi=DPI, show=False):
     sl = w(sl)
 
     fig = new_figure(show)
-    gs = grid(fig, 3, 2)
+    gs = grid(fig, 3, 2, 1 + len(w.notes()))
     a = panel(fig, gs[0, 0], "a", "Applied shock acceleration", "acceleration (G)")
     time_line(a, acc.t, acc.col(2), "acceleration", color="tab:orange")
     b = panel(fig, gs[0, 1], "b", "Displacements (from the static position)",
@@ -184,7 +201,7 @@ def displaceSHOCK(n1=0, n2=0, *, path=".", save=None, dpi=DPI, show=False):
                                      "cdef", fh, a)
     events = w.events()
     shade_events(axes, events)
-    return finish(fig, "displaceSHOCK", run.path, events, (), save, dpi, show)
+    return finish(fig, "displaceSHOCK", run.path, events, w.notes(), save, dpi, show)
 
 
 def force(n1=0, n2=0, *, path=".", save=None, dpi=DPI, show=False):
@@ -203,7 +220,7 @@ def force(n1=0, n2=0, *, path=".", save=None, dpi=DPI, show=False):
     im = w(run.table("impact.dat", 2))
 
     fig = new_figure(show)
-    gs = grid(fig, 2, 2)
+    gs = grid(fig, 2, 2, 1 + len(w.notes()))
     a = panel(fig, gs[0, 0], "a", "Air-bearing forces", "force (mN)")
     time_line(a, wl.t, _scaled(wl.col(5), MN), "positive", color="tab:blue")
     time_line(a, wl.t, _scaled(wl.col(8), MN), "negative", color="tab:red")
@@ -220,7 +237,7 @@ def force(n1=0, n2=0, *, path=".", save=None, dpi=DPI, show=False):
     time_line(d, im.t, _scaled(im.col(2), MN), "impact force", color="tab:brown")
     events = w.events()
     shade_events([a, b, c, d], events)
-    return finish(fig, "force", run.path, events, (), save, dpi, show)
+    return finish(fig, "force", run.path, events, w.notes(), save, dpi, show)
 
 
 def _contact_elements(ce: OutputTable) -> int:
@@ -245,7 +262,7 @@ def cestat(n1=0, n2=0, *, path=".", save=None, dpi=DPI, show=False):
     ce = w.primary
 
     fig = new_figure(show)
-    gs = grid(fig, 2, 2)
+    gs = grid(fig, 2, 2, 1 + len(w.notes()))
     a = panel(fig, gs[0, 0], "a", "Dimple spacing", "spacing (µm)")
     time_line(a, ce.t, _scaled(ce.col(3), UM_PER_MM), "dimple")
     b = panel(fig, gs[0, 1], "b", "Dimple contact force", "force (mN)", sharex=a)
@@ -262,7 +279,7 @@ def cestat(n1=0, n2=0, *, path=".", save=None, dpi=DPI, show=False):
         legend(ax)
     events = w.events()
     shade_events([a, b, c, d], events)
-    return finish(fig, "cestat", run.path, events, (), save, dpi, show)
+    return finish(fig, "cestat", run.path, events, w.notes(), save, dpi, show)
 
 
 def _derivative(t: np.ndarray, y: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
@@ -300,7 +317,7 @@ def lulbehav(n1=0, n2=0, *, path=".", save=None, dpi=DPI, show=False):
     dact_mrad = _scaled(lul.col(5), MRAD)
 
     fig = new_figure(show)
-    gs = grid(fig, 3, 2)
+    gs = grid(fig, 3, 2, 1 + len(w.notes()))
     a = panel(fig, gs[0, 0], "a", "Ramp profile under the tab and tab displacement",
               "height (µm, from the static tab position)")
     time_line(a, lul.t, ramp_um, "ramp under the tab", color="0.4", ls="--")
@@ -331,7 +348,7 @@ def lulbehav(n1=0, n2=0, *, path=".", save=None, dpi=DPI, show=False):
     legend(f)
     events = w.events()
     shade_events([a, c, d, e, f], events)
-    return finish(fig, "lulbehav", run.path, events, (), save, dpi, show)
+    return finish(fig, "lulbehav", run.path, events, w.notes(), save, dpi, show)
 
 
 def actmot(n1=0, n2=0, *, path=".", save=None, dpi=DPI, show=False):
@@ -351,7 +368,7 @@ def actmot(n1=0, n2=0, *, path=".", save=None, dpi=DPI, show=False):
     lul = w(run.table("lultab.dat", 5))
 
     fig = new_figure(show)
-    gs = grid(fig, 3, 2)
+    gs = grid(fig, 3, 2, 1 + len(w.notes()))
     a = panel(fig, gs[0, 0], "a", "Actuator angle", "dact (mrad)")
     time_line(a, lul.t, _scaled(lul.col(5), MRAD), "actuator angle", color="tab:green")
     b = panel(fig, gs[0, 1], "b", "Radial position of the slider", "radius (mm)", sharex=a)
@@ -370,4 +387,4 @@ def actmot(n1=0, n2=0, *, path=".", save=None, dpi=DPI, show=False):
     time_line(f, act.t, act.col(7), "disk speed", color="k")
     events = w.events()
     shade_events([a, b, c, d, e, f], events)
-    return finish(fig, "actmot", run.path, events, (), save, dpi, show)
+    return finish(fig, "actmot", run.path, events, w.notes(), save, dpi, show)

@@ -439,3 +439,52 @@ def test_show_uses_a_pyplot_figure(monkeypatch):
         assert fig.number in plt.get_fignums()
     finally:
         plt.close(fig)
+
+
+def test_title_names_the_first_non_finite_row():
+    d = ORACLE / "unload" / "expected-legacy"
+    fh = read_table(d / "fhhist.dat")
+    first = int(np.flatnonzero(~np.isfinite(fh).all(axis=1))[0]) + 1
+    fig = render(mfiles_py.displaceLUL, 0, 0, "my comment", path=d)
+    title = fig._suptitle.get_text()
+    assert f"fhhist.dat: NaN/Inf values from row {first} " in title and "my comment" in title
+    fig = render(mfiles_py.displaceLUL, 1, first - 1, path=d)    # the physical part only
+    assert "NaN" not in fig._suptitle.get_text()
+    fig = render(mfiles_py.force, 0, 0, path=ORACLE / "shock-disk" / "expected-corrected")
+    assert "NaN" not in fig._suptitle.get_text()
+
+
+#: Units of the source columns (legacy-outputs.md section 1), which the CHECKS factors convert.
+SOURCE_UNITS = {
+    ("fhhist.dat", 2): "m", ("fhhist.dat", 3): "rad", ("fhhist.dat", 4): "rad",
+    ("fhhist.dat", 6): "m", ("lultab.dat", 3): "mm", ("lultab.dat", 4): "mN",
+    ("lultab.dat", 5): "rad", ("lultab.dat", 6): "mm", ("lultab.dat", 7): "mm/s",
+    ("lultab.dat", 8): "mm/s^2", ("slider.dat", 5): "mm", ("disk_atd.dat", 2): "m/s^2",
+    ("disk_atd.dat", 3): "m", ("wload.dat", 2): "N", ("wload.dat", 5): "N",
+    ("wload.dat", 8): "N", ("contact.dat", 2): "N", ("impact.dat", 2): "N",
+    ("actuator.dat", 2): "m", ("actuator.dat", 3): "m/s", ("actuator.dat", 4): "m/s^2",
+    ("actuator.dat", 5): "deg", ("actuator.dat", 6): "deg", ("actuator.dat", 7): "rpm",
+}
+
+
+def test_figure_columns_agree_with_the_output_writer():
+    """The columns the figures read have the units the port's writer gives them."""
+    from cml_dluls.io.outputs import file_spec
+
+    for checks in CHECKS.values():
+        for _, _, fname, col, _, _ in checks:
+            if fname == "cestatii.dat":
+                spec = file_spec(fname, n_contact_elements=3)
+                assert spec.columns[col - 1].unit == ("mm" if col % 3 == 0 else "mN")
+                continue
+            if fname == "wload.dat" and col in (3, 4):
+                continue            # dimensionless (/L)
+            assert spec_unit(file_spec(fname), col) == SOURCE_UNITS[(fname, col)], (fname, col)
+    v51 = file_spec("shock.dat", "5.1")
+    assert (v51.columns[1].unit, v51.columns[2].unit) == ("G", "mm")
+    att = file_spec("attitude.dat", "5.1")
+    assert att.columns[3].unit == "mm" and att.columns[3].name == "uz"
+
+
+def spec_unit(spec, col):
+    return spec.columns[col - 1].unit
