@@ -81,3 +81,8 @@ def test_plot_unknown_figure_is_a_usage_error():
     with pytest.raises(SystemExit) as exc:
         main(["plot", str(CASE), "--what", "nosuch"])
     assert exc.value.code == 2
+
+
+def test_plot_bad_dpi_exit_2(capsys):
+    assert main(["plot", str(CASE), "--what", "force", "--dpi", "0"]) == 2
+    assert "--dpi" in capsys.readouterr().err

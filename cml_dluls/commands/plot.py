@@ -39,6 +39,8 @@ def run(args) -> int:
     run_dir = Path(args.dir)
     if not run_dir.is_dir():
         raise InputError(run_dir, None, "run directory not found")
+    if not 10 <= args.dpi <= 1000:
+        raise InputError(None, None, f"--dpi {args.dpi} is outside 10..1000", field="--dpi")
     out = Path(args.out) if args.out else run_dir / f"{args.what}.png"
     func = mfiles_py.FIGURES[args.what]
     n1, n2 = args.range
