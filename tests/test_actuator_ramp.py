@@ -298,3 +298,49 @@ def test_unload_tab_meets_the_ramp_impact_condition(profile):
     # before the contact the ramp multiplier is inactive and the force zero
     for *_, n_, ev_ in recs[: recs.index(first)]:
         assert not n_.ramp_on and n_.u[-1] == 0.0 and model.ramp_force(n_) == 0.0
+
+
+def test_legacy_unload_actuator_and_ramp_histories():
+    """legacy-cases/unload, the coarse steps before the first fine step (267 us):
+    actuator.dat (t, ra, vact xact, aact xact, skew, effective skew, rpm) and the
+    ramp-target columns of lultab.dat (dact, u_r - ztab0, v_r, a_r), which depend
+    only on the actuator, the ramp table and ztab0 -- with the legacy's time
+    semantics: t accumulated by t += dt, the solve uses dact of t_n, the
+    geometry (ra, skew) is updated after the actuator row is written."""
+    from conftest import LEGACY_CASES
+    from cml_dluls.io.deck64 import read_dynluls_def
+    from cml_dluls.io.suspension_files import read_suspension
+    from cml_dluls.io.tables import read_table
+    from cml_dluls.structure.from_deck import actuator_params_from_deck, suspension_params_from_deck
+    from cml_dluls.structure.ramp import ramp_target_step
+    d = LEGACY_CASES / "unload"
+    deck = read_dynluls_def(d / "dynluls.def")
+    prm = suspension_params_from_deck(deck)
+    model = SuspensionModel(read_suspension(d, size=deck.suspension.i_suspsize), prm, LEGACY)
+    ap = actuator_params_from_deck(deck)
+    lul = read_table(d / "expected-legacy" / "lultab.dat")
+    actd = read_table(d / "expected-legacy" / "actuator.dat")
+    dt = deck.problem.dt
+    z0 = model.static.ztab0
+    ast = initial_actuator_state(ap, LEGACY)
+    ru, rv, ra_ = z0 + prm.ramp.z[0], 0.0, 0.0
+    rows, arows, t = [], [actuator_log_row(ap, ast)], 0.0
+    for _ in range(5300):
+        ru, rv, ra_ = ramp_target_step(prm.ramp, ast.dact, z0, ru, rv, dt)
+        t = t + dt
+        rows.append((t, ast.dact, ru - z0, rv, ra_))
+        ast = advance_actuator(ap, ast, t, dt)
+        arows.append(actuator_log_row(ap, ast))
+        ra, ske = actuator_geometry(ap, ast.dact)
+        uax, uay = actuator_induced_velocity(ap, ast.vact, ske, LEGACY)
+        ast = replace(ast, ra=ra, ske=ske, skeeft=effective_skew(ast.omega, ra, ske, uax, uay))
+    rows, arows = np.array(rows), np.array(arows)
+    n = len(rows)
+    np.testing.assert_allclose(rows[:, 0], lul[:n, 0], rtol=1e-12)
+    np.testing.assert_allclose(rows[:, 1], lul[:n, 4], rtol=5e-9, atol=1e-18)
+    np.testing.assert_allclose(rows[:, 2], lul[:n, 5], rtol=5e-9, atol=1e-15)
+    np.testing.assert_allclose(rows[:, 3], lul[:n, 6], rtol=5e-9, atol=1e-8)
+    np.testing.assert_allclose(rows[:, 4], lul[:n, 7], rtol=5e-9, atol=1e-6)
+    # the ramp corner at -dact = 6 mrad: one step of -v/dt deceleration, as logged
+    assert rows[:, 4].min() == pytest.approx(-7.0e9, rel=1e-6)
+    np.testing.assert_allclose(arows, actd[:n + 1], rtol=5e-9, atol=1e-15)

@@ -19,8 +19,8 @@ import numpy as np
 
 from ..errors import InputError
 
-__all__ = ["RampProfile", "ramp_height", "tab_ramp_clearance", "DiskRampLimiter",
-           "TAB_CONTACT_TOL_MM"]
+__all__ = ["RampProfile", "ramp_height", "ramp_target_step", "tab_ramp_clearance",
+           "DiskRampLimiter", "TAB_CONTACT_TOL_MM"]
 
 #: the tab meets the ramp when ``u_tab - u_ramp <= -1e-6 mm`` (section 9.7).
 TAB_CONTACT_TOL_MM = 1.0e-6
@@ -116,6 +116,20 @@ def ramp_height(ramp: RampProfile, dact: float, ztab0: float, held: float) -> fl
     t0, t1 = ramp.theta[k], ramp.theta[k + 1]
     z0, z1 = ramp.z[k], ramp.z[k + 1]
     return float(ztab0 + (z0 * (t1 + dact) + z1 * (-dact - t0)) / (t1 - t0))
+
+
+def ramp_target_step(ramp: RampProfile, dact: float, ztab0: float, u_prev: float, v_prev: float,
+                     dt: float) -> tuple[float, float, float]:
+    """Ramp target of one suspension solve (section 9.5 step 2).
+
+    u_r = ramp height at ``dact`` (held at ``u_prev`` beyond the table),
+    v_r = (u_r - u_prev)/dt, a_r = (v_r - v_prev)/dt (backward differences of
+    the committed previous values ``f_ulul``, ``f_vlul``).
+    """
+    u = ramp_height(ramp, dact, ztab0, held=u_prev)
+    v = (u - u_prev) / dt
+    a = (v - v_prev) / dt
+    return u, v, a
 
 
 def tab_ramp_clearance(u_tab: float, u_ramp: float) -> float:

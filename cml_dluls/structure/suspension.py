@@ -41,7 +41,7 @@ import scipy.linalg as sla
 from ..errors import InputError
 from ..profiles import NumericsProfile
 from .linalg import BlockFactor, solve_static
-from .ramp import TAB_CONTACT_TOL_MM, RampProfile, ramp_height
+from .ramp import TAB_CONTACT_TOL_MM, RampProfile, ramp_height, ramp_target_step
 from .shock import gravity, suspension_body_accelerations
 
 __all__ = ["LulsMode", "ContactElementSpec", "SliderDofMap", "NewmarkParams", "SuspensionParams",
@@ -640,9 +640,7 @@ class SuspensionModel:
         kk, fac = self._factor(st.closed, st.ramp_on, fine)
         n, d = self.n, p.dofs
         if p.mode in (LulsMode.LOAD, LulsMode.UNLOAD):
-            ru = ramp_height(p.ramp, dact, self.static.ztab0, held=st.ramp_u)
-            rv = (ru - st.ramp_u) / dts
-            ra = (rv - st.ramp_v) / dts
+            ru, rv, ra = ramp_target_step(p.ramp, dact, self.static.ztab0, st.ramp_u, st.ramp_v, dts)
         else:
             ru, rv, ra = st.ramp_u, st.ramp_v, st.ramp_a
         ut, vt = self.solver.predictor(st.u, st.v, st.a, dts)
