@@ -5,7 +5,6 @@ Specs: shared/spec/rail-dat.md sections 1, 3, 7; legacy-inputs.md sections 2, 4,
 from __future__ import annotations
 
 import math
-from pathlib import Path
 
 import numpy as np
 import pytest
@@ -14,7 +13,7 @@ from cml_dluls.errors import InputError
 from cml_dluls.io.grid_files import read_grid_file, read_grid_files, write_grid_files
 from cml_dluls.io.rail import format_rail, parse_rail_text, read_rail, write_rail
 from cml_dluls.io.rundat import format_run_dat, read_run_dat, write_run_dat
-from cml_dluls.io.shock_data import ShockTable, read_shock_data, write_shock_data
+from cml_dluls.io.shock_data import read_shock_data, write_shock_data
 
 from conftest import ORACLE, SHARED, SLIDERS
 

@@ -28,7 +28,6 @@ from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any, Sequence
 
-from ..errors import InputError
 from .listdirected import ListDirectedFile, _tokenize_record, format_list, parse_fortran_float, parse_fortran_int
 
 __all__ = ["RunDat", "read_run_dat", "write_run_dat", "format_run_dat"]
