@@ -253,6 +253,8 @@ class NewtonSolver:
     Each iteration factorises the Jacobian (SuperLU, minimum-degree ordering of AᵀA+A)
     unless the previous step converged fast (residual reduced ≥ 10×): then the factors
     are reused for a chord step, and refreshed if that step reduces the residual < 3×.
+    A new call starts with the factors of the previous call (warm start from a nearby
+    attitude or time level).
     """
 
     def __init__(self, nx: int, ny: int):
@@ -262,6 +264,8 @@ class NewtonSolver:
         self.data = np.zeros(self.indices.size)
         self.res = np.zeros(self.mx * self.my)
         self.work = tuple(np.zeros((nx, ny)) for _ in range(10))
+        #: LU factors of the last Jacobian, reused (chord step) by the next call
+        self.lu = None
 
     def _matrix(self, data=None):
         n = self.mx * self.my
@@ -280,8 +284,10 @@ class NewtonSolver:
         ak = assemble(*args, self.data, self.res, True, work)
         picard = 0
         it = 0
-        lu = None
-        chord = False
+        # warm start: try the factors of the previous call first (a chord step); a step
+        # that does not reduce the residual refactorises
+        lu = self.lu
+        chord = lu is not None
         res_new = np.empty_like(self.res)
         data_new = np.empty_like(self.data)
         # from the ambient start (P = 1) Newton's first step overshoots; a Picard step
@@ -335,6 +341,7 @@ class NewtonSolver:
                 s2 = sol.reshape(my, mx).T
                 trial[1:-1, 1:-1] = np.where(s2 > 0.0, s2, 0.05)
                 ak_new = assemble(*targs, data_new, res_new, True, work)
+            self.lu = lu
             ratio = ak_new / ak if ak > 0 else 0.0
             chord = accepted and lam == 1.0 and ((not chord and ratio < 0.1)
                                                  or (chord and ratio < 1.0 / 3.0))
