@@ -155,3 +155,51 @@ def test_disk_shock_body_force():
     leg = disk_shock_body_force(m, w, 2.0, d, LEGACY)
     np.testing.assert_allclose(leg, -(m[:, 0] + m[:, 2]) * 2.0)
     np.testing.assert_allclose(disk_shock_body_force(m, w, 2.0, d, CORRECTED), leg * d[2])
+
+
+def test_legacy_shock_case_z_history_reproduced():
+    """legacy-cases/shock (30 G half-sine from 100 to 300 us, unpatched build): driven by
+    the reference air-bearing force (wload.dat), the z chain of the toy suspension
+    (slider z, dimple force, tab, fldz) follows the legacy history through the pulse.
+    The toy's z DOFs are decoupled from pitch/roll/in-plane, so the unlogged shear loads
+    do not enter; this checks the pulse, its sign (a +z shock pushes towards the disk),
+    the body force M g, and the legacy Newmark update over 6000 steps."""
+    from conftest import LEGACY_CASES
+    from cml_dluls.io.deck64 import read_dynluls_def
+    from cml_dluls.io.suspension_files import read_suspension
+    from cml_dluls.io.tables import read_table
+    from cml_dluls.structure.from_deck import (actuator_params_from_deck, initial_attitude_from_deck,
+                                               shock_params_from_deck, suspension_params_from_deck)
+    from cml_dluls.structure.suspension import SliderLoads, SuspensionModel
+    d = LEGACY_CASES / "shock"
+    deck = read_dynluls_def(d / "dynluls.def")
+    model = SuspensionModel(read_suspension(d, size=deck.suspension.i_suspsize),
+                            suspension_params_from_deck(deck), LEGACY)
+    ap, sp = actuator_params_from_deck(deck), shock_params_from_deck(deck)
+    assert sp.shk_mod == 1 and sp.t_start == 1e-4
+    st = model.initial_state(initial_attitude_from_deck(deck)).state
+    ref = {n: read_table(d / "expected-legacy" / n) for n in ("wload.dat", "slider.dat",
+                                                                 "cestatii.dat", "lultab.dat")}
+    p = deck.problem
+    dirn = normalised_direction(sp.direction, LEGACY)
+    phi = slider_drive_angle(p.ra, ap.xact, actuator_centre_distance(False, 0, p.ra, ap.xact,
+                                                                     ap.skew_idema_deg, LEGACY),
+                             0.0, LEGACY)
+    n, t, out = 6000, 0.0, []
+    for k in range(n):
+        acc, _ = shock_acceleration(sp, t + p.dt, LEGACY)
+        trial = model.solve(st, SliderLoads(fz=ref["wload.dat"][k + 1][1] * 1e3),
+                            shock=suspension_shock_components(acc, dirn, phi, 0, LEGACY))
+        st, ev = model.advance(st, trial)
+        assert ev == []
+        t = t + p.dt
+        out.append((t, model.slider_displacements(st)[2], model.contact_forces(st)[0],
+                    model.tab_displacement(st), trial.fldz))
+    out = np.array(out)
+    np.testing.assert_allclose(out[:, 0], ref["slider.dat"][:n, 0], rtol=1e-12)
+    np.testing.assert_allclose(out[:, 1], ref["slider.dat"][:n, 4], rtol=0, atol=5e-12)
+    np.testing.assert_allclose(out[:, 2], ref["cestatii.dat"][:n, 3], rtol=2e-8)
+    np.testing.assert_allclose(out[:, 3], ref["lultab.dat"][:n, 2], rtol=0, atol=5e-12)
+    np.testing.assert_allclose(out[:, 4], ref["slider.dat"][:n, 1], rtol=0, atol=1e-6)
+    # the pulse really acted: the slider was pushed towards the disk by ~0.6 nm
+    assert out[:, 1].min() < out[0, 1] - 5e-7
