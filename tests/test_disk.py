@@ -103,3 +103,45 @@ def test_disk_response_read_in_the_right_frame(profile):
     d = disk_under_slider(m, 0.01, 1.0, t, 0.0)
     th_read = 1.0 - m.omega * t if profile.disk_model_defects else 1.0
     assert -d.w == pytest.approx(1e-9 * 0.01 * np.cos(th_read), rel=2e-3)
+
+
+def _oracle_disk_history(profile, case="shock-disk"):
+    """Run the disk alone through the oracle deck's shock (one-way coupling)."""
+    from conftest import ORACLE
+    from cml_dluls.io.deck64 import read_dynluls_def
+    from cml_dluls.structure.disk import disk_params_from_deck
+    from cml_dluls.structure.shock import ShockParams, shock_acceleration
+
+    deck = read_dynluls_def(ORACLE / case / "dynluls.def")
+    model = DiskModel(disk_params_from_deck(deck), profile)
+    s = deck.shock
+    sp = ShockParams(shk_mod=s.shk_mod, direction=(s.sx, s.sy, s.sz), t_start=s.T_st,
+                     t_shock=s.T_sh, amplitude_g=s.acc_amp, t_const=s.T_cnst)
+    a = deck.actuator
+    skew = np.deg2rad(a.skeID)
+    r, th = slider_polar_position(deck.problem.ra, a.xact, skew, np.deg2rad(deck.base.base_ang))
+    dt = deck.problem.dt
+    rows = [(0.0, 0.0, 0.0, 0.0, 0.0)]
+    t = 0.0
+    while t <= deck.problem.tf:
+        acc, _ = shock_acceleration(sp, t + dt, profile)
+        model.step(dt, acc)
+        t = t + dt
+        d = disk_under_slider(model, r, th, t, -skew)
+        rows.append((t, -acc, d.w, d.slope_x, d.slope_y))
+    return np.array(rows)
+
+
+@pytest.mark.parametrize("profile,ref", [(LEGACY, "expected-legacy"),
+                                         (CORRECTED, "expected-corrected")])
+def test_disk_atd_matches_the_oracle_over_the_whole_run(profile, ref):
+    from conftest import ORACLE
+    from cml_dluls.io.tables import read_table
+    expected = read_table(ORACLE / "shock-disk" / ref / "disk_atd.dat")
+    got = _oracle_disk_history(profile)
+    n = min(len(got), len(expected))
+    assert n == len(expected)
+    assert np.allclose(got[:n, 0], expected[:n, 0], rtol=0, atol=1e-12)
+    for col in (1, 2, 3, 4):
+        dev = np.max(np.abs(got[:n, col] - expected[:n, col])) / np.max(np.abs(expected[:n, col]))
+        assert dev < (1e-6 if profile is LEGACY else 1e-2), (col, dev)

@@ -54,6 +54,16 @@ class DiskParams:
     damp_stiff: float = 0.0   #: Rayleigh beta (s)
 
 
+def disk_params_from_deck(deck) -> DiskParams:
+    """DiskParams from a Deck's disk menu (6.4 ``disk_opt`` route) and its rpm."""
+    d = deck.disk
+    return DiskParams(ri=d.ri_disk, ro=d.ro_disk, thickness=d.t_disk, youngs_modulus=d.E_disk,
+                      poisson=d.nu_disk, density=d.den_disk, n_rad=d.no_rad_elem,
+                      n_ang=d.no_ang_elem, rpm=deck.problem.rpm, newmark_gamma=d.disk_nb_1,
+                      newmark_2beta=d.disk_nb_2, damp_mass=d.disk_M_damp,
+                      damp_stiff=d.disk_K_damp)
+
+
 #: The manual's Table 6.1 disk (radii, not diameters; g/cm^3), the v5.1 built-in default.
 TABLE_6_1 = DiskParams(ri=3.45e-3, ro=13.68e-3, thickness=0.38e-3, youngs_modulus=75e9,
                        poisson=0.3, density=2710.0)
