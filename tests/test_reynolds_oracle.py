@@ -130,3 +130,16 @@ def test_newton_solver_agrees_with_legacy_on_tfc3():
     assert f_new.fn == pytest.approx(f_leg.fn, rel=1e-4)
     # the pressure fields differ by O(akmax)-converged iteration error only
     assert np.abs(new.p - st.p).max() < 1e-3 * st.p.max()
+
+
+def test_first_transient_step_matches_wload():
+    """Step 1 of the flying case: the attitude does not move (v0 = 0), the coupling loop
+    ends after one ``reyneq(0)`` from the t = 0 state, and the legacy iterate changes the
+    forces in the 7th digit (the t = 1e-7 row differs from t = 0 by up to 1e-6).  One
+    transient call with the legacy solver reproduces that row to the file's digits."""
+    case = Case(ORACLE / "flying")
+    _, ab, st = case.t0_state("legacy")
+    rows = np.loadtxt(ORACLE / "flying" / "expected-legacy" / "wload.dat", max_rows=2)
+    assert np.abs(rows[1, 1:] / rows[0, 1:] - 1).max() > 5e-7      # the step is visible
+    s1 = ab.step(case.attitude, case.deck.problem.dt, st)
+    np.testing.assert_allclose(np.array(s1.forces.wload_row()), rows[1, 1:], rtol=2e-8, atol=0)
