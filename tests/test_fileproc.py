@@ -223,3 +223,60 @@ def test_nlist_errors(tmp_path):
     with pytest.raises(InputError, match="listed twice") as e:
         read_nlist(p)
     assert e.value.line == 2
+
+
+def test_harwell_boeing_rsa_with_rhs_and_abutting_fields(tmp_path):
+    from cml_dluls.io.matrix_exports import read_harwell_boeing
+
+    # 3x3 symmetric, lower triangle by columns; values in (2D12.4) with abutting minus signs
+    text = (
+        "TINY RSA                                                                KEY     \n"
+        "             4             1             1             1             1\n"
+        "RSA                        3             3             5             0\n"
+        "(4I3)           (5I3)           (2D12.4)            (1D12.4)            \n"
+        "F                          1             0\n"
+        "  1  3  5  6\n"
+        "  1  2  2  3  3\n"
+        "  0.4000D+01-0.1000D+01\n"
+        "  0.5000D+01-0.2000D+01\n"
+        "  0.6000D+01\n"
+        "  0.1000D+01\n")
+    p = tmp_path / "k.matrix"
+    p.write_text(text)
+    a = read_harwell_boeing(p)
+    np.testing.assert_array_equal(a, [[4, -1, 0], [-1, 5, -2], [0, -2, 6]])
+    p.write_text(text.replace("RSA", "CSA"))
+    with pytest.raises(InputError, match="not supported"):
+        read_harwell_boeing(p)
+
+
+def test_dmig_small_and_free_field(tmp_path):
+    from cml_dluls.io.matrix_exports import read_dmig
+
+    def card(*fields):
+        return "".join(f"{f:<8s}" if i == 0 else f"{f:>8s}" for i, f in enumerate(fields)).rstrip() + "\n"
+
+    p = tmp_path / "m.pch"
+    p.write_text(
+        "$ small field\n"
+        + card("DMIG", "KAAX", "0", "6", "2")
+        + card("DMIG", "KAAX", "10", "3", "", "10", "3", "2.0D+01") + card("+", "11", "3", "-5.0D+00")
+        + card("DMIG", "KAAX", "11", "3", "", "11", "3", "3.0+1")
+        + "DMIG,MAAX,0,6,2\n"
+        "DMIG,MAAX,10,3,,10,3,1.0E-6\n"
+        "DMIG,MAAX,11,3,,11,3,2.0E-6\n")
+    mats = read_dmig(p)
+    k, dofs, _ = mats["KAAX"]
+    assert dofs == [(10, 3), (11, 3)]
+    np.testing.assert_array_equal(k, [[20.0, -5.0], [-5.0, 30.0]])
+    np.testing.assert_array_equal(mats["MAAX"][0], np.diag([1e-6, 2e-6]))
+
+
+def test_abaqus_conflicting_duplicate_entry(tmp_path):
+    from cml_dluls.io.matrix_exports import read_abaqus_matrix
+
+    p = tmp_path / "k.mtx"
+    p.write_text("1,3, 1,3, 2.0\n2,3, 1,3, -1.0\n2,3, 1,3, -1.5\n2,3, 2,3, 2.0\n")
+    with pytest.raises(InputError, match="given twice") as e:
+        read_abaqus_matrix(p)
+    assert e.value.line == 3

@@ -14,7 +14,7 @@ from cml_dluls.io.suspension_files import FILE_SETS, read_suspension
 from cml_dluls.suspension_models.frame import (
     Section, global_matrices, rigid_body_mass, rigid_link)
 from cml_dluls.suspension_models.hga import (
-    HgaParameters, build_hga, deck_values, eigen, guyan, rayleigh)
+    HgaParameters, build_hga, eigen, guyan, rayleigh)
 
 from conftest import ORACLE
 
@@ -187,6 +187,9 @@ def test_set_errors(capsys, tmp_path):
     assert main(["hga", "--out", str(tmp_path / "x"), "--set", "hinge_thickness=-1"]) == 2
     assert "must be positive" in capsys.readouterr().err
     assert not (tmp_path / "x").exists()
+    assert main(["hga", "--list"]) == 0
+    listing = capsys.readouterr().out
+    assert "gram_load" in listing and "0.00125" in listing
 
 
 # ------------------------------------------------------------------ outputs, acceptance 3 and 4
@@ -238,7 +241,7 @@ def test_deck_with_hga_output_validates_64(out_dir, tmp_path):
     deck = _replace_block(deck, "*** Suspension model", "*** Ramp", menu_lines)
     (run / "dynluls.def").write_text("\n".join(deck) + "\n")
     case = read_case(run)
-    n = deck_values(build_hga())["suspsize"]
+    n = json.loads((out_dir / "hga_dofmap.json").read_text())["deck"]["suspsize"]
     assert case.suspension.n == n == case.deck.suspension.i_suspsize
     assert main(["validate", str(run)]) == 0
 
