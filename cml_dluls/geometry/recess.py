@@ -27,7 +27,7 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 import numpy as np
-from numba import njit
+from numba import njit, prange
 
 from .rails import SliderGeometry
 
@@ -275,12 +275,12 @@ def _udg_height(xv, yv, udg_b, udg_n, udg_t):
     return total
 
 
-@njit(cache=True, error_model="numpy")
+@njit(cache=True, error_model="numpy", parallel=True)
 def _recess_points(xs, ys, out, npts, xr, yr, wall, kind, hstep, cramp, bbox, walled,
                    xwi, ywi, xwo, ywo, flx_lo, fly_lo, flx_up, fly_up, wbox, rwbox,
                    nwp, wpt, wrc, rebase, crown, camber, twist, yl, xt, ht, apply_taper,
                udg_b, udg_n, udg_t, udg_scale):
-    for m in range(xs.shape[0]):
+    for m in prange(xs.shape[0]):
         out[m] = _recess_at(xs[m], ys[m], npts, xr, yr, wall, kind, hstep, cramp, bbox, walled,
                             xwi, ywi, xwo, ywo, flx_lo, fly_lo, flx_up, fly_up, wbox, rwbox,
                             nwp, wpt, wrc, rebase, crown, camber, twist, yl, xt, ht, apply_taper,
@@ -359,7 +359,7 @@ def _face_stats(vals, nav, eps):
     return vmin, vmax, frac
 
 
-@njit(cache=True, error_model="numpy")
+@njit(cache=True, error_model="numpy", parallel=True)
 def _faces(x, y, nav, eps, hxl, hxr, zta, hyd, hyu, eta,
            npts, xr, yr, wall, kind, hstep, cramp, bbox, walled,
            xwi, ywi, xwo, ywo, flx_lo, fly_lo, flx_up, fly_up, wbox, rwbox,
@@ -367,10 +367,12 @@ def _faces(x, y, nav, eps, hxl, hxr, zta, hyd, hyu, eta,
                udg_b, udg_n, udg_t, udg_scale):
     nx = x.shape[0]
     ny = y.shape[0]
-    dsx = np.empty(nav)
-    dsy = np.empty(nav)
-    vals = np.empty(nav)
-    for i in range(1, nx - 1):
+    # columns i are independent (each writes its own entries): parallel over i, the
+    # arithmetic of every entry is unchanged, so the results do not depend on threads
+    for i in prange(1, nx - 1):
+        dsx = np.empty(nav)
+        dsy = np.empty(nav)
+        vals = np.empty(nav)
         delx = (x[i + 1] - x[i - 1]) / 2.0 / (nav - 1)
         for ks in range(nav):
             dsx[ks] = (x[i - 1] + x[i]) / 2.0 + ks * delx
