@@ -344,3 +344,46 @@ def test_legacy_unload_actuator_and_ramp_histories():
     # the ramp corner at -dact = 6 mrad: one step of -v/dt deceleration, as logged
     assert rows[:, 4].min() == pytest.approx(-7.0e9, rel=1e-6)
     np.testing.assert_allclose(arows, actd[:n + 1], rtol=5e-9, atol=1e-15)
+
+
+def test_legacy_unload_case_ramp_and_contact_events_reproduced():
+    """legacy-cases/unload (unpatched build) up to the first fine step (267 us), driven by
+    the reference air-bearing force: every tab-ramp and contact status of lultab.dat /
+    cestatii.dat at every step (tab meets the ramp at 97.3 us, bounces, dimple opens at
+    111.35 us, ramp releases, limiter chatter at 262 us) and the z-chain values."""
+    from conftest import LEGACY_CASES
+    from cml_dluls.io.deck64 import read_dynluls_def
+    from cml_dluls.io.suspension_files import read_suspension
+    from cml_dluls.io.tables import read_table
+    from cml_dluls.structure.from_deck import (actuator_params_from_deck, initial_attitude_from_deck,
+                                               suspension_params_from_deck)
+    d = LEGACY_CASES / "unload"
+    deck = read_dynluls_def(d / "dynluls.def")
+    model = SuspensionModel(read_suspension(d, size=deck.suspension.i_suspsize),
+                            suspension_params_from_deck(deck), LEGACY)
+    ap = actuator_params_from_deck(deck)
+    ast = initial_actuator_state(ap, LEGACY)
+    st = model.initial_state(initial_attitude_from_deck(deck), vact=ast.vact, dact=ast.dact).state
+    ref = {n: read_table(d / "expected-legacy" / n) for n in ("wload.dat", "slider.dat",
+                                                                 "cestatii.dat", "lultab.dat")}
+    dt, t, n, out = deck.problem.dt, 0.0, 5300, []
+    for k in range(n):
+        trial = model.solve(st, SliderLoads(fz=ref["wload.dat"][k + 1][1] * 1e3), vact=ast.vact,
+                            aact=ast.aact, dact=ast.dact)
+        st, _ = model.advance(st, trial)
+        t = t + dt
+        ast = advance_actuator(ap, ast, t, dt)
+        out.append((model.slider_displacements(st)[2], model.contact_forces(st)[0],
+                    model.tab_displacement(st), model.ramp_force(st), float(st.ramp_on),
+                    float(st.closed[0]), float(st.closed[1])))
+    out = np.array(out)
+    lul, ce, sl = ref["lultab.dat"][:n], ref["cestatii.dat"][:n], ref["slider.dat"][:n]
+    np.testing.assert_array_equal(out[:, 4], lul[:, 1])
+    np.testing.assert_array_equal(out[:, 5], ce[:, 1])
+    np.testing.assert_array_equal(out[:, 6], ce[:, 4])
+    assert out[:, 4].sum() > 1000 and out[:, 5].min() == 0 and out[:, 6].max() == 1
+    np.testing.assert_allclose(out[:, 0], sl[:, 4], rtol=0, atol=5e-12)
+    np.testing.assert_allclose(out[:, 1], ce[:, 3], rtol=1e-8, atol=2e-9)
+    np.testing.assert_allclose(out[:, 2], lul[:, 2], rtol=0, atol=2e-10)
+    # the ramp multiplier integrates the printed-digit noise of the force input: 1e-6 mN
+    np.testing.assert_allclose(out[:, 3], lul[:, 3], rtol=1e-8, atol=2e-6)
