@@ -334,3 +334,14 @@ def test_shock_data_round_trip_and_errors(tmp_path):
             read_shock_data(p)
         assert (ei.value.line, ei.value.field) == (line, fld)
         assert str(ei.value).startswith(f"shock_data.dat:{line}:")
+
+
+def test_blank_lines_before_value_records_are_skipped():
+    lines = _lines(MINI)
+    lines.insert(4, "")           # before the rail header
+    lines.insert(11, "   ")       # before the wall sizes
+    rail = parse_rail_text(_join(lines))
+    assert rail == parse_rail_text(MINI)
+    lines = _lines(MINI)
+    lines.insert(6, "")           # inside the vertex block: still the next vertex
+    assert parse_rail_text(_join(lines)) == parse_rail_text(MINI)

@@ -26,6 +26,8 @@ mis-read a file whose counts do not match the rows that follow (list-directed
 reads spill over lines).  This reader is stricter so that such files are
 rejected with the file, line and field named:
 
+* blank lines before a record of values are skipped (a list-directed READ passes
+  over them); the two header lines are positional;
 * fixed-structure records (lines 3, 4, rail headers, vertices, rail recesses,
   lines 8, 9) must hold exactly their values on one line (the legacy sizing
   pass ``get_rail_size`` already requires the vertex and recess records to be
@@ -174,9 +176,16 @@ class _Reader:
             raise self.f.error(f"'{name}' must be a finite number, found {tok!r}", line, name)
         return v
 
-    def line_values(self, specs: Sequence[tuple[str, type]], what: str) -> tuple[list, int]:
-        """Exactly ``len(specs)`` values on the next line; returns (values, line)."""
+    def skip_blank(self) -> None:
+        """Skip empty lines: a list-directed READ of values passes over blank records."""
         f = self.f
+        while not f.at_end() and not _tokenize_record(f.peek())[0]:
+            f.skip("blank line")
+
+    def line_values(self, specs: Sequence[tuple[str, type]], what: str) -> tuple[list, int]:
+        """Exactly ``len(specs)`` values on the next non-blank line; returns (values, line)."""
+        f = self.f
+        self.skip_blank()
         line = f.line_no
         if f.at_end():
             raise f.error(f"missing {what} (end of file)", line, specs[0][0])
@@ -196,6 +205,7 @@ class _Reader:
         """``n`` values starting on a new line, possibly continued on following lines;
         the last line read must not hold more values.  Returns (values, first line)."""
         f = self.f
+        self.skip_blank()
         first = f.line_no
         out: list = []
         if n == 0:
@@ -280,6 +290,7 @@ def _read(f: ListDirectedFile) -> Rail:
                                       "taper/base line 'xt ta d_base'")
     (crown, camber, twist), _ = r.line_values([("crown", float), ("camber", float), ("twist", float)],
                                               "deformation line 'crown camber twist'")
+    r.skip_blank()
     line = f.line_no
     if f.at_end():
         raise f.error("missing points-of-interest x line (end of file)", line, "poi_x")
