@@ -327,8 +327,10 @@ def format_rail(rail: Rail) -> str:
            format_list([float(rail.length), float(rail.width), float(rail.thickness)]),
            format_list([len(rail.rails), len(rail.walls)])]
     for r in rail.rails:
-        if not (len(r.x) == len(r.y) == len(r.wall)):
-            raise ValueError("rail polygon x, y and wall lists differ in length")
+        if not (len(r.x) == len(r.y) == len(r.wall)) or len(r.x) < 3:
+            raise ValueError("rail polygon: x, y and wall lists must have the same length >= 3")
+        if len(r.recess) != (3 if r.kind == 0 else 1):
+            raise ValueError("rail polygon: a step rail has 1 recess, a ramp (kind 0) 3")
         out.append(format_list([len(r.x), int(r.kind)]))
         for x, y, w in zip(r.x, r.y, r.wall):
             out.append(format_list([float(x), float(y), int(w)]))
@@ -336,10 +338,14 @@ def format_rail(rail: Rail) -> str:
     if rail.walls:
         out.append(format_list([len(w.distance) for w in rail.walls]))
         for w in rail.walls:
+            if len(w.distance) != len(w.recess) or not w.distance:
+                raise ValueError("wall profile: distance and recess lists must have the same length >= 1")
             out.append(format_list([float(v) for v in w.distance]))
             out.append(format_list([float(v) for v in w.recess]))
     out.append(format_list([float(rail.taper_length), float(rail.taper_angle), float(rail.base_recess)]))
     out.append(format_list([float(rail.crown), float(rail.camber), float(rail.twist)]))
+    if len(rail.poi_x) != len(rail.poi_y) or len(rail.poi_x) < 4:
+        raise ValueError("points of interest: as many y as x values, at least 4")
     out.append(format_list([float(v) for v in rail.poi_x]))
     out.append(format_list([float(v) for v in rail.poi_y]))
     return "\n".join(out) + "\n"
