@@ -395,3 +395,14 @@ def test_geometry_command_on_a_saved_grid(tmp_path):
     assert ours.shape == (193, 193)
     # the saved coordinates carry 15 digits only: agreement to 1e-12 m, not bytes
     assert np.max(np.abs(ours - read_geometry_file(ref / "geom.dat.gz"))) <= 1e-12
+
+
+def test_legacy_colinear_scan_reaches_vertex_one_by_wrap_around():
+    # vertex 1 lies between vertex 5 and vertex 2: triple (5, 1, 2) is the j = 5 test
+    pts = [(0.5, 0.1), (0.8, 0.1), (0.8, 0.7), (0.2, 0.7), (0.2, 0.1)]
+    xs, ys = zip(*pts)
+    poly = RailPolygon([v * L for v in xs], [v * L for v in ys], [1, 2, 3, 4, 5], 1, [0.0])
+    rail = make_rail([poly], [WallProfile([0.0, 1e-5], [0.0, 1e-7])] * 5)
+    g = prepare_geometry(rail, options=GeometryOptions("legacy"))
+    assert g.npts[0] == 4
+    assert np.allclose(g.xr[0, :4], [0.8, 0.8, 0.2, 0.2]) and list(g.wall[0, :4]) == [2, 3, 4, 5]
