@@ -214,3 +214,12 @@ def test_newton_jacobian_matches_finite_differences(idisc, iqpo):
     fd = (resid(pp) - resid(pm)) / (2 * eps)
     jv = jac @ v
     assert np.abs(jv - fd).max() < 1e-5 * np.abs(jv).max()
+
+
+def test_solver_follows_profile_unless_given():
+    flow = FlowModel.from_mean_free_path(5, MFP)
+    assert ReynoldsSettings(flow, profile=LEGACY).solver == "legacy"
+    assert ReynoldsSettings(flow, profile=CORRECTED).solver == "newton"
+    assert ReynoldsSettings(flow, profile=LEGACY, solver="newton").solver == "newton"
+    with pytest.raises(ValueError):
+        ReynoldsSettings(flow, solver="sor")

@@ -1,7 +1,6 @@
 """The finite-volume air bearing behind :class:`~cml_dluls.airbearing.interface.AirBearing`."""
 from __future__ import annotations
 
-from dataclasses import replace
 from typing import Optional
 
 import numpy as np

@@ -7,8 +7,10 @@ the new pressure.  Two linear solvers give the same discrete solution:
 
 * ``"legacy"`` -- the legacy Picard + ADI/block-correction + additive-correction
   multigrid with the legacy counts and stopping rules (:mod:`.solver_legacy`);
-* ``"newton"`` (default) -- Newton's method with a sparse direct solve
-  (:mod:`.solver_newton`), converged to ``akmax * newton_tol_factor`` in the legacy norm.
+* ``"newton"`` (default for the corrected profile) -- Newton's method with a sparse
+  direct solve (:mod:`.solver_newton`), converged to ``akmax * newton_tol_factor`` in
+  the legacy norm; faster than the legacy iteration on TFC3 (steady 0.6-0.75x the CPU
+  time at 194², transient calls ~0.55x at 66²-98², see benchmarks/bench_steady_fv.py).
 
 The legacy iterate stops at residual ``akmax``, so the two agree to O(akmax).
 """
@@ -60,12 +62,18 @@ class ReynoldsSettings:
     flow: FlowModel
     idisc: int = 1
     akmax: float = 1.0e-6
-    solver: str = "newton"
+    #: "newton", "legacy", or None = by profile: the legacy profile uses the legacy
+    #: iteration (its 0.05 clip after the V-cycle is defect 18's switch, and only the
+    #: legacy iterate reproduces legacy outputs beyond O(akmax)); otherwise Newton.
+    solver: Optional[str] = None
     profile: NumericsProfile = CORRECTED
     #: the Newton solver stops at akmax * newton_tol_factor (legacy norm)
     newton_tol_factor: float = 1.0e-2
 
     def __post_init__(self):
+        if self.solver is None:
+            object.__setattr__(self, "solver", "legacy" if self.profile.reynolds_clip_post_multigrid
+                               else "newton")
         if self.solver not in SOLVERS:
             raise ValueError(f"unknown Reynolds solver {self.solver!r} ({', '.join(SOLVERS)})")
 

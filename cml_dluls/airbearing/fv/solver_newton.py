@@ -8,8 +8,9 @@ nodal pressures across a face and a_P = Σa_nb + ΔF (+ squeeze):
     ∂R_P/∂P_nb = −a_nb + ½·a_nb'·(P_P − P_nb),
     ∂R_P/∂P_P  = Σ_nb [a_nb + ½·a_nb'·(P_P − P_nb)] + ΔF (+ c·H_new),
 
-where a_nb' = d a_nb/dP_f is taken by a central difference in P_f (it contains the
-derivative of the flow factor and of the scheme function; both are piecewise smooth).
+where a_nb' = d a_nb/dP_f (derivative of the flow factor, analytic except the full FK
+series, times that of the scheme function D·A(|F|/D); both piecewise smooth).  Face
+quantities are computed once per face.
 Each step solves J·δ = −R with SuperLU (``scipy.sparse.linalg.splu``); a backtracking
 line search keeps P positive and the legacy residual norm decreasing.  Convergence is
 measured with the legacy norm (Σ|R| / Σ|a_P P|) against ``tol``.
@@ -30,8 +31,6 @@ from scipy.sparse.linalg import splu
 from ..flow_factors import flow_qn_deriv
 from .discretisation import node_faces
 
-#: relative step of the central difference for a_nb'
-FD_REL = 1.0e-6
 MAX_NEWTON = 60
 MAX_BACKTRACK = 8
 POSITIVITY_FRACTION = 0.2
