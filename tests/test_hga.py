@@ -1,6 +1,8 @@
 """Parametric HGA model (issue 7): frame elements, Guyan reduction, default modes, outputs."""
 from __future__ import annotations
 
+import contextlib
+import io
 import json
 import re
 import shutil
@@ -14,7 +16,7 @@ from cml_dluls.io.suspension_files import FILE_SETS, read_suspension
 from cml_dluls.suspension_models.frame import (
     Section, global_matrices, rigid_body_mass, rigid_link)
 from cml_dluls.suspension_models.hga import (
-    HgaParameters, build_hga, eigen, guyan, rayleigh)
+    HgaParameters, build_fe_model, build_hga, eigen, guyan, rayleigh)
 
 from conftest import ORACLE
 
@@ -27,10 +29,17 @@ def model():
 
 
 @pytest.fixture(scope="module")
-def out_dir(tmp_path_factory):
+def cli_run(tmp_path_factory):
     d = tmp_path_factory.mktemp("hga")
-    assert main(["hga", "--out", str(d)]) == 0
-    return d
+    buf = io.StringIO()
+    with contextlib.redirect_stdout(buf):
+        assert main(["hga", "--out", str(d)]) == 0
+    return d, buf.getvalue()
+
+
+@pytest.fixture(scope="module")
+def out_dir(cli_run):
+    return cli_run[0]
 
 
 # ------------------------------------------------------------------ frame element checks
@@ -193,7 +202,24 @@ def test_set_errors(capsys, tmp_path):
 
 
 # ------------------------------------------------------------------ outputs, acceptance 3 and 4
-def test_cli_writes_both_name_sets_and_prints_table(out_dir, capsys):
+def test_unclamped_model_has_exactly_six_rigid_body_modes():
+    fe = build_fe_model(HgaParameters(), clamp=False)
+    w = scipy.linalg.eigh(fe.k, fe.m, eigvals_only=True, subset_by_index=(0, 7))
+    f = np.sqrt(np.abs(w)) / (2 * np.pi)
+    assert np.all(f[:6] < 0.01 * f[6]) and f[6] > 500.0   # rigid-body modes at round-off level
+
+
+def test_cli_prints_the_frequency_table(cli_run):
+    _, out = cli_run
+    rows = [ln.split() for ln in out.splitlines() if re.match(r"\s+[1-6]\s+\w+\s+[\d.]+\s+[\d.]+", ln)]
+    assert [int(r[0]) for r in rows] == [1, 2, 3, 4, 5, 6]
+    for r in rows:
+        full, red = float(r[2]), float(r[3])
+        assert abs(red / full - 1) < 0.01
+    assert "bending1" in out and "torsion1" in out and "bending2" in out
+
+
+def test_cli_writes_both_name_sets(out_dir):
     names = {p.name for p in out_dir.iterdir()}
     assert set(FILE_SETS["v51"]) | set(FILE_SETS["v64"]) | {"hga_dofmap.json", "suspension_menu.txt"} == names
     for a, b in zip(FILE_SETS["v51"], FILE_SETS["v64"]):

@@ -237,8 +237,11 @@ class _Builder:
         return chain
 
 
-def build_fe_model(p: HgaParameters) -> FEModel:
-    """Nodes, elements, clamp and slider rigid body; returns the constrained K, M."""
+def build_fe_model(p: HgaParameters, clamp: bool = True) -> FEModel:
+    """Nodes, elements, clamp and slider rigid body; returns the constrained K, M.
+
+    ``clamp=False`` leaves the mount free (a check: K then has exactly the six
+    rigid-body modes)."""
     E, G, R = p.e_steel, p.g_steel, p.rho_steel
     b = _Builder()
     xs = p.slider_x
@@ -361,7 +364,7 @@ def build_fe_model(p: HgaParameters) -> FEModel:
 
     # constraints: clamp; bond nodes rigidly attached to the slider
     slaves = {bond_front: sl, bond_rear: sl, leg_ends[0]: root, leg_ends[1]: root}
-    fixed = set(clamped)
+    fixed = set(clamped) if clamp else set()
     indep: list[tuple[int, int]] = [(n, c) for n in range(nn) if n not in fixed and n not in slaves
                                     for c in range(6)]
     index = {nc: k for k, nc in enumerate(indep)}
