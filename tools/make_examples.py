@@ -1,0 +1,163 @@
+"""Write the input files of example1 ... example4 (project-designed, not copied from anywhere).
+
+    python tools/make_examples.py            # all examples
+    python tools/make_examples.py example1   # one
+
+The slider is the project's own "CD-F1" femto design (0.85 x 0.70 x 0.23 mm) for a
+1-inch drive: a shallow-step leading-edge pad with two front ABS pads, shallow side
+rails and a centre trailing pad carrying the read/write element; base recess 1.5 um.
+The suspension comes from ``cml-dluls hga`` (the project's HGA model builder).
+"""
+from __future__ import annotations
+
+import sys
+from pathlib import Path
+
+from cml_dluls.io.rail import Rail, RailPolygon, write_rail
+
+ROOT = Path(__file__).resolve().parents[1]
+UM = 1e-6
+MM = 1e-3
+
+
+def _m(v_mm):
+    """mm -> m, rounded so the file shows the design value (0.14 mm -> 0.00014)."""
+    return round(v_mm * MM, 12)
+
+
+def _box(x0, x1, y0, y1, recess):
+    """Rectangular step rail, vertices counter-clockwise, vertical walls (mm, m)."""
+    xs = [_m(x0), _m(x1), _m(x1), _m(x0)]
+    ys = [_m(y0), _m(y0), _m(y1), _m(y1)]
+    return RailPolygon(x=xs, y=ys, wall=[0, 0, 0, 0], kind=1, recess=[recess])
+
+
+def _poly(pts_mm, recess):
+    return RailPolygon(x=[_m(p[0]) for p in pts_mm], y=[_m(p[1]) for p in pts_mm],
+                       wall=[0] * len(pts_mm), kind=1, recess=[recess])
+
+
+def cd_f1_slider() -> Rail:
+    """The example slider (later rails lie on top of earlier ones)."""
+    step = 0.18 * UM          # shallow step depth
+    rails = [
+        # leading-edge step pad, U-shaped so that a sub-ambient pocket forms behind it
+        _poly([(0.000, 0.040), (0.140, 0.040), (0.140, 0.120), (0.060, 0.120),
+               (0.060, 0.580), (0.140, 0.580), (0.140, 0.660), (0.000, 0.660)], step),
+        # side rails (shallow step) running back along both edges
+        _box(0.060, 0.560, 0.040, 0.110, step),
+        _box(0.060, 0.560, 0.590, 0.660, step),
+        # centre trailing step pad
+        _box(0.640, 0.845, 0.260, 0.440, step),
+        # front ABS pads (zero recess) on the leading-edge step
+        _box(0.020, 0.120, 0.060, 0.250, 0.0),
+        _box(0.020, 0.120, 0.450, 0.640, 0.0),
+        # trailing ABS pad with the read/write element
+        _box(0.700, 0.835, 0.290, 0.410, 0.0),
+    ]
+    return Rail(title="CML Version 7.0  RAIL.DAT  4.26",
+                subtitle="REPORT BUGS TO INFO@CML.ME.BERKELEY.EDU",
+                length=0.85 * MM, width=0.70 * MM, thickness=0.23 * MM,
+                rails=rails, walls=[], taper_length=0.0, taper_angle=0.0,
+                base_recess=1.5 * UM, crown=10e-9, camber=3e-9, twist=0.0,
+                poi_x=[0.830 * MM, 0.830 * MM, 0.100 * MM, 0.100 * MM],
+                poi_y=[0.350 * MM, 0.300 * MM, 0.150 * MM, 0.550 * MM])
+
+
+# ----------------------------------------------------------------------- decks
+def base_deck(hga_values: dict, *, tf: float, dt: float = 1e-7) -> "Deck":
+    """A v5.1 deck for the CD-F1 slider on the hga suspension, flying at r = 12 mm."""
+    from cml_dluls.io.deck import ContactElement, Deck, RampPoint
+
+    d = Deck()
+    s = cd_f1_slider()
+    p = d.problem
+    p.xl, p.yl = s.length, round(s.width / s.length, 7)
+    p.xg, p.yg, p.zg = 0.5, 0.0, round(s.thickness / s.length, 7)
+    p.f0 = hga_values["gram_load_kg"]
+    p.xf0, p.yf0 = p.xg, p.yg
+    p.halt, p.rpm, p.dt, p.tf = 0.0, 5400.0, dt, tf     # a 1-inch drive spins slowly
+    p.ra = 12.0e-3
+    a = d.actuator
+    a.iact, a.xact, a.dact, a.vact, a.skeID = 0, hga_values["xact_m"], 0.0, 0.0, 2.0
+    i = d.initial
+    i.hm, i.hp, i.hsID = 12e-9, 150e-6, 0.0
+    sol = d.solution
+    sol.iqpo, sol.akmax, sol.emax, sol.idisc = 5, 1e-6, 1e-4, 1
+    g = d.grid
+    g.iadapt, g.ioldgrid, g.nx, g.ny = 1, 0, 66, 66
+    sm = d.suspension
+    sm.i_suspsize = hga_values["suspsize"]
+    sm.i_dtfac = 10
+    sm.cp00, sm.cr00 = hga_values["pitch_static_rad"], hga_values["roll_static_rad"]
+    sm.i_dofux, sm.i_dofuy, sm.i_dofuz = (hga_values[k] for k in ("dof_ux", "dof_uy", "dof_uz"))
+    sm.i_dofrotx, sm.i_dofroty, sm.i_dofrotz = (hga_values[k] for k in ("dof_rotx", "dof_roty", "dof_rotz"))
+    sm.i_doftab = hga_values["dof_tab"]
+    sm.elements = [ContactElement(dofcu=c["cu"], dofcd=c["cd"], constat=c["status"],
+                                  gap=c["gap_mm"], preload=c["preload_mN"])
+                   for c in hga_values["contacts"]]
+    sm.susp_nb_1 = hga_values["newmark_beta"]
+    sm.susp_nb_2 = hga_values["newmark_gamma"] / 2
+    sm.susp_M_damp, sm.susp_K_damp = (round(hga_values["rayleigh_alpha"], 6),
+                                      float(f"{hga_values['rayleigh_beta']:.6e}"))
+    # a flat ramp far below the tab: unused unless a load/unload run says so
+    d.ramp.points = [RampPoint(theta=0.0, z=-0.5), RampPoint(theta=1.0, z=-0.5)]
+    return d
+
+
+def ramp_profile(z_start_mm: float, rise_mm_per_rad: float, start_rad: float):
+    """Tab height against -dact: flat until ``start_rad``, then a linear rise (lift)."""
+    from cml_dluls.io.deck import RampPoint
+    top = z_start_mm + rise_mm_per_rad * 0.02
+    return [RampPoint(theta=-1.0, z=z_start_mm), RampPoint(theta=start_rad, z=z_start_mm),
+            RampPoint(theta=start_rad + 0.02, z=round(top, 6)), RampPoint(theta=1.0, z=round(top, 6))]
+
+
+def example_decks(hga_values):
+    """The four example decks: 1 load at 8 rad/s, 2 unload at 4 rad/s, 3/4 shocks."""
+    decks = {}
+    # example1: loading -- the tab starts on the ramp, the actuator turns inwards
+    d = base_deck(hga_values, tf=1.5e-3)
+    d.luls.luls_opt = 1
+    d.actuator.iact, d.actuator.vact, d.actuator.dact = 1, 8.0, -2.0e-3
+    d.ramp.points = ramp_profile(-0.05, 100.0, 0.0)
+    d.initial.hm, d.initial.hp = 2.0e-6, 2.0e-3
+    decks["example1"] = d
+    # example2: unloading -- flying, the actuator turns outwards onto the ramp
+    d = base_deck(hga_values, tf=1.5e-3)
+    d.luls.luls_opt = 2
+    d.actuator.iact, d.actuator.vact = 1, -4.0
+    d.ramp.points = ramp_profile(-0.005, 100.0, 2.0e-4)
+    decks["example2"] = d
+    # example3: 125 G, 0.2 ms half-sine operational shock with the built-in disk
+    d = base_deck(hga_values, tf=1.0e-3)
+    d.shock.shk_mod, d.shock.T_st, d.shock.T_sh, d.shock.acc_amp = 1, 50e-6, 0.2e-3, 125.0
+    d.disk51.idmod = 1
+    decks["example3"] = d
+    # example4: 400 G, 1 ms half-sine shock
+    d = base_deck(hga_values, tf=1.5e-3)
+    d.shock.shk_mod, d.shock.T_st, d.shock.T_sh, d.shock.acc_amp = 1, 50e-6, 1.0e-3, 400.0
+    d.disk51.idmod = 1
+    decks["example4"] = d
+    return decks
+
+
+def main(names):
+    from cml_dluls.io.deck51 import write_dynamics_def
+    from cml_dluls.io.suspension_files import write_suspension
+    from cml_dluls.suspension_models.hga import build_hga, deck_values
+
+    model = build_hga()
+    values = deck_values(model)
+    decks = example_decks(values)
+    for name in names:
+        d = ROOT / name
+        d.mkdir(exist_ok=True)
+        write_rail(cd_f1_slider(), d / "rail.dat")
+        write_suspension(d, model.reduced, names="v51")
+        write_dynamics_def(decks[name], d / "dynamics.def")
+        print(f"wrote {name}: rail.dat, mass.txt, stiffness.txt, coords.txt, dynamics.def")
+
+
+if __name__ == "__main__":
+    main(sys.argv[1:] or ["example1", "example2", "example3", "example4"])
