@@ -475,3 +475,23 @@ def test_legacy_cases_first_steps_reproduced(case):
         assert model.tab_displacement(st) == pytest.approx(lul[2], rel=2e-9)
         # fldz is a small difference of ~10 mN terms: absolute tolerance of the inputs' digits
         assert trial.fldz == pytest.approx(sl[1], abs=2e-8)
+
+
+def test_v51_deck_gives_the_same_suspension_state():
+    """steady-98-v51 is steady-98 written as a v5.1 deck (with v5.1 file names): the
+    structure builders see the same parameters, static deflection and initial state."""
+    from cml_dluls import read_case
+    from cml_dluls.structure.from_deck import initial_attitude_from_deck, suspension_params_from_deck
+    states = []
+    for name in ("steady-98", "steady-98-v51"):
+        case = read_case(ORACLE / name)
+        params = suspension_params_from_deck(case.deck)
+        model = SuspensionModel(case.suspension, params, LEGACY)
+        init = model.initial_state(initial_attitude_from_deck(case.deck))
+        states.append((params, model.static.u, init.state.u, init.zc))
+    (p1, s1, u1, z1), (p2, s2, u2, z2) = states
+    assert p2.output_dofs is None            # v5.1 has no beam.dat DOFs
+    assert replace(p1, output_dofs=None) == p2
+    np.testing.assert_array_equal(s1, s2)
+    np.testing.assert_array_equal(u1, u2)
+    assert z1 == z2
