@@ -32,7 +32,7 @@ from numba import njit, prange
 from .rails import SliderGeometry
 
 __all__ = ["point_recess", "node_recess", "face_recesses", "FaceRecesses", "Spacing",
-           "add_attitude", "NAV", "STEP_EPSILON"]
+           "add_attitude", "recess_kernel", "NAV", "STEP_EPSILON"]
 
 #: Number of sample points along each CV face (``gethx1``: ``nav = 20``, both ends included).
 NAV = 20
@@ -225,6 +225,12 @@ def _recess_at(xv, yv, npts, xr, yr, wall, kind, hstep, cramp, bbox, walled,
     if udg_b.shape[0] > 0:
         recess = recess - _udg_height(xv, yv, udg_b, udg_n, udg_t) * udg_scale
     return recess
+
+
+#: The scalar numba kernel for other numba code (e.g. CML Air's face averages):
+#: ``recess_kernel(x, y, *geom.kernel_args())`` -> recess / hm at one point.  The argument
+#: order is that of :meth:`SliderGeometry.kernel_args` (a stable contract).
+recess_kernel = _recess_at
 
 
 @njit(cache=True, error_model="numpy")
