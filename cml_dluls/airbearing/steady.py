@@ -1,0 +1,453 @@
+"""Steady flying attitude solved directly (``cml-dluls steady``, ``cml_dluls.steady``).
+
+Spec: ``shared/spec/cli.md`` (command, JSON keys), ``cmlair-vs-lulshock.md`` sections
+2.1 (from rail.dat + run.dat, CML Air's rules) and 2.2 (from a dynamics deck).
+
+Method (the dissertation's inverse problem, chapter 4): Newton's method on the
+force/moment balance r(theta) = (f - f0, xf - xfs, yf - yfs) for the attitude
+theta = (hmin, hx0, hy) (CML Air's variables: trailing-edge-centre height in hm units,
+slope hx0 = -pitch L/hm, hy = roll L/hm).  The air-bearing stiffness dF/dtheta is
+exact for the discrete problem: dP/dtheta = -J^-1 dR/dtheta, three extra
+back-substitutions with the factors of the converged Reynolds Jacobian J, plus the
+explicit theta-dependence of the IMF and shear terms (finite differences at fixed P,
+no Reynolds solve).  A step that does not reduce the balance error is halved (line
+search, at most 8 times; a crashed trial attitude counts as a failure).  When the
+exact Jacobian is not available at a trial point (the Reynolds solve there was
+only used for the line search), the Jacobian is updated by Broyden's rank-one
+formula from the accepted step; it is recomputed exactly at every accepted iterate
+(cheap), so Broyden only serves the first trial of the next step.
+Convergence: CML Air's err = (|df| + |dxf| + |dyf|) / f0 < emax (run.dat) and the
+Reynolds residual below akmax.
+
+Decision (recorded): the search path is not CML Air's (forward differences with steps
+0.05, Broyden, step halvings); item 16 of the spec says only the converged answer
+matters, which is unique to within emax.  We converge to emax/10 so that the answer
+is tighter than CML Air's own tolerance band.
+"""
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Optional
+
+import numpy as np
+
+from ..errors import InputError, NotImplementedYet, NumericalError, log
+
+__all__ = ["SteadyState", "steady", "CMLAirProblem", "cmlair_problem", "solve_attitude"]
+
+
+@dataclass
+class SteadyState:
+    """Result of a steady solve (SI units, CML Air's reporting sign conventions).
+
+    ``fh_tec_m``: nominal fly height of the zero-recess plane at the trailing-edge
+    centre (CML Air's NOMINAL HM); ``pitch_rad``, ``roll_rad`` (CML Air: pitch =
+    -hx0 hm/L, roll = hy hm/L, positive roll = outer edge closer to the disk);
+    ``min_clearance_m`` and its location ``min_x_m``, ``min_y_m`` (from the leading
+    edge / the inner edge); forces in N (``force_*``) and the load-balance error;
+    ``stiffness``: 3x3 in CML Air's result.dat layout (rows load g, pitch torque uN m,
+    roll torque uN m; columns height nm, pitch urad, roll urad; positive height
+    displacement reduces the gap) and ``stiffness_si`` (N/m, N m/rad); ``grid``:
+    nx, ny, adaptive flag; ``x``, ``y`` (normalised), ``p`` = p/p0 on the grid.
+    """
+
+    fh_tec_m: float
+    pitch_rad: float
+    roll_rad: float
+    min_clearance_m: float
+    min_x_m: float
+    min_y_m: float
+    force_pos_n: float
+    force_neg_n: float
+    force_imf_n: float
+    shear_x_n: float
+    shear_y_n: float
+    error: float
+    stiffness: np.ndarray
+    stiffness_si: np.ndarray
+    grid: dict
+    iterations: int
+    reynolds_residual: float
+    source: str
+    x: np.ndarray = field(repr=False, default=None)
+    y: np.ndarray = field(repr=False, default=None)
+    p: np.ndarray = field(repr=False, default=None)
+    poi: list = field(default_factory=list)
+
+    def as_json(self) -> dict:
+        """The ``--json`` object of cli.md."""
+        return {
+            "fh_tec_m": self.fh_tec_m,
+            "min_clearance_m": self.min_clearance_m,
+            "min_x_m": self.min_x_m,
+            "min_y_m": self.min_y_m,
+            "pitch_rad": self.pitch_rad,
+            "roll_rad": self.roll_rad,
+            "force_pos_n": self.force_pos_n,
+            "force_neg_n": self.force_neg_n,
+            "force_imf_n": self.force_imf_n,
+            "shear_x_n": self.shear_x_n,
+            "shear_y_n": self.shear_y_n,
+            "stiffness": {
+                "cmlair_units": [[float(v) for v in row] for row in self.stiffness],
+                "rows": ["load_g", "pitch_torque_uNm", "roll_torque_uNm"],
+                "cols": ["height_nm", "pitch_urad", "roll_urad"],
+                "si": [[float(v) for v in row] for row in self.stiffness_si],
+            },
+            "grid": self.grid,
+            "iterations": self.iterations,
+            "error": self.error,
+            "reynolds_residual": self.reynolds_residual,
+            "poi": self.poi,
+            "source": self.source,
+        }
+
+
+# ---------------------------------------------------------------------------
+@dataclass
+class CMLAirProblem:
+    """Everything a steady solve of a CML Air run.dat needs, on one grid.
+
+    ``solver`` a :class:`~.cmlair.reynolds.CMLReynolds`; ``fp`` the
+    :class:`~.cmlair.forces.ForceParams`; targets ``f0`` (kg), ``xfs``, ``yfs``
+    (kg L) or, with ``use_stiffness``, PSA/RSA and the pitch/roll stiffnesses.
+    """
+
+    geom: object
+    x: np.ndarray
+    y: np.ndarray
+    faces: object
+    bx: np.ndarray
+    by: np.ndarray
+    solver: object
+    fp: object
+    f0: float
+    xfs: float
+    yfs: float
+    use_stiffness: bool
+    psa: float
+    rsa: float
+    kp: float
+    kr: float
+    emax: float
+    akmax: float
+    theta0: np.ndarray
+    adaptive: bool = False
+
+    @property
+    def hm(self) -> float:
+        return self.fp.hm
+
+    @property
+    def xl(self) -> float:
+        return self.fp.xl
+
+    def targets(self, theta):
+        """(f0, xfs, yfs) at attitude ``theta`` (``UpdateSuspensionTorques``) and their
+        derivatives d(xfs, yfs)/d(hx0, hy)."""
+        if not self.use_stiffness:
+            return self.f0, self.xfs, self.yfs, 0.0, 0.0
+        s = self.xl * 9.81
+        pitch = -theta[1] * self.hm / self.xl
+        roll = theta[2] * self.hm / self.xl
+        xfs = (self.psa - pitch) * self.kp / s
+        yfs = (self.rsa - roll) * self.kr / s
+        return self.f0, xfs, yfs, self.kp * self.hm / self.xl / s, -self.kr * self.hm / self.xl / s
+
+    def forces(self, p, theta):
+        from .cmlair.forces import cml_forces
+        hn = self.solver.plane(*theta)
+        return cml_forces(self.fp, self.x, self.y, p, hn, self.faces, self.bx, self.by)
+
+
+def bearing_velocities(x, y, yl, xl, ra, rpm, skew_deg):
+    """``calc_bearing_number``: disk velocity / L at the nodes, skew at the slider centre."""
+    twopi = 2.0 * math.pi
+    u0 = twopi * ra * rpm / 60.0
+    ske = skew_deg * twopi / 360.0
+    rad = ra / xl
+    xs0 = 0.5 - np.asarray(x)[:, None]
+    yc0 = yl / 2.0 - np.asarray(y)[None, :]
+    yc1 = rad - yc0 * math.cos(ske) - xs0 * math.sin(ske)
+    yc2 = xs0 * math.cos(ske) - yc0 * math.sin(ske)
+    rnew1 = np.sqrt(yc1 * yc1 + yc2 * yc2) / rad
+    skettl = ske - np.arctan(yc2 / yc1)
+    bx = u0 * np.cos(skettl) * rnew1 / xl
+    by = -u0 * np.sin(skettl) * rnew1 / xl
+    return bx, by
+
+
+def _idisc_checked(run) -> int:
+    return int(run.ischeme)
+
+
+def cmlair_problem(rail, run, *, x=None, y=None, nx=None, ny=None, uniform=False,
+                   user_geometry=(), case_index=(0, 0, 0)) -> CMLAirProblem:
+    """Set up the CML Air steady problem of ``rail`` + ``run`` on a grid.
+
+    Grid: ``x``, ``y`` given (normalised), else CML Air's grid of run.dat's sections
+    (``uniform``: one section of ratio 1) with ``nx``, ``ny`` (default run.dat's)
+    rounded to 16k+1 as CML Air does.  ``case_index`` = (radius, rpm, altitude) index.
+    """
+    from ..geometry.cmlair import cmlair_grid_size, cmlair_height_scale, cmlair_section_grid
+    from ..geometry.rails import CMLAIR_OPTIONS, prepare_geometry
+    from .cmlair.air import CMLFlow, cmlair_air
+    from .cmlair.faces import cmlair_faces
+    from .cmlair.forces import ForceParams
+    from .cmlair.reynolds import CMLReynolds
+
+    where = run.path or "run.dat"
+    hm = cmlair_height_scale(run.hm)
+    geom = prepare_geometry(rail, hm=hm, options=CMLAIR_OPTIONS, user_geometry=user_geometry)
+    xl, yl = geom.xl, geom.yl
+    if x is None:
+        nx = cmlair_grid_size(run.nx if nx is None else nx)
+        ny = cmlair_grid_size(run.ny if ny is None else ny)
+        try:
+            if uniform:
+                x = cmlair_section_grid(nx, 1.0)
+                y = cmlair_section_grid(ny, yl)
+            else:
+                x = cmlair_section_grid(nx, 1.0, [v / xl for v in run.xnt], run.nxt, run.dxr)
+                y = cmlair_section_grid(ny, yl, [v / xl for v in run.ynt], run.nyt, run.dyr,
+                                        symmetric=run.isymm == 1)
+        except ValueError as exc:
+            raise InputError(where, None, f"grid sections: {exc}", "nxt") from None
+    x = np.ascontiguousarray(x, dtype=float)
+    y = np.ascontiguousarray(y, dtype=float)
+    ir, iw, ia = case_index
+    air = cmlair_air(run, run.altitudes[ia])
+    try:
+        flow = CMLFlow.from_run(run.imodel, air.mfp, hm, run.slip_beta, run.slip_gamma)
+    except ValueError as exc:
+        raise InputError(where, None, str(exc), "imodel") from None
+    if air.p0 <= 0 or air.mu <= 0 or air.mfp <= 0:
+        raise InputError(where, None, "air pressure, mean free path and viscosity must be "
+                         "positive", "p0")
+    faces = cmlair_faces(geom, x, y)
+    bx, by = bearing_velocities(x, y, yl, xl, run.radii[ir], run.rpms[iw], run.skews[ir])
+    f2p = air.p0 * hm * hm / xl / xl / air.mu / 12.0
+    solver = CMLReynolds(x, y, yl, faces, bx, by, f2p, _idisc_checked(run), flow)
+    acc = run.accommodation if run.accommodation is not None else 1.0
+    use_imf = bool(run.use_imf) or run.icmodel == 3
+    hb = run.hamaker_b if run.hamaker_b is not None else 0.0
+    if use_imf and run.icmodel not in (0, 3):
+        hb = 0.0
+    zl = (rail.thickness / xl) if rail.thickness else 0.0
+    fp = ForceParams(xl=xl, yl=yl, zl=zl, hm=hm, p0=air.p0, mu=air.mu, al=flow.al,
+                     xf0=run.load_x / xl, yf0=run.load_y / xl, accommodation=acc,
+                     use_imf=use_imf, hamaker_a=run.hamaker_a or 0.0, hamaker_b=hb)
+    s = 1.0e-6 / xl / 9.81
+    theta0 = np.array([run.hm / hm, -run.pitch * xl / hm, run.roll * xl / hm])
+    return CMLAirProblem(geom, x, y, faces, bx, by, solver, fp, run.load,
+                         run.pitch_torque * s, run.roll_torque * s, bool(run.use_stiffness),
+                         run.psa or 0.0, run.rsa or 0.0, run.pitch_stiffness or 0.0,
+                         run.roll_stiffness or 0.0, run.emax, run.akmax, theta0)
+
+
+@dataclass
+class AttitudeSolution:
+    theta: np.ndarray
+    p: np.ndarray
+    forces: object
+    jac: np.ndarray       # d(f, xf, yf)/d(hmin, hx0, hy) (CML Air units)
+    error: float
+    iterations: int
+    ak: float
+
+
+def _evaluate(prob: CMLAirProblem, theta, p_guess, want_jac=True, tol=None):
+    """Reynolds solve at ``theta``: (p, forces, residual vector, jac | None, ak)."""
+    tol = tol if tol is not None else min(prob.akmax, 1.0e-9)
+    sol = prob.solver.solve(theta, p_guess, tol=tol, sensitivities=want_jac)
+    fr = prob.forces(sol.p, theta)
+    f0, xfs, yfs, dxfs, dyfs = prob.targets(theta)
+    r = np.array([fr.f - f0, fr.xf - xfs, fr.yf - yfs])
+    jac = None
+    if want_jac:
+        jac = np.empty((3, 3))
+        base = fr.vector()
+        for k in range(3):
+            # pressure part: forces are affine in P at fixed theta
+            pk = sol.p + sol.dp[k]
+            dpart = prob.forces(pk, theta).vector() - base
+            # explicit theta-dependence at fixed P (IMF, shear)
+            eps = 1.0e-6
+            th = np.array(theta, dtype=float)
+            th[k] += eps
+            dexp = (prob.forces(sol.p, th).vector() - base) / eps
+            jac[:, k] = dpart + dexp
+        jac[1, 1] -= dxfs
+        jac[2, 2] -= dyfs
+    return sol.p, fr, r, jac, sol.ak
+
+
+def solve_attitude(prob: CMLAirProblem, theta0=None, p0=None, *, emax=None,
+                   max_iter=50) -> AttitudeSolution:
+    """Newton / line-search / Broyden search of the attitude balancing the load."""
+    theta = np.array(prob.theta0 if theta0 is None else theta0, dtype=float)
+    emax = prob.emax if emax is None else emax
+    target = emax / 10.0
+    # a start that crashes the slider: raise hmin by 0.2 until clear (``fullmult``)
+    for _ in range(200):
+        if not prob.solver.crash(prob.solver.plane(*theta)):
+            break
+        theta[0] += 0.2
+    p, fr, r, jac, ak = _evaluate(prob, theta, p0)
+    err = float(np.abs(r).sum() / prob.f0)
+    it = 0
+    while err >= target:
+        if it >= max_iter:
+            raise NumericalError(f"steady: attitude not converged in {max_iter} iterations "
+                                 f"(error {err:.3e})")
+        it += 1
+        try:
+            step = -np.linalg.solve(jac, r)
+        except np.linalg.LinAlgError:
+            raise NumericalError("steady: singular air-bearing stiffness") from None
+        # keep the trial steps moderate (hm units / slopes)
+        scale = max(1.0, float(np.max(np.abs(step) / np.array([0.5 * max(theta[0], 0.2),
+                                                               5.0, 5.0]))))
+        step /= scale
+        lam = 1.0
+        accepted = False
+        for _ in range(9):
+            th = theta + lam * step
+            if not prob.solver.crash(prob.solver.plane(*th)):
+                try:
+                    p_t, fr_t, r_t, jac_t, ak_t = _evaluate(prob, th, p)
+                except NumericalError:
+                    p_t = None
+                if p_t is not None:
+                    err_t = float(np.abs(r_t).sum() / prob.f0)
+                    if err_t < err:
+                        accepted = True
+                        break
+                    # Broyden rank-one update from the failed trial (secant information)
+                    s_ = lam * step
+                    jac = jac + np.outer((r_t - r) - jac @ s_, s_) / float(s_ @ s_)
+            lam *= 0.5
+        if not accepted:
+            raise NumericalError(f"steady: line search failed at error {err:.3e}")
+        theta, p, fr, r, jac, ak, err = th, p_t, fr_t, r_t, jac_t, ak_t, err_t
+        log.info("steady: iteration %d  hmin %.6g  hx0 %.6g  hy %.6g  error %.3e",
+                 it, theta[0], theta[1], theta[2], err)
+    return AttitudeSolution(theta, p, fr, jac, err, it, ak)
+
+
+def cmlair_stiffness(jac, xl, hm, xf0, yf0):
+    """CML Air's stiffness matrix (``misc.f90: stiffness``) from d(f, xf, yf)/dtheta."""
+    s = np.empty((3, 3))
+    j = jac
+    s[0, 0] = -j[0, 0] * 1.0e-6 / hm
+    s[0, 1] = -(j[0, 1] + (0.5 - xf0) * j[0, 0]) * 1.0e-3 * xl / hm
+    s[0, 2] = (j[0, 2] + yf0 * j[0, 0]) * 1.0e-3 * xl / hm
+    for r in (1, 2):
+        s[r, 0] = -j[r, 0] * 1.0e-3 * xl / hm * 9.81
+        s[r, 1] = -(j[r, 1] + (0.5 - xf0) * j[r, 0]) * xl * xl / hm * 9.81
+        s[r, 2] = (j[r, 2] + yf0 * j[r, 0]) * xl * xl / hm * 9.81
+    return s
+
+
+def _stiffness_si(s):
+    """CML Air units -> SI: load g/nm -> N/m, g/urad -> N/rad, uN m/nm -> N m/m, ..."""
+    out = np.array(s, dtype=float)
+    out[0, 0] *= 1e-3 * 9.81 / 1e-9
+    out[0, 1:] *= 1e-3 * 9.81 / 1e-6
+    out[1:, 0] *= 1e-6 / 1e-9
+    out[1:, 1:] *= 1e-6 / 1e-6
+    return out
+
+
+def _min_clearance(prob: CMLAirProblem, theta):
+    """Minimum spacing over nodes (sampled 1e-8 inside at the edges), POIs and rail
+    bounding-box centres (``inverse.f90``), in hm units, and its location (x/L, y/L)."""
+    from ..geometry.cmlair import cmlair_node_recess
+    from ..geometry.recess import point_recess
+    g = prob.geom
+    h = cmlair_node_recess(g, prob.x, prob.y) + prob.solver.plane(*theta)
+    k = int(np.argmin(h))
+    i, j = np.unravel_index(k, h.shape)
+    best, bx, by = float(h[i, j]), float(prob.x[i]), float(prob.y[j])
+    pts_x = list(g.poi_x) + list((g.bbox[:, 0] + g.bbox[:, 1]) / 2.0)
+    pts_y = list(g.poi_y) + list((g.bbox[:, 2] + g.bbox[:, 3]) / 2.0)
+    if pts_x:
+        px = np.array(pts_x)
+        py = np.array(pts_y)
+        hp = point_recess(g, px, py) + theta[0] + theta[1] * (px - 1.0) - theta[2] * (py - g.yl / 2)
+        m = int(np.argmin(hp))
+        if hp[m] < best:
+            best, bx, by = float(hp[m]), float(px[m]), float(py[m])
+    return best, bx, by
+
+
+def _poi_spacing(prob, theta):
+    from ..geometry.recess import point_recess
+    g = prob.geom
+    out = []
+    for px, py in zip(g.poi_x, g.poi_y):
+        r = float(point_recess(g, np.array([px]), np.array([py]))[0])
+        h = r + theta[0] + theta[1] * (px - 1.0) - theta[2] * (py - g.yl / 2)
+        out.append({"x_m": px * g.xl, "y_m": py * g.xl, "spacing_m": h * prob.hm})
+    return out
+
+
+def _state_from(prob: CMLAirProblem, sol: AttitudeSolution, source: str) -> SteadyState:
+    hm, xl = prob.hm, prob.xl
+    th = sol.theta
+    mn, mx_, my_ = _min_clearance(prob, th)
+    fr = sol.forces
+    s = cmlair_stiffness(sol.jac, xl, hm, prob.fp.xf0, prob.fp.yf0)
+    return SteadyState(
+        fh_tec_m=th[0] * hm, pitch_rad=-th[1] * hm / xl, roll_rad=th[2] * hm / xl,
+        min_clearance_m=mn * hm, min_x_m=mx_ * xl, min_y_m=my_ * xl,
+        force_pos_n=fr.fpos * 9.81, force_neg_n=fr.fneg * 9.81, force_imf_n=fr.fimf * 9.81,
+        shear_x_n=fr.shear_x * 9.81, shear_y_n=fr.shear_y * 9.81, error=sol.error,
+        stiffness=s, stiffness_si=_stiffness_si(s),
+        grid={"nx": int(prob.x.size), "ny": int(prob.y.size), "adaptive": bool(prob.adaptive)},
+        iterations=sol.iterations, reynolds_residual=float(sol.ak), source=source,
+        x=prob.x, y=prob.y, p=sol.p, poi=_poi_spacing(prob, th))
+
+
+# ---------------------------------------------------------------------------
+def steady_from_run_dat(rail, run, *, nx=None, ny=None, uniform=False, user_geometry=(),
+                        case_index=(0, 0, 0)) -> SteadyState:
+    """Steady attitude of a CML Air case (spec section 2.1)."""
+    adaptive = (run.iadpt != 0) and not uniform
+    if adaptive:
+        from .cmlair.grid import adaptive_steady
+        prob, sol = adaptive_steady(rail, run, nx=nx, ny=ny, user_geometry=user_geometry,
+                                    case_index=case_index)
+    else:
+        prob = cmlair_problem(rail, run, nx=nx, ny=ny, uniform=uniform,
+                              user_geometry=user_geometry, case_index=case_index)
+        sol = solve_attitude(prob)
+    return _state_from(prob, sol, "run.dat")
+
+
+def steady(path=".", *, nx=None, ny=None, uniform=False, air_bearing="fv",
+           profile="corrected") -> SteadyState:
+    """Steady flying attitude of the run directory ``path``.
+
+    With ``rail.dat`` + ``run.dat`` the CML Air problem is solved (its rules, spec
+    section 2.1); otherwise the dynamics deck's reduced suspension balances the air
+    bearing (section 2.2, :mod:`.steady_deck`).
+    """
+    if air_bearing not in ("fv", "fe"):
+        raise InputError(None, None, f"unknown air-bearing model {air_bearing!r}", "air-bearing")
+    if air_bearing == "fe":
+        raise NotImplementedYet("steady --air-bearing fe (the finite-element air bearing)")
+    d = Path(path)
+    if not d.is_dir():
+        raise InputError(d, None, "not a directory")
+    from ..io.rail import read_rail, read_user_geometries
+    from ..io.rundat import read_run_dat
+    if (d / "run.dat").is_file() and (d / "rail.dat").is_file():
+        rail = read_rail(d / "rail.dat")
+        run = read_run_dat(d / "run.dat")
+        return steady_from_run_dat(rail, run, nx=nx, ny=ny, uniform=uniform,
+                                   user_geometry=read_user_geometries(d))
+    from .steady_deck import steady_from_deck
+    return steady_from_deck(d, nx=nx, ny=ny, uniform=uniform, profile=profile)
