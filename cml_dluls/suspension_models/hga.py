@@ -262,7 +262,7 @@ def build_fe_model(p: HgaParameters, clamp: bool = True) -> FEModel:
 
     post = Section.rod(0.10, E, G, R)
 
-    # hinge legs (clamped roots) and the load-beam root cross-bar
+    # hinge legs: roots clamped at the mount, ends rigidly attached to the load-beam root
     yl = 0.5 * p.hinge_leg_spacing
     hinge_sec = Section.plate(p.hinge_leg_width, p.hinge_thickness, E, G, R)
     root = b.node((x_h, 0.0, z_lb), "loadbeam", "lb_root")
@@ -540,6 +540,9 @@ def menu_text(model: HgaModel) -> str:
         "# Suspension-menu values for the HGA model written by cml-dluls hga",
         f"# gram load f0 = {_e(d['gram_load_kg'])} kg (problem definition menu); "
         f"xact = {_e(d['xact_m'])} m (pivot to slider centre)",
+        "# slider ux/uy are written with types 1/2; the unpatched legacy program turns every type-1/2",
+        "# DOF into NaN when the disk model is off or during load/unload (legacy-inputs.md section 3):",
+        "# for such runs rebuild with --set inplane_types=0",
         "",
         "## dynluls.def (6.4): '*** Suspension model' menu",
         "*** Suspension model",
