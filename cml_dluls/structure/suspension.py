@@ -23,6 +23,16 @@ How the time loop uses it (section 12)::
     state, events = model.advance(state, trial)      # impact/release (9.7), commit
     # fine stepping: solve(..., fine=True) / advance() per sub-step
 
+Legacy time semantics the caller reproduces (sections 7.2, 12; verified
+against ``legacy-cases/unload`` step by step): t is accumulated (t += dt);
+the solve at t = 0 (``solve(state, loads)`` with dt = dtorig) only gives the
+initial attitude and is *not* committed (a_0 = 0); a coarse step passes the
+actuator values of t_n (``dact, vact, aact`` before ``advance_actuator``)
+and the shock at t_{n+1}; fine sub-steps call ``solve(..., fine=True)`` and
+``advance`` per sub-step (dt = dtorig/dtfac), followed by the predictor
+``solve(..., fine=True)`` whose result is not committed; after the last
+sub-step the next coarse ``solve`` picks the coarse factors again.
+
 Factorisations are cached per (step size, contact/ramp status): a status
 change costs one small Schur-complement factorisation, a step none.
 
