@@ -540,9 +540,14 @@ def menu_text(model: HgaModel) -> str:
         "# Suspension-menu values for the HGA model written by cml-dluls hga",
         f"# gram load f0 = {_e(d['gram_load_kg'])} kg (problem definition menu); "
         f"xact = {_e(d['xact_m'])} m (pivot to slider centre)",
-        "# slider ux/uy are written with types 1/2; the unpatched legacy program turns every type-1/2",
-        "# DOF into NaN when the disk model is off or during load/unload (legacy-inputs.md section 3):",
-        "# for such runs rebuild with --set inplane_types=0",
+    ]
+    if model.params.inplane_types == 1:
+        lines += ["# slider ux/uy are written with types 1/2; the unpatched legacy program turns every type-1/2",
+                  "# DOF into NaN when the disk model is off or during load/unload (legacy-inputs.md section 3):",
+                  "# for such runs rebuild with --set inplane_types=0"]
+    else:
+        lines += ["# slider ux/uy are written with type 0 (inplane_types=0): no in-plane inertia loads"]
+    lines += [
         "",
         "## dynluls.def (6.4): '*** Suspension model' menu",
         "*** Suspension model",
