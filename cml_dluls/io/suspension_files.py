@@ -235,8 +235,8 @@ def read_suspension(dirpath: str | Path = ".", size: int | None = None,
     rel, i, j = symmetry_defect(m)
     if rel > SYMMETRY_RTOL:
         raise InputError(mpath, mlines[i], (
-            f"mass matrix not symmetric: M({i + 1},{j + 1}) = {m[i, j]!r} but "
-            f"M({j + 1},{i + 1}) = {m[j, i]!r} (relative defect {rel:.3g} > {SYMMETRY_RTOL:g})"),
+            f"mass matrix not symmetric: M({i + 1},{j + 1}) = {float(m[i, j])!r} but "
+            f"M({j + 1},{i + 1}) = {float(m[j, i])!r} (relative defect {rel:.3g} > {SYMMETRY_RTOL:g})"),
             f"M({i + 1},{j + 1})")
     rel, i, j = symmetry_defect(k)
     if rel > SYMMETRY_RTOL:
