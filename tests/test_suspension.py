@@ -495,3 +495,25 @@ def test_v51_deck_gives_the_same_suspension_state():
     np.testing.assert_array_equal(s1, s2)
     np.testing.assert_array_equal(u1, u2)
     assert z1 == z2
+
+
+def test_multiplier_scale_is_a_change_of_variables():
+    """Corrected profile: f_fac = 10/dt_f^2 on fine sub-steps (defect 3 fixed) with the
+    multipliers rescaled on every coarse/fine switch.  Without a status change the
+    physics must not depend on the scale: same displacements and contact forces as with
+    the legacy's unscaled f_fac, through coarse -> fine -> coarse transitions."""
+    runs = []
+    for prof in (CORRECTED, CORRECTED.with_(fine_step_ffac_unscaled=True)):
+        model = SuspensionModel(toy_matrices(), toy_params(), prof)
+        st = model.initial_state(InitialAttitude(0.0, 0.0, 0.0)).state
+        hist = []
+        for k in range(60):
+            fine = 20 <= k < 40
+            pulse = 3.0 if 10 <= k < 30 else 0.0
+            loads = SliderLoads(fz=model.static.gram_force + pulse, m_pitch=1e-2 * pulse)
+            st, ev = model.advance(st, model.solve(st, loads, fine=fine))
+            assert ev == []
+            hist.append(np.concatenate([st.u[:8], model.contact_forces(st)]))
+        runs.append(np.array(hist))
+    np.testing.assert_allclose(runs[0], runs[1], rtol=1e-9, atol=1e-14)
+    assert np.ptp(runs[0][:, 8]) > 0.1      # the dimple force did respond
