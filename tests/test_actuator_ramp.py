@@ -387,3 +387,26 @@ def test_legacy_unload_case_ramp_and_contact_events_reproduced():
     np.testing.assert_allclose(out[:, 2], lul[:, 2], rtol=0, atol=2e-10)
     # the ramp multiplier integrates the printed-digit noise of the force input: 1e-6 mN
     np.testing.assert_allclose(out[:, 3], lul[:, 3], rtol=1e-8, atol=2e-6)
+
+
+def test_load_initial_state_tab_on_ramp_and_attitude_quirk():
+    """Load run (9.3): the tab is prescribed at the ramp height for dact; the legacy forms
+    zc/hx0/hy from the slider DOFs before they are solved (zero: zc = -zslider0/h_m,
+    section 13, defect 16), the corrected profile from the solved configuration."""
+    th, z = [0.0, 0.01], [0.2, 0.3]
+    res = {}
+    for prof in (LEGACY, CORRECTED):
+        model = toy_model(prof, LulsMode.LOAD, th, z)
+        init = model.initial_state(InitialAttitude(0.0, 0.0, 0.0), dact=-0.005)
+        st, s = init.state, model.static
+        assert st.ramp_on and st.ramp_u == st.u[7]
+        assert model.tab_displacement(st) == pytest.approx(0.25, rel=1e-12)
+        res[prof.name] = (init, model)
+    init_l, model_l = res["legacy"]
+    init_c, model_c = res["corrected"]
+    assert init_l.zc == pytest.approx(-model_l.static.zslider0 * 1e-3 / 1e-8, rel=1e-12)
+    uz = init_c.state.u[2]
+    assert init_c.zc == pytest.approx((uz - model_c.static.zslider0) * 1e-3 / 1e-8, rel=1e-12)
+    assert init_c.zc != pytest.approx(init_l.zc)
+    with pytest.raises(InputError, match="off the ramp"):
+        toy_model(CORRECTED, LulsMode.LOAD, th, z).initial_state(InitialAttitude(0, 0, 0), dact=-0.02)
