@@ -517,3 +517,13 @@ def test_multiplier_scale_is_a_change_of_variables():
         runs.append(np.array(hist))
     np.testing.assert_allclose(runs[0], runs[1], rtol=1e-9, atol=1e-14)
     assert np.ptp(runs[0][:, 8]) > 0.1      # the dimple force did respond
+
+
+def test_dependent_closed_elements_raise_numerical_error():
+    from cml_dluls.errors import NumericalError
+    p = toy_params(limiter_gap=0.0)
+    p = replace(p, elements=(p.elements[0], replace(p.elements[1], closed=True)))
+    model = SuspensionModel(toy_matrices(), p, CORRECTED)
+    with pytest.raises(NumericalError, match="singular"):
+        st = model.initial_state(InitialAttitude(0.0, 0.0, 0.0)).state
+        model.solve(st, SliderLoads())

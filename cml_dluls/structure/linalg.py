@@ -12,10 +12,13 @@ for every step (the legacy refactorises the contact blocks every step).
 """
 from __future__ import annotations
 
+import warnings
+
 import numpy as np
 import scipy.linalg as sla
 from numba import njit
 
+from ..errors import NumericalError
 from ..profiles import NumericsProfile
 
 __all__ = ["gauss_jordan_inverse_legacy", "matvec_sequential", "solve_static", "BlockFactor"]
@@ -106,7 +109,12 @@ def solve_static(a: np.ndarray, f: np.ndarray, profile: NumericsProfile) -> np.n
     f = np.ascontiguousarray(f, dtype=float)
     if profile.gauss_jordan_signed_pivot:
         return matvec_sequential(gauss_jordan_inverse_legacy(a), f)
-    return np.linalg.solve(a, f)
+    try:
+        return np.linalg.solve(a, f)
+    except np.linalg.LinAlgError as exc:
+        raise NumericalError(f"singular static suspension system ({exc}): is every DOF "
+                             "grounded with the dimple closed, are the closed contact "
+                             "elements independent?") from exc
 
 
 class BlockFactor:
@@ -127,7 +135,14 @@ class BlockFactor:
             self.a21 = np.ascontiguousarray(a_full[n:, :n])
             self.w = sla.lu_solve(a11_lu, a12)
             s = a_full[n:, n:] - self.a21 @ self.w
-            self.s_lu = sla.lu_factor(s, check_finite=False)
+            with warnings.catch_warnings():
+                warnings.simplefilter("ignore", sla.LinAlgWarning)
+                self.s_lu = sla.lu_factor(s, check_finite=False)
+            if not np.all(np.diag(self.s_lu[0]) != 0.0):
+                # e.g. two closed elements constraining the same DOF pair (a dimple and
+                # a limiter both closed): dependent constraints, no unique multipliers
+                raise NumericalError("singular contact constraint set (dependent closed "
+                                     "contact elements / ramp constraint)")
         else:
             self.a21 = None
             self.w = None
