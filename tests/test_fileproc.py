@@ -157,6 +157,7 @@ def test_lower_triangle_printout_is_rebuilt(tmp_path):
     res = fileproc(d, "12", outdir=tmp_path / "o")
     np.testing.assert_allclose(res.susp.stiffness, k, rtol=1e-6)
     np.testing.assert_array_equal(res.susp.stiffness, res.susp.stiffness.T)
+    assert any("lower triangle" in n for n in res.notes)
 
 
 def test_unlabelled_rows_take_the_master_table(tmp_path):

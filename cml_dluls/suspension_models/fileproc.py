@@ -33,7 +33,7 @@ from pathlib import Path
 
 import numpy as np
 
-from ..errors import InputError, log
+from ..errors import InputError
 from ..io import ansys, matrix_exports
 from ..io.ansys import LABEL_TYPES, NodeTable, PrintedBlock, SuperPrintout
 from ..io.suspension_files import (
@@ -66,6 +66,8 @@ class LabelledMatrices:
     dofs: list[Dof]
     kfile: Path
     mfile: Path
+    notes: list[str] = field(default_factory=list)
+    warnings: list[str] = field(default_factory=list)
 
 
 @dataclass
@@ -86,7 +88,8 @@ class FileprocResult:
 
 
 # --------------------------------------------------------------------------- ANSYS printout
-def _block_matrix(sup: SuperPrintout, block: PrintedBlock, what: str) -> tuple[np.ndarray, list[Dof]]:
+def _block_matrix(sup: SuperPrintout, block: PrintedBlock, what: str,
+                  notes: list[str]) -> tuple[np.ndarray, list[Dof]]:
     """Square matrix and labels of one printed block (section 5 steps 4-6)."""
     path = sup.path
     labelled = [r for r in block.rows if r.index is not None]
@@ -132,12 +135,12 @@ def _block_matrix(sup: SuperPrintout, block: PrintedBlock, what: str) -> tuple[n
         for i, r in enumerate(rows):
             a[i] = r.values
     elif n > 1 and all(c == i + 1 for i, c in enumerate(counts)):
-        log.info("%s: %s matrix printed as a lower triangle; rebuilt by symmetry", path.name, what)
+        notes.append(f"{path.name}: the {what} matrix is printed as a lower triangle; rebuilt by symmetry")
         for i, r in enumerate(rows):
             a[i, :i + 1] = r.values
             a[:i + 1, i] = r.values
     elif n > 1 and all(c == n - i for i, c in enumerate(counts)):
-        log.info("%s: %s matrix printed as an upper triangle; rebuilt by symmetry", path.name, what)
+        notes.append(f"{path.name}: the {what} matrix is printed as an upper triangle; rebuilt by symmetry")
         for i, r in enumerate(rows):
             a[i, i:] = r.values
             a[i:, i] = r.values
@@ -160,8 +163,9 @@ def read_ansys(directory: Path, nnn: str) -> tuple[LabelledMatrices, SuperPrinto
         raise InputError(path, None, (
             f"no {missing} matrix block found: generate the substructure with SEOPT,,2,1 "
             "(SEMATR=2 stiffness and mass, SEPR=1 print matrices) and /OUTPUT into this file"))
-    k, kd = _block_matrix(sup, kb, "stiffness")
-    m, md = _block_matrix(sup, mb, "mass")
+    notes: list[str] = []
+    k, kd = _block_matrix(sup, kb, "stiffness", notes)
+    m, md = _block_matrix(sup, mb, "mass", notes)
     if len(kd) != len(md):
         raise InputError(path, mb.header_line, f"the stiffness matrix has {len(kd)} rows but the "
                          f"mass matrix {len(md)}")
@@ -177,10 +181,11 @@ def read_ansys(directory: Path, nnn: str) -> tuple[LabelledMatrices, SuperPrinto
             if (row is not None and row != i) or (node, lab) != (d.node, d.label):
                 raise InputError(path, ln, f"printed master {i} is node {node} {lab} but "
                                  f"matrix row {i} (line {d.line}) is node {d.node} {d.label}")
+    warnings = []
     if sup.declared_masters is not None and sup.declared_masters != len(kd):
-        log.warning("%s: the listing announces %d master DOFs but the matrices have %d rows",
-                    path.name, sup.declared_masters, len(kd))
-    return LabelledMatrices(k, m, kd, path, path), sup
+        warnings.append(f"{path.name}: the listing announces {sup.declared_masters} master DOFs but "
+                        f"the matrices have {len(kd)} rows")
+    return LabelledMatrices(k, m, kd, path, path, notes, warnings), sup
 
 
 # --------------------------------------------------------------------------- other exports
@@ -325,8 +330,8 @@ def build(lm: LabelledMatrices, nodes: NodeTable, *, symmetrize: bool = False,
           allow_rotated: bool = False, check_definite: bool = True,
           expected_size: int | None = None) -> FileprocResult:
     """Validate labelled matrices and join the node coordinates (section 5 steps 6-7)."""
-    warnings: list[str] = []
-    notes: list[str] = []
+    warnings: list[str] = list(lm.warnings)
+    notes: list[str] = list(lm.notes)
     dofs = lm.dofs
     n = len(dofs)
     first: dict[tuple[int, str], int] = {}
