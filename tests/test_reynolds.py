@@ -136,7 +136,16 @@ def test_legacy_solver_needs_16n_plus_2():
         s.steady(clr, np.ones((40, 34)), np.zeros((40, 34)))
     with pytest.raises(ValueError, match="ny <= nx"):
         ReynoldsSolver(np.linspace(0, 1, 34), np.linspace(0, 1, 50),
-                       ReynoldsSettings(FlowModel.from_mean_free_path(0, MFP), solver="legacy"))
+                       ReynoldsSettings(FlowModel.from_mean_free_path(0, MFP), solver="legacy",
+                                        profile=LEGACY))
+    # the port's work arrays have no such limit: corrected profile solves ny > nx
+    x, y = uniform_grid(34, 50, 1.2)
+    hxy, faces = flat_recess(34, 50)
+    clr = film_clearance(hxy, faces, x, y, Attitude(1.0, -1.0, 0.0), 1.2)
+    st = ReynoldsSettings(FlowModel.from_mean_free_path(0, MFP), solver="legacy",
+                          profile=CORRECTED, akmax=1e-9)
+    p = ReynoldsSolver(x, y, st).steady(clr, np.full((34, 50), 5.0), np.zeros((34, 50))).p
+    assert p.max() > 1.01
 
 
 def test_crash_flag_and_clamp():
@@ -147,7 +156,11 @@ def test_crash_flag_and_clamp():
     clr = film_clearance(hxy, faces, x, y, Attitude(0.1, -1.0, 1.0), 0.8)
     assert clr.crash
     i, j = clr.crash_at
-    assert 1 <= i <= nx - 2 and 1 <= j <= ny - 2
+    # the legacy reports the last offending CV with i outer, j inner: the trailing-edge
+    # column (the film closes towards x = 1, y = 0) and the highest j crashed there
+    assert i == nx - 2 and 1 <= j <= ny - 2
+    zc = 0.1 + (1 - x[i]) + (y - 0.4)            # plane along that column
+    assert zc[j + 1] > 0 and zc[j - 1] <= 0
     fixed = clamp_crashed(clr)
     assert fixed.h.min() > 0 and fixed.hyd[1:, 1:-1].min() > 0
     assert fixed.h[clr.h < 1e-2].max() == pytest.approx(200.0)      # 2e-6 m / 1e-8 m

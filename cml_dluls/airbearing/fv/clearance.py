@@ -115,13 +115,14 @@ def film_clearance(hxy: np.ndarray, recess, x: np.ndarray, y: np.ndarray, att: A
     crash = bool(bad.any() or bad_n.any() or bad_e.any())
     crash_at = None
     if crash:
-        cand = []
+        # the legacy loop runs i outer, j inner: report the last offending CV in that order
         ii, jj = np.nonzero(bad)
-        cand += [(i + 1, j + 1) for i, j in zip(ii, jj)]
-        cand += [(i + 1, ny - 2) for i in np.nonzero(bad_n)[0]]
-        cand += [(nx - 2, j + 1) for j in np.nonzero(bad_e)[0]]
-        # the legacy loop runs i outer, j inner: the last offending CV in that order
-        crash_at = max(cand)
+        ci = np.concatenate([ii + 1, np.nonzero(bad_n)[0] + 1,
+                             np.full(int(bad_e.sum()), nx - 2)])
+        cj = np.concatenate([jj + 1, np.full(int(bad_n.sum()), ny - 2),
+                             np.nonzero(bad_e)[0] + 1])
+        k = np.lexsort((cj, ci))[-1]
+        crash_at = (int(ci[k]), int(cj[k]))
     return Clearance(h, hyd, hyu, np.asarray(recess.eta, float).copy(), hxl, hxr,
                      np.asarray(recess.zta, float).copy(), crash, crash_at)
 

@@ -127,7 +127,8 @@ class ReynoldsSolver:
     def __init__(self, x: np.ndarray, y: np.ndarray, settings: ReynoldsSettings):
         self.x = np.ascontiguousarray(x, dtype=float)
         self.y = np.ascontiguousarray(y, dtype=float)
-        if self.y.size > self.x.size and settings.solver == "legacy":
+        if (self.y.size > self.x.size and settings.solver == "legacy"
+                and settings.profile.reynolds_clip_post_multigrid):
             # §16 item 18: the legacy work arrays sized by nx are reused for y lines
             raise ValueError("the legacy Reynolds solver requires ny <= nx")
         self.settings = settings
