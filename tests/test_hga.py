@@ -163,8 +163,13 @@ def test_master_layout(model):
                           "limiter_m_flexure_uz", "limiter_m_loadbeam_uz"]
     red = model.reduced
     assert red.dof_type[:6].tolist() == [1, 2, 3, 4, 5, 6]
-    # dimple pair coincident and unconnected (no direct coupling beyond the structure)
+    # dimple pair coincident; every pair's coordinate difference is its gap
+    # (the legacy f_cedist < -10 rule: -coord(cu) + coord(cd) along the DOF direction)
     np.testing.assert_array_equal(red.coords[7], red.coords[8])
+    gap = model.params.limiter_gap
+    for cu, cd in ((10, 11), (12, 13)):
+        assert -red.coords[cu - 1, 2] + red.coords[cd - 1, 2] == pytest.approx(gap, abs=1e-12)
+        np.testing.assert_array_equal(red.coords[cu - 1, :2], red.coords[cd - 1, :2])
     assert red.coords[0, 2] == 0.0 and red.coords[0, 0] == pytest.approx(13.45)
 
 

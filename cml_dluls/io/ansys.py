@@ -28,7 +28,6 @@ import re
 from dataclasses import dataclass, field
 from pathlib import Path
 
-
 from ..errors import InputError
 
 #: ANSYS structural DOF labels and their coords.txt types (section 2.4).

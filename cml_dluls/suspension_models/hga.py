@@ -299,11 +299,15 @@ def build_fe_model(p: HgaParameters, clamp: bool = True) -> FEModel:
     dimple_lb = b.node((xs, 0.0, z_f), "post", "dimple_lb")
     b.elems.append((n_mid_lb, dimple_lb, post))
 
-    # load-beam cross arms above the limiters
+    # load-beam cross arms above the limiters.  The load-beam-side limiter node sits
+    # limiter_gap above the flexure-side one, so that the coordinate difference of
+    # each contact pair is its gap (the legacy rule for f_cedist < -10, and the v5.1
+    # rule when the deck gives no gap); the dimple pair is coincident (gap 0).
     arm_lb = Section.plate(0.25, p.lb_thickness, E, G, R)
     lim_lb = {}
     for sgn, tag in ((1.0, "p"), (-1.0, "m")):
-        lim_lb[tag] = b.node((x_front, sgn * p.limiter_y, z_lb), "loadbeam", f"limiter_lb_{tag}")
+        lim_lb[tag] = b.node((x_front, sgn * p.limiter_y, z_f + p.limiter_gap), "loadbeam",
+                             f"limiter_lb_{tag}")
         b.elems.append((n_front, lim_lb[tag], arm_lb))
 
     # flexure: weld post, rear cross-bar, arms, front cross-bar, neck, tongue
