@@ -49,7 +49,8 @@ class NumericsProfile:
     roughness_not_regridded: bool = False
     #: [12] actuator: ramp height and bearing numbers lag one step; reference skew in velocity.
     actuator_lags: bool = False
-    #: [13] user shock profile: no 9.81 scaling, pivot index quirk.
+    #: [13] user shock profile: pivot index starting before the table (the m/s^2 table is used
+    #: without a 9.81 factor in both profiles, as shock_data.dat is documented in m/s^2).
     user_shock_defects: bool = False
     #: [14] decaying sine decays with absolute t instead of t - T_start.
     decaying_sine_absolute_time: bool = False

@@ -71,8 +71,8 @@ def test_pulse_shape_boundaries_are_open_intervals():
 def test_user_shock_table_both_profiles():
     tab = np.array([[0.0, 0.0], [1e-4, 100.0], [2e-4, 300.0], [3e-4, 0.0]])
     sp = ShockParams(5, (0, 0, 1), user_table=tab)
-    # corrected: linear interpolation, table read in G (x 9.81), negated; 0 outside
-    assert shock_acceleration(sp, 1.5e-4, CORRECTED)[0] == pytest.approx(-200.0 * 9.81)
+    # corrected: linear interpolation, table in m/s^2 as documented, negated; 0 outside
+    assert shock_acceleration(sp, 1.5e-4, CORRECTED)[0] == pytest.approx(-200.0)
     assert shock_acceleration(sp, 3.5e-4, CORRECTED)[0] == 0.0
     # legacy: values as given (no 9.81), pivot kept between calls
     pivot = 0

@@ -164,9 +164,11 @@ def shock_acceleration(sp: ShockParams, t: float, profile: NumericsProfile,
     """``compute_shock`` at t = t_val (the new time level): (acc_val m/s^2, pivot).
 
     shk_mod 1..4: ``9.81 acc_amp pulse(t)`` (single-precision 9.81 in the
-    legacy).  shk_mod 5: ``-table(t)``; the legacy uses the table values as
-    given (no 9.81, defect 13); the corrected profile reads the table in G like
-    ``acc_amp`` (times 9.81) -- decision recorded in the report.
+    legacy).  shk_mod 5: ``-table(t)``.  Decision: ``shock_data.dat`` is
+    documented in m/s^2 (legacy-inputs.md section 5), so both profiles use the
+    table values as given, without a 9.81 factor (a user's m/s^2 table must not
+    become 9.81 times stronger); the corrected profile fixes only the pivot and
+    bounds quirks of defect 13.
     """
     g = gravity(profile)
     if sp.shk_mod in (1, 2, 3, 4):
@@ -176,8 +178,6 @@ def shock_acceleration(sp: ShockParams, t: float, profile: NumericsProfile,
         if sp.user_table is None:
             return 0.0, pivot
         val, pivot = user_shock_value(sp.user_table, t, pivot, profile)
-        if not profile.user_shock_defects:
-            val = g * val
         return -val, pivot
     return 0.0, pivot
 
