@@ -293,3 +293,24 @@ def test_deck_with_hga_output_validates_51(out_dir, tmp_path):
     deck = deck[:i] + tail + deck[i + 4:]
     (run / "dynamics.def").write_text("\n".join(deck) + "\n")
     assert main(["validate", str(run)]) == 0
+
+
+@pytest.mark.slow
+def test_simulator_runs_on_the_hga_model(out_dir, tmp_path):
+    """End to end: the 6.4 deck with the hga files runs a few steps; the dimple stays
+    closed, the limiters open, every output finite."""
+    from cml_dluls.io.tables import read_table
+
+    run = tmp_path / "run"
+    run.mkdir()
+    shutil.copy(ORACLE / "flying" / "rail.dat", run)
+    for f in FILE_SETS["v64"]:
+        shutil.copy(out_dir / f, run)
+    menu = (out_dir / "suspension_menu.txt").read_text().split("## dynluls.def")[1].split("##")[0]
+    deck = (ORACLE / "flying" / "dynluls.def").read_text().splitlines()
+    deck = _replace_block(deck, "*** Suspension model", "*** Ramp", menu.strip().splitlines()[1:])
+    (run / "dynluls.def").write_text("\n".join(deck) + "\n")
+    assert main(["run", str(run), "--tf", "1e-6", "--quiet"]) == 0
+    ce = read_table(run / "cestatii.dat")
+    assert np.all(ce[:, 1] == 1) and np.all(ce[:, 4] == 0) and np.all(ce[:, 7] == 0)
+    assert np.all(np.isfinite(read_table(run / "slider.dat")))
