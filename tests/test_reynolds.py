@@ -236,3 +236,18 @@ def test_solver_follows_profile_unless_given():
     assert ReynoldsSettings(flow, profile=LEGACY, solver="newton").solver == "newton"
     with pytest.raises(ValueError):
         ReynoldsSettings(flow, solver="sor")
+
+
+def test_functional_entry_points():
+    from cml_dluls.airbearing.fv.reynolds import solve_steady, solve_transient
+
+    nx = ny = 34
+    x, y, clr = tapered_film(nx, ny, 0.8, hmin=0.7, hx0=-5.0)
+    bx = np.full((nx, ny), 500.0)
+    by = np.zeros((nx, ny))
+    st = ReynoldsSettings(FlowModel.from_mean_free_path(5, MFP), akmax=1e-9)
+    a = solve_steady(x, y, clr, bx, by, st)
+    b = ReynoldsSolver(x, y, st).steady(clr, bx, by)
+    np.testing.assert_array_equal(a.p, b.p)
+    t = solve_transient(x, y, clr, bx, by, clr.h, a.p, 1e-6, 1e4, 1e3, st)
+    assert np.abs(t.p - a.p).max() < 1e-6 * a.p.max()

@@ -27,19 +27,21 @@ AMP = 0.1             # 1 nm in units of h_m = 10 nm
 DT = 2.5e-6
 
 
-def sub_flux(pa, pb, h, lam_sum, delta):
-    d = 0.5 * (pa + pb) * h ** 3 / delta
+def sub_flux(pa, pb, h, lam_sum, delta, flow=None):
+    pn = 0.5 * (pa + pb) * h
+    qn = pn if flow is None else flow.qn(pn)          # Q·P_f·h (continuum: P_f·h)
+    d = qn * h * h / delta
     f = h * lam_sum / 2.0
     a = np.maximum(0.0, (1.0 - 0.1 * np.abs(f / d)) ** 5)
     return f * pa + (d * a + np.maximum(-f, 0.0)) * (pa - pb)
 
 
-def face_flux(pa, pb, hmin, hmax, phi, lam_sum, delta):
-    return phi * sub_flux(pa, pb, hmin, lam_sum, delta) + (1 - phi) * sub_flux(
-        pa, pb, hmax, lam_sum, delta)
+def face_flux(pa, pb, hmin, hmax, phi, lam_sum, delta, flow=None):
+    return phi * sub_flux(pa, pb, hmin, lam_sum, delta, flow) + (1 - phi) * sub_flux(
+        pa, pb, hmax, lam_sum, delta, flow)
 
 
-def mass_balance(ab, state, previous, dt):
+def mass_balance(ab, state, previous, dt, flow=None):
     """(storage + boundary outflow, scale) for one accepted step."""
     x, y = ab.x, ab.y
     c = state.clearance
@@ -55,11 +57,11 @@ def mass_balance(ab, state, previous, dt):
     # x-direction flux through every west face i = 1..nx-1 (between nodes i-1 and i), rows 1..ny-2
     js = slice(1, -1)
     jx = face_flux(p[:-1, js], p[1:, js], c.hyd[1:, js], c.hyu[1:, js], c.eta[1:, js],
-                   bx[:-1, js] + bx[1:, js], (x[1:] - x[:-1])[:, None]) * dy[None, js]
+                   bx[:-1, js] + bx[1:, js], (x[1:] - x[:-1])[:, None], flow) * dy[None, js]
     # y-direction flux through every south face j = 1..ny-1, columns 1..nx-2
     is_ = slice(1, -1)
     jy = face_flux(p[is_, :-1], p[is_, 1:], c.hxl[is_, 1:], c.hxr[is_, 1:], c.zta[is_, 1:],
-                   by[is_, :-1] + by[is_, 1:], (y[1:] - y[:-1])[None, :]) * dx[is_, None]
+                   by[is_, :-1] + by[is_, 1:], (y[1:] - y[:-1])[None, :], flow) * dx[is_, None]
     # per CV: outflow = east − west + north − south; interior faces cancel in the sum
     net_cv = (jx[1:, :] - jx[:-1, :]) + (jy[:, 1:] - jy[:, :-1])
     boundary_out = jx[-1, :].sum() - jx[0, :].sum() + jy[:, -1].sum() - jy[:, 0].sum()
@@ -128,3 +130,38 @@ def test_squeeze_film_resists_approach(geometry):
     assert moving.forces.f > s1.forces.f
     receding = ab.step(Attitude(1.05, -5.0, 0.0), DT, s0)
     assert receding.forces.f < ab.solve_steady(Attitude(1.05, -5.0, 0.0)).forces.f
+
+
+def test_tfc3_oscillation_conserves_mass():
+    """Same balance on the real TFC3 slider (oracle 66 x 66 grid, many two-height faces,
+    Fukui-Kaneko table, legacy profile and solver), with the FK flux computed from the
+    tabulated flow factor."""
+    from test_reynolds_oracle import Case
+    from conftest import ORACLE
+
+    case = Case(ORACLE / "flying")
+    x = np.loadtxt(ORACLE / "flying" / "expected-legacy" / "x.dat")
+    y = np.loadtxt(ORACLE / "flying" / "expected-legacy" / "y.dat")
+    for solver in ("legacy", "newton"):
+        ab = case.bearing(x, y, solver)
+        base = case.attitude
+        prev = ab.solve_steady(base)
+        f0 = prev.forces.f
+        worst = 0.0
+        for n in range(1, 11):
+            z = AMP * np.sin(2 * np.pi * FREQ * n * DT)
+            att = Attitude(base.hmin + z, base.hx0, base.hy)
+            cur = ab.step(att, DT, prev)
+            total, scale, _, _ = mass_balance(ab, cur, prev, DT, case.settings.flow)
+            # the imbalance is a sum of CV residuals, so |imbalance| <= R * sum|a_P P|
+            # with R the residual norm the solver reports (legacy: < akmax = 1e-6)
+            c = ab.solver.coefficient_arrays(cur.clearance, ab.bearing.bx, ab.bearing.by,
+                                             cur.p, prev.clearance.h, prev.p, DT, ab.sigma,
+                                             ab.omega0)
+            bound = cur.residual * np.abs(c.ap * cur.p[1:-1, 1:-1]).sum()
+            assert abs(total) <= bound * (1 + 1e-6) + 1e-12 * scale
+            assert cur.residual < case.settings.akmax
+            worst = max(worst, abs(total) / scale)
+            prev = cur
+        assert worst < 1e-4
+        assert abs(prev.forces.f - f0) / f0 > 1e-3                # the film did respond
