@@ -1,12 +1,34 @@
-"""`cml-dluls run` (see ../shared/spec/cli.md). Not implemented yet."""
+"""`cml-dluls run [DIR] [--profile corrected|legacy] [--air-bearing fv|fe] [--tf S] [--out OUTDIR]
+[--quiet]` (../shared/spec/cli.md).
+
+Exit status: 0 done; 2 input error; 3 numerical failure (time and reason);
+130 interrupted (outputs flushed and valid up to the last written step).
+"""
 from __future__ import annotations
 
-from ..errors import NotImplementedYet
+import sys
 
 
 def add_arguments(parser):
-    parser.add_argument("rest", nargs="*", help="arguments (command not implemented yet)")
+    parser.add_argument("dir", nargs="?", default=".", help="run directory (default: .)")
+    parser.add_argument("--profile", choices=("corrected", "legacy"), default="corrected",
+                        help="numerics profile (default: corrected)")
+    parser.add_argument("--air-bearing", choices=("fv", "fe"), default="fv", dest="air_bearing",
+                        help="air-bearing solver (default: fv)")
+    parser.add_argument("--tf", type=float, default=None, help="final time (s), overrides the deck")
+    parser.add_argument("--out", default=None, help="output directory (default: DIR)")
+    parser.add_argument("--quiet", action="store_true", help="no progress bar")
+    parser.add_argument("--solver", choices=("legacy", "newton"), default=None,
+                        help="Reynolds solver of the time loop (default: legacy for the legacy "
+                             "profile, newton otherwise)")
 
 
 def run(args) -> int:
-    raise NotImplementedYet("cml-dluls run")
+    from ..simulation.controller import run_case
+    res = run_case(args.dir, profile=args.profile, tf=args.tf, out=args.out,
+                   air_bearing=args.air_bearing, quiet=args.quiet, solver=args.solver)
+    st = res.stats
+    if not args.quiet:
+        print(f"done: {st['steps']} steps to t = {st['t']:.9g} s ({st['fine_intervals']} "
+              f"fine-stepped intervals) in {st['wall']:.1f} s", file=sys.stderr)
+    return 0

@@ -22,6 +22,7 @@ about the pivot.
 """
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass, field
 
 import numpy as np
@@ -42,8 +43,24 @@ class ImpactResult:
     n_contact: int = 0
 
 
+_FLOG_A = float(np.float32(1.57079633))
+_FLOG_B = float(np.float32(20.79441542))
+
+
 def _flog_legacy(v):
     """Legacy AGM logarithm (single-precision constants), vectorised."""
+    if isinstance(v, (float, np.floating)) and v != 0.0 and math.isfinite(v):
+        # scalar fast path (same IEEE operations, no numpy overhead: the time loop calls
+        # this ~16 times per cell and 100 cells per contact node)
+        t = 0.37252903e-8 / float(v)
+        an = (t + 1.0) / 2.0
+        gn = math.sqrt(t) if t >= 0.0 else math.nan
+        for _ in range(25):
+            if not abs(an - gn) > 1e-8:
+                break
+            an, gn = (an + gn) / 2, (math.sqrt(an * gn) if an * gn >= 0.0 else math.nan)
+        if an != 0.0:
+            return _FLOG_A / an - _FLOG_B
     v = np.asarray(v, dtype=float)
     with np.errstate(divide="ignore", invalid="ignore"):
         t = 0.37252903e-8 / v

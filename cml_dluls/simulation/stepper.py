@@ -57,23 +57,24 @@ DIVERGED_FH_M = 1.0e-3
 
 
 def relative_changes(pre: SliderAttitude, new: SliderAttitude, legacy: bool) -> np.ndarray:
-    """Coupling error measures e1..e3 (section 12.2 d).
+    """Coupling error measures e1..e3 = |Δzc/zc|, |Δhx0/hx0|, |Δhy/hy| (section 12.2 d).
 
-    Legacy (``coupling_relative_convergence``): |Δzc/zc|, |Δhx0/hx0|, |Δhy/hy| in
-    IEEE arithmetic (0/0 = NaN counts as converged, x/0 = inf does not, defect 2).
-    Corrected: the same for zc and hx0, the roll change relative to the larger of
-    |hy| and |hx0| (the pitch slope sets the scale of a tilt), so a roll near zero
-    neither stalls nor fakes convergence (decision recorded in the report).
+    Legacy (``coupling_relative_convergence``): IEEE arithmetic, 0/0 = NaN, which
+    :func:`not_converged` counts as converged, x/0 = inf (defect 2).
+    Corrected: an unchanged value is converged (0 change, also for an exactly zero
+    value), a change of a zero value is not (inf), and a NaN attitude is never
+    "converged" (decision recorded in the report: the relative test itself is kept so
+    that the iteration counts, and hence the O(emax) coupling error, stay those of the
+    reference builds).
     """
+    a = np.array([pre.zc, pre.hx0, pre.hy])
+    b = np.array([new.zc, new.hx0, new.hy])
     with np.errstate(divide="ignore", invalid="ignore"):
-        a = np.array([pre.zc, pre.hx0, pre.hy])
-        b = np.array([new.zc, new.hx0, new.hy])
-        if legacy:
-            return np.abs((a - b) / b)
-        scale = np.abs(b)
-        scale[2] = max(abs(new.hy), abs(new.hx0))
-        scale = np.where(scale > 0.0, scale, 1.0)
-        return np.abs(a - b) / scale
+        e = np.abs((a - b) / b)
+    if not legacy:
+        e = np.where(a == b, 0.0, e)
+        e = np.where(np.isnan(e), np.inf, e)
+    return e
 
 
 def not_converged(e: np.ndarray, emax: float) -> bool:
