@@ -188,6 +188,12 @@ def test_static_gram_load_with_dimple_closed(model):
     assert u[2] > 0 and u[7] == pytest.approx(u[8])
     k_v = f[2] / u[2]
     assert 5.0 < k_v < 50.0               # N/m: a realistic suspension vertical stiffness
+    from cml_dluls.suspension_models.hga import static_properties
+    st = static_properties(model)
+    # the slider-point stiffness is at most the load-beam dimple-point one (the tongue is in series)
+    assert st["vertical_stiffness_N_per_m"] >= k_v * 0.999
+    for key in ("gimbal_pitch_stiffness_mNmm_per_rad", "gimbal_roll_stiffness_mNmm_per_rad"):
+        assert 1.0 < st[key] < 500.0      # 0.02 .. 9 uN m/deg
 
 
 def test_set_override_changes_the_model():

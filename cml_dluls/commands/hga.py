@@ -25,7 +25,7 @@ from ..errors import InputError
 from ..io.suspension_files import FILE_SETS, coords_text, matrix_text, write_texts_atomically
 from ..suspension_models.fileproc import check_definiteness
 from ..suspension_models.hga import (
-    HgaParameters, build_hga, deck_values, dofmap_dict, frequency_table, menu_text)
+    HgaParameters, build_hga, deck_values, dofmap_dict, frequency_table, menu_text, static_properties)
 
 TARGETS = {"bending1": 320.0, "torsion1": 2700.0, "bending2": 3120.0}
 
@@ -77,6 +77,11 @@ def run(args) -> int:
         if name in model.mode_names:
             named.append(f"{name} {model.named_frequency(name):.0f} Hz (reference {target:.0f})")
     print("named modes: " + "; ".join(named))
+    st = static_properties(model)
+    print(f"static: vertical stiffness {st['vertical_stiffness_N_per_m']:.3g} N/m (gram-load bend "
+          f"{st['gram_load_deflection_mm']:.3g} mm); gimbal pitch "
+          f"{st['gimbal_pitch_stiffness_mNmm_per_rad'] * np.pi / 180:.3g}, roll "
+          f"{st['gimbal_roll_stiffness_mNmm_per_rad'] * np.pi / 180:.3g} uN m/deg")
     d = deck_values(model)
     print(f"deck: suspension size {d['suspsize']}; slider DOFs {d['dof_ux']}-{d['dof_rotz']}; tab {d['dof_tab']}; "
           + "; ".join(f"{c['name']} {c['cu']}/{c['cd']}" for c in d["contacts"])

@@ -592,6 +592,36 @@ def menu_text(model: HgaModel) -> str:
     return "\n".join(lines) + "\n"
 
 
+def static_properties(model: HgaModel) -> dict:
+    """Static stiffnesses a suspension designer quotes (mN/mm = N/m; mN mm/rad).
+
+    * ``vertical_stiffness``: force / deflection at the load-beam dimple point
+      (reduced model, dimple open);
+    * ``gram_load_deflection_mm``: the gram load over that stiffness (the
+      preload bend the suspension needs);
+    * ``gimbal_pitch_stiffness`` / ``gimbal_roll_stiffness``: moment / rotation
+      of the slider about the dimple with the load beam held fixed and the
+      tongue pinned vertically at the dimple (full model).
+    """
+    red = model.reduced
+    pos = {ms.role: i for i, ms in enumerate(model.masters)}
+    kinv = np.linalg.inv(red.stiffness)
+    kv = 1.0 / kinv[pos["dimple_loadbeam_uz"], pos["dimple_loadbeam_uz"]]
+    fe = model.fe
+    held = np.array([fe.node_part[n] in ("loadbeam", "hinge", "tab", "post") for n in fe.dof_node])
+    held[fe.index[(fe.node_names["dimple_flexure"], 2)]] = True
+    free = np.flatnonzero(~held)
+    kf = fe.k[np.ix_(free, free)]
+    out = {"vertical_stiffness_N_per_m": float(kv),
+           "gram_load_deflection_mm": float(model.params.gram_load * 9.81e3 / kv)}
+    for comp, name in ((4, "gimbal_pitch_stiffness_mNmm_per_rad"), (3, "gimbal_roll_stiffness_mNmm_per_rad")):
+        j = int(np.flatnonzero(free == fe.index[(fe.node_names["slider"], comp)])[0])
+        rhs = np.zeros(len(free))
+        rhs[j] = 1.0
+        out[name] = float(1.0 / np.linalg.solve(kf, rhs)[j])
+    return out
+
+
 def dofmap_dict(model: HgaModel) -> dict:
     """The DOF map and model summary (written as JSON)."""
     labels = ("UX", "UY", "UZ", "ROTX", "ROTY", "ROTZ")
@@ -605,6 +635,7 @@ def dofmap_dict(model: HgaModel) -> dict:
         "units": "mm, kg, s, mN; origin at the actuator pivot, +z away from the disk",
         "parameters": asdict(model.params),
         "slider_mass_kg": model.params.slider_mass,
+        "static": static_properties(model),
         "dofs": rows,
         "deck": deck_values(model),
         "modes": [{"mode": k + 1, "name": model.mode_names[k], "full_hz": float(model.full_freqs[k]),
