@@ -35,11 +35,26 @@ the load beam moves down onto the tongue), for a limiter cu is the flexure
 (it closes when the flexure drops ``gap`` below the load beam).
 
 Defaults are representative of a 1-inch drive HGA (femto slider
-0.85 x 0.70 x 0.23 mm, AlTiC 4.25e-6 kg/mm^3, gram load 1.25 g) and were
-calibrated so that the first bending, first torsion and second bending
-modes of the clamped model are near 320 Hz, 2.7 kHz and 3.1 kHz
-(dissertation section 6.5.1).  The mode names come from
-:func:`classify_modes`.
+0.85 x 0.70 x 0.23 mm, AlTiC 4.25e-6 kg/mm^3, gram load 1.25 g, slider
+centre 13.45 mm from the pivot) and were calibrated (least squares on the
+hinge-leg width, load-beam thickness, widths and rail height) so that the
+first bending, first torsion and second bending modes of the clamped model
+are near 320 Hz, 2.7 kHz and 3.1 kHz (dissertation section 6.5.1): they come
+out at 320, 2721 and 3131 Hz, with a vertical stiffness of 13.7 N/m and
+gimbal pitch/roll stiffnesses of 0.40/0.53 uN m/deg.  The mode names come
+from :func:`classify_modes`.
+
+Modelling decisions:
+
+* the slider is bonded to the tongue at two points (rigid links); the tongue
+  point under the dimple lies between them on flexible tongue elements, so
+  the lower dimple DOF is independent of the slider DOFs (a master DOF that
+  were a rigid function of other masters would make the reduced K singular);
+* the dimple tip is a short stiff post under the load beam; both dimple
+  nodes are coincident, the limiter nodes are ``limiter_gap`` apart in z, so
+  each pair's coordinate difference equals its gap;
+* the hinge-leg ends are rigidly attached to the load-beam root (the formed
+  root is much stiffer than the hinge); the mount ends are clamped.
 """
 from __future__ import annotations
 
