@@ -284,12 +284,17 @@ def _evaluate(prob: CMLAirProblem, theta, p_guess, want_jac=True, tol=None):
     return sol.p, fr, r, jac, sol.ak
 
 
-def solve_attitude(prob: CMLAirProblem, theta0=None, p0=None, *, emax=None,
+def solve_attitude(prob: CMLAirProblem, theta0=None, p0=None, *, emax=None, final=True,
                    max_iter=50) -> AttitudeSolution:
-    """Newton / line-search / Broyden search of the attitude balancing the load."""
+    """Newton / line-search / Broyden search of the attitude balancing the load.
+
+    ``final``: converge to emax/10 and evaluate the exact stiffness at the answer;
+    otherwise stop at CML Air's criterion err < ``emax`` (the intermediate search
+    before the second grid adaptation).
+    """
     theta = np.array(prob.theta0 if theta0 is None else theta0, dtype=float)
     emax = prob.emax if emax is None else emax
-    target = emax / 10.0
+    target = emax / 10.0 if final else emax
     # a start that crashes the slider: raise hmin by 0.2 until clear (``fullmult``)
     for _ in range(200):
         if not prob.solver.crash(prob.solver.plane(*theta)):

@@ -19,7 +19,7 @@ import numpy as np
 from numba import njit, prange
 
 from ...geometry.rails import SliderGeometry
-from ...geometry.recess import _recess_at
+from ...geometry.recess import recess_kernel as _recess_at
 
 __all__ = ["CMLFaces", "cmlair_faces", "X_FACE_SAMPLES", "Y_FACE_SAMPLES", "FLAT_TOL"]
 

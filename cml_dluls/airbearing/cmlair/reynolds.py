@@ -271,6 +271,8 @@ class CMLReynolds:
         self.data = np.zeros(self.indices.size)
         self.res = np.zeros(n)
         self.dres = np.zeros((3, n))
+        self.factorizations = 0
+        self.lu = None
 
     def plane(self, hmin, hx0, hy):
         """hnew = hmin + hx0 (x - 1) - hy (y - yl/2) at the nodes (``gethx``)."""
@@ -295,14 +297,21 @@ class CMLReynolds:
         n = self.mx * self.my
         return sp.csc_matrix((self.data, self.indices, self.indptr), shape=(n, n))
 
+    def factor(self):
+        """SuperLU factors of the Jacobian last assembled."""
+        return splu(self._matrix(), permc_spec="MMD_AT_PLUS_A")
+
     def solve(self, attitude, p_guess=None, *, tol=1.0e-10, max_iter=50,
-              sensitivities=False) -> ReynoldsSolution:
+              sensitivities=False, lu=None, exact=True) -> ReynoldsSolution:
         """Steady P at ``attitude`` = (hmin, hx0, hy) (hm units / normalised slopes).
 
-        Newton with a backtracking line search on the Euclidean residual norm, P kept
-        positive; converged when CML Air's measure ak < ``tol``.  With
-        ``sensitivities`` the attitude derivatives of P are returned too (three extra
-        back-substitutions with the converged Jacobian's factors).
+        Newton-chord iteration: the factors ``lu`` (of an earlier Jacobian, e.g. of
+        the previous attitude) are reused while they reduce the residual at least
+        tenfold per step, else the current Jacobian is factorised; a backtracking line
+        search on the Euclidean residual keeps P positive.  Converged when CML Air's
+        measure ak < ``tol``.  With ``sensitivities`` dP/dtheta = -J^-1 dR/dtheta are
+        returned too: with the converged Jacobian if ``exact``, else with the last
+        factors (an approximation good enough to steer the attitude search).
         """
         nx, ny, mx, my = self.x.size, self.y.size, self.mx, self.my
         hn = self.plane(*attitude)
@@ -313,11 +322,12 @@ class CMLReynolds:
         ak = self._assemble(p, hn)
         rn = float(np.linalg.norm(self.res))
         it = 0
-        lu = None
+        fresh = False          # lu factors the Jacobian at the current p
+        stale = lu is not None
         while True:
             if not np.isfinite(ak):
                 raise NumericalError("steady Reynolds: non-finite residual")
-            if ak < tol and it > 0:
+            if ak < tol:
                 break
             if it >= max_iter:
                 if ak < 1e3 * tol:
@@ -325,27 +335,44 @@ class CMLReynolds:
                 raise NumericalError(f"steady Reynolds: no convergence in {max_iter} Newton "
                                      f"iterations (residual {ak:.3e})")
             it += 1
-            lu = splu(self._matrix(), permc_spec="COLAMD")
+            if lu is None or not stale:
+                lu = self.factor()
+                self.factorizations += 1
+            chord = stale
             d2 = -lu.solve(self.res).reshape(my, mx).T
             inner = p[1:-1, 1:-1]
             lam = 1.0
             neg = inner + d2 < 0.2 * inner
             if neg.any():
                 lam = min(1.0, float(np.min(-0.8 * inner[neg] / d2[neg])))
-            for _ in range(30):
+            ok = False
+            for _ in range(1 if chord else 30):
                 trial[1:-1, 1:-1] = inner + lam * d2
-                ak_t = self._assemble(trial, hn, want_jac=False)
+                self._assemble(trial, hn, want_jac=False)
                 rn_t = float(np.linalg.norm(self.res))
-                if np.isfinite(rn_t) and rn_t < rn * (1.0 - 1e-4 * lam):
+                if np.isfinite(rn_t) and rn_t < rn * (0.1 if chord else 1.0 - 1e-4 * lam):
+                    ok = True
                     break
                 lam *= 0.5
+            if chord and not ok:
+                # stale factors not good enough: factorise the current Jacobian
+                stale = False
+                it -= 1
+                self._assemble(p, hn)
+                continue
             p, trial = trial, p
             ak = self._assemble(p, hn)
             rn = float(np.linalg.norm(self.res))
+            # keep the factors for chord steps while the iteration converges fast
+            stale = True
+            fresh = float(np.max(np.abs(lam * d2))) < 1.0e-7 and not chord
         dp = None
         if sensitivities:
-            lu = splu(self._matrix(), permc_spec="COLAMD")
+            if exact and not fresh:
+                lu = self.factor()
+                self.factorizations += 1
             dp = np.zeros((3, nx, ny))
             for k in range(3):
                 dp[k, 1:-1, 1:-1] = -lu.solve(self.dres[k]).reshape(my, mx).T
+        self.lu = lu
         return ReynoldsSolution(p, ak, it, dp)
