@@ -166,3 +166,13 @@ def test_failed_write_keeps_previous_files(tmp_path):
         write_suspension(tmp_path, bad, names="v64")
     assert (tmp_path / "susp_K.dat").read_text() == before
     assert sorted(p.name for p in tmp_path.iterdir()) == sorted(FILE_SETS["v64"])
+
+
+def test_both_sets_present_and_different_warns(tmp_path, caplog):
+    _write_set(tmp_path, K2, M2, C2, names="v64")
+    _write_set(tmp_path, "3.0 -1.0\n-1.0 3.0\n", M2, C2, names="v51")
+    with caplog.at_level("WARNING", logger="cml_dluls"):
+        s = read_suspension(tmp_path)
+    assert s.names == "v64" and s.stiffness[0, 0] == 2.0
+    assert "differ" in caplog.text
+    assert read_suspension(tmp_path, names="v51").stiffness[0, 0] == 3.0

@@ -217,6 +217,12 @@ def read_suspension(dirpath: str | Path = ".", size: int | None = None,
     d = Path(dirpath)
     if names is None:
         names = detect_file_set(d)
+        other = "v51" if names == "v64" else "v64"
+        if all((d / f).is_file() for f in FILE_SETS[other]) and any(
+                (d / a).read_bytes() != (d / b).read_bytes()
+                for a, b in zip(FILE_SETS[names], FILE_SETS[other])):
+            log.warning("%s: both suspension file sets are present and differ; reading %s",
+                        d, ", ".join(FILE_SETS[names]))
     if names not in FILE_SETS:
         raise ValueError(f"unknown suspension file set {names!r} (v51 or v64)")
     mpath, kpath, cpath = (d / f for f in FILE_SETS[names])
