@@ -8,7 +8,9 @@ What is measured (all in one run, same machine load):
 2. one steady Reynolds solve from ambient pressure at CML Air's converged attitude with
    the ``legacy`` solver (ADI + block correction + additive-correction multigrid, legacy
    counts) and with the ``newton`` solver (Newton + SuperLU); the ratio is printed;
-3. a whole steady attitude solve (load 0.8 g, pitch torque 0.32 uN m about the load
+3. transient calls (``reyneq(0)``, two per step as the coupling loop makes them) over a
+   1 nm / 10 kHz z oscillation with each solver;
+4. a whole steady attitude solve (load 0.8 g, pitch torque 0.32 uN m about the load
    point, zero roll torque; Newton on (hmin, hx0, hy) with a forward-difference Jacobian,
    every Reynolds solve warm-started) with each solver.  This is a stand-in for the
    ``steady`` command (airbearing/steady.py, another helper's) to compare with CML Air's
@@ -156,6 +158,22 @@ def main():
     print(f"ratio newton / legacy (steady from ambient): {ratio:.2f} wall, {ratio_c:.2f} CPU")
     dp = np.abs(states["newton"].p - states["legacy"].p).max()
     print(f"max |P_newton - P_legacy| = {dp:.2e} (legacy stops at R < akmax = 1e-6)")
+
+    # transient calls (time loop): 1 nm z oscillation at 10 kHz, dt = 1 us, 2 calls per step
+    for s, ab in bearings.items():
+        prev = states[s]
+        c = time.process_time()
+        t = time.perf_counter()
+        ncall = 0
+        for n in range(1, 11):
+            z = 0.1 * math.sin(2 * math.pi * 1e4 * n * 1e-6)
+            a = Attitude(att.hmin + z, att.hx0, att.hy)
+            cur = ab.step(a, 1e-6, prev)
+            cur = ab.step(a, 1e-6, prev, cur.p)
+            ncall += 2
+            prev = cur
+        print(f"transient reyneq(0) call [{s:6s}] {(time.perf_counter() - t) / ncall * 1e3:7.1f} ms"
+              f" wall {(time.process_time() - c) / ncall * 1e3:7.1f} ms CPU per call")
 
     f0 = 0.8e-3 * 9.81
     xc = 0.5 + 6.3e-5 / XL
