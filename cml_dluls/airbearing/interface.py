@@ -65,5 +65,11 @@ class AirBearing(ABC):
         """One backward-Euler step of length ``dt`` from the accepted state ``previous``."""
 
     @abstractmethod
-    def forces(self, p: np.ndarray, clearance: Clearance) -> ABSForces:
-        """Air-bearing force, parts, centres and shear for a pressure field."""
+    def forces(self, p: np.ndarray, clearance: Clearance,
+               previous: Optional[ABSForces] = None) -> ABSForces:
+        """Air-bearing force, parts, centres and shear for a pressure field (``previous``:
+        the last forces, whose centres the legacy keeps when ω = 0)."""
+
+    def state_forces(self, state: AirBearingState) -> ABSForces:
+        """Forces of a solved state (recomputed from its pressure and clearance)."""
+        return self.forces(state.p, state.clearance, state.forces)
