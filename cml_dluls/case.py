@@ -261,7 +261,17 @@ def read_case(dirpath: str | Path = ".") -> Case:
     warnings += check_rail_size(deck, rail)
 
     from .io.suspension_files import read_suspension
-    susp = read_suspension(d)
+    # each dialect reads its own file names (v5.1: mass.txt...; 6.4: susp_*.dat); a
+    # directory holding only the other set is read with a note in the run log
+    from .io.suspension_files import FILE_SETS
+    dialect = deck.source.dialect
+    own = "v51" if dialect == "5.1" else "v64"
+    if all((d / f).is_file() for f in FILE_SETS[own]):
+        susp = read_suspension(d, names=own)
+    else:
+        susp = read_suspension(d)
+        if susp.names != own:
+            log.info("%s deck with the %s suspension file names", dialect, susp.names)
     warnings += check_suspension(deck, susp)
 
     grid = None
