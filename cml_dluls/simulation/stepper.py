@@ -189,14 +189,16 @@ class Stepper:
         return SliderAttitude(trial.zc_susp - 0.0 / self.m.hm, trial.hx0_susp + 0.0,
                               trial.hy_susp + 0.0)
 
-    def _check(self, st: RunState, att: SliderAttitude, where: str) -> None:
-        """NaN / divergence detection: never write silent NaN rows (exit 3)."""
+    def _check(self, att: SliderAttitude, where: str, t: float, step: int) -> None:
+        """NaN / divergence detection: never write silent NaN rows (exit 3).
+
+        ``t`` and ``step`` name the step being computed (the new time level)."""
         fh = att.hmin(self.m.xg) * self.m.hm
         if not att.finite():
-            raise NumericalError(f"non-finite slider attitude ({where})", time=st.t, step=st.step)
+            raise NumericalError(f"non-finite slider attitude ({where})", time=t, step=step)
         if abs(fh) > DIVERGED_FH_M:
             raise NumericalError(f"solution diverged: fly height {fh:.3e} m ({where})",
-                                 time=st.t, step=st.step)
+                                 time=t, step=step)
 
     def _spa(self, st: RunState, att: SliderAttitude) -> None:
         """spa(i, j) = nominal node spacing (m) + floor + 0.12 nm (section 12.4, for the IMF)."""
@@ -250,7 +252,7 @@ class Stepper:
         st.trial = trial   # its acceleration is discarded: the committed state stays susp_0's
         st.acc_val = acc
         st.attitude = self._attitude_from(trial)
-        self._check(st, st.attitude, "t = 0 suspension solve")
+        self._check(st.attitude, "t = 0 suspension solve", 0.0, 0)
         self._spa(st, st.attitude)
         mc = self._min_clearance(clr0)
         self.sink.group_a(st, mc, None)
@@ -297,12 +299,13 @@ class Stepper:
             st.forces = forces
             trial = self._solve_susp(st.susp, forces, st.act, comps, fine=False)
             att = self._attitude_from(trial)
+            self._check(att, "coupling iteration", t_new, st.step + 1)
             e = relative_changes(pre, att, self.legacy_conv)
             if k > DIVERGENCE_TEST_FROM and _diverging(e, e_pre, m.emax) and st.t > DIVERGENCE_TEST_AFTER_S:
                 return self.fine_steps(st, att, p_iter)
             if not not_converged(e, m.emax):
                 break
-        self._check(st, att, "coupling iteration")
+        self._check(att, "coupling iteration", t_new, st.step + 1)
         if not np.isfinite(ab.forces.f):
             raise NumericalError("non-finite air-bearing force", time=t_new, step=st.step + 1)
         # ---- commit (section 12.2 item 5)
@@ -352,6 +355,7 @@ class Stepper:
                 st.forces = forces
                 trial = self._solve_susp(st.susp, forces, st.act, comps, fine=True)
                 att = self._attitude_from(trial)
+                self._check(att, "fine sub-step iteration", st.t + dtf, st.step + 1)
                 clr = self._clearance(att)
                 crash = clr.crash
                 impact = self._impact(clr) if crash else ImpactResult()
@@ -363,7 +367,7 @@ class Stepper:
                                          r * att.hy + (1.0 - r) * pre.hy)
                 if not not_converged(e, m.emax):
                     break
-            self._check(st, att, "fine sub-step iteration")
+            self._check(att, "fine sub-step iteration", st.t + dtf, st.step + 1)
             # ---- commit of the sub-step (section 12.3 item 3)
             st.t = st.t + dtf
             st.fine_steps += 1
@@ -393,8 +397,8 @@ class Stepper:
             mc = self._running_min(mc, clr)
             self._after_step_actuator(st, dtf)
             if not np.isfinite(ab.forces.f):
-                raise NumericalError("non-finite air-bearing force", time=st.t, step=st.step)
-        self._check(st, att, "fine sub-step predictor")
+                raise NumericalError("non-finite air-bearing force", time=st.t, step=st.step + 1)
+        self._check(att, "fine sub-step predictor", st.t, st.step + 1)
         st.step += 1
         self._spa(st, att)
         self.sink.group_a(st, mc, maxima)

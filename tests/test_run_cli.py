@@ -1,0 +1,87 @@
+"""`cml-dluls run` failure modes (issue 4 acceptance 5): divergence -> exit 3 naming the
+step; SIGINT -> exit 130 with every output file parseable to its last line."""
+from __future__ import annotations
+
+import os
+import shutil
+import signal
+import subprocess
+import sys
+import time
+
+import numpy as np
+import pytest
+
+from conftest import ORACLE
+from cml_dluls.cli import main
+from cml_dluls.io.outputs import files_for_options, OutputOptions
+from cml_dluls.io.deck import read_deck
+from cml_dluls.io.tables import read_table
+
+
+def _copy_inputs(src, dst):
+    """The case's input files (its expected outputs live in sub-directories)."""
+    dst.mkdir(exist_ok=True)
+    for f in src.iterdir():
+        if f.is_file():
+            shutil.copy2(f, dst / f.name)
+    return dst
+
+
+def test_diverging_suspension_exits_3_naming_the_step(tmp_path, capsys):
+    """Negative stiffness and a tiny mass: the suspension runs away within the first step."""
+    d = _copy_inputs(ORACLE / "flying", tmp_path / "div")
+    k = np.loadtxt(ORACLE / "flying" / "susp_K.dat")
+    m = np.loadtxt(ORACLE / "flying" / "susp_M.dat")
+    np.savetxt(d / "susp_K.dat", -k)
+    np.savetxt(d / "susp_M.dat", m * 1e-6)
+    rc = main(["run", str(d), "--tf", "2e-6", "--quiet"])
+    err = capsys.readouterr().err
+    assert rc == 3
+    assert "numerical failure" in err and "step 1" in err and "t = " in err
+    # no silent NaN rows: every written row is finite
+    for name in ("fhhist.dat", "slider.dat", "wload.dat"):
+        p = d / name
+        if p.stat().st_size:
+            assert np.all(np.isfinite(read_table(p))), name
+
+
+def test_sigint_flushes_outputs_and_exits_130(tmp_path):
+    """A real SIGINT during a run: exit 130, every output file parseable to its last line,
+    group A files all ending at the same (last completed) step."""
+    d = _copy_inputs(ORACLE / "flying", tmp_path / "int")
+    env = dict(os.environ)
+    proc = subprocess.Popen([sys.executable, "-m", "cml_dluls", "run", str(d), "--quiet",
+                             "--profile", "legacy"], stdout=subprocess.PIPE,
+                            stderr=subprocess.PIPE, env=env)
+    fh = d / "fhhist.dat"
+    deadline = time.time() + 240
+    while time.time() < deadline:
+        if fh.is_file() and fh.read_text().count("\n") >= 2:
+            break
+        if proc.poll() is not None:
+            break
+        time.sleep(0.2)
+    assert proc.poll() is None, proc.stderr.read().decode()
+    proc.send_signal(signal.SIGINT)
+    try:
+        out, err = proc.communicate(timeout=120)
+    except subprocess.TimeoutExpired:
+        proc.kill()
+        raise
+    assert proc.returncode == 130, err.decode()
+    deck = read_deck(d)
+    rows = {}
+    for spec in files_for_options(OutputOptions.from_deck(deck)):
+        p = d / spec.filename
+        assert p.is_file(), spec.filename
+        text = p.read_text()
+        assert text == "" or text.endswith("\n"), spec.filename
+        if text:
+            tab = read_table(p)
+            assert tab.shape[1] == len(spec.columns), spec.filename
+            rows[spec.stem] = tab
+    t_last = rows["fhhist"][-1, 0]
+    for stem in ("hpoint", "hfloor", "wload", "cpressures", "contact", "impact", "imf", "electro"):
+        assert rows[stem][-1, 0] == t_last, stem
+    assert t_last > 0.0
