@@ -1,0 +1,168 @@
+"""Finite-element air bearing: geometry sampling, forces and the steady solve on one mesh.
+
+:class:`FEBearing` ties a :class:`~.mesh.FEMesh` to the slider geometry
+(:func:`cml_dluls.geometry.recess.point_recess` at the Gauss points and nodes), the
+operating point (:class:`~cml_dluls.airbearing.bearing.BearingConditions`, the same
+bearing-number formula as the FV solver: Λx is affine in y and Λy affine in x, so they
+are reconstructed exactly from :func:`calc_bearing_number` at two x and two y values) and
+the shared flow-factor model.  The clearance plane is that of the FV solver (§3):
+H = recess + hmin − hx0·(1 − x) + hy·(y − yl/2) (+ optional floor).
+
+Forces follow ``calc_ABS_force`` (§8.1) with the element integrals instead of the
+midpoint rule: f = p0 L² ∫(P − 1) dA (N), centres xf (from the leading edge) and yf
+(from the centre line) in units of L, positive/negative parts in kgf as
+:class:`~cml_dluls.airbearing.forces.ABSForces` holds them.  The integrand is quadratic
+on each element and the 3-point Gauss rule integrates it exactly.
+"""
+from __future__ import annotations
+
+from dataclasses import dataclass
+from typing import Callable, Optional
+
+import numpy as np
+
+from ...geometry.rails import SliderGeometry
+from ...geometry.recess import point_recess
+from ..bearing import BearingConditions, calc_bearing_number
+from ..flow_factors import FlowModel
+from ..forces import G_LEGACY, ABSForces
+from ..fv.clearance import Attitude
+from .mesh import FEMesh
+from .reynolds import GAUSS_B, FEClearance, FEReynolds, NewtonStats
+
+
+def bearing_numbers_at(points: np.ndarray, c: BearingConditions) -> np.ndarray:
+    """(…, 2) bearing numbers (Λx, Λy) at points (…, 2) from :func:`calc_bearing_number`.
+
+    Λx depends on y only and Λy on x only (rigid rotation + actuator velocity, §7.1), so
+    two nodes per direction determine them exactly."""
+    bn = calc_bearing_number(np.array([0.0, 1.0]), np.array([0.0, 1.0]), c)
+    bx0, bx1 = bn.bx[0, 0], bn.bx[0, 1]
+    by0, by1 = bn.by[0, 0], bn.by[1, 0]
+    x = points[..., 0]
+    y = points[..., 1]
+    return np.stack([bx0 + (bx1 - bx0) * y, by0 + (by1 - by0) * x], axis=-1)
+
+
+@dataclass
+class FESolution:
+    """One steady FE solution: nodal pressure P, clearance, forces, Newton statistics."""
+
+    attitude: Attitude
+    p: np.ndarray
+    clearance: FEClearance
+    forces: ABSForces
+    stats: NewtonStats
+
+
+class FEBearing:
+    """Steady FE air bearing on a fixed mesh (see module docstring).
+
+    ``floor`` an optional callable (points (…, 2) → hfloor − hsad in units of h_m)."""
+
+    def __init__(self, mesh: FEMesh, geom: Optional[SliderGeometry], conditions: BearingConditions,
+                 flow: FlowModel, *, supg: bool = True, linear_solver: str = "direct",
+                 recess_fn: Optional[Callable] = None):
+        self.mesh = mesh
+        self.geom = geom
+        self.conditions = conditions
+        self.flow = flow
+        c = conditions
+        self.yl = c.yl
+        lam_q = None
+        self.solver = None
+        xq = None
+        # the Gauss points: the same as the solver computes (kept in one place)
+        p = mesh.nodes[mesh.tris]
+        xq = np.einsum("qj,ejd->eqd", GAUSS_B, p)
+        lam_q = bearing_numbers_at(xq, c)
+        self.solver = FEReynolds(mesh, flow, lam_q, supg=supg, linear_solver=linear_solver)
+        if recess_fn is None:
+            if geom is None:
+                recess_fn = lambda x, y: np.zeros(np.broadcast(x, y).shape)  # noqa: E731
+            else:
+                recess_fn = lambda x, y: point_recess(geom, x, y)  # noqa: E731
+        self.recess_q = recess_fn(xq[..., 0], xq[..., 1])
+        self.recess_nodes = recess_fn(mesh.nodes[:, 0], mesh.nodes[:, 1])
+        self.xq = xq
+
+    # ------------------------------------------------------------------
+    def plane(self, att: Attitude, x, y):
+        return (att.hmin - att.hx0 * (1.0 - x)) + att.hy * (y - 0.5 * self.yl)
+
+    def clearance(self, att: Attitude) -> FEClearance:
+        pq = self.plane(att, self.xq[..., 0], self.xq[..., 1])
+        hn = self.recess_nodes + self.plane(att, self.mesh.nodes[:, 0], self.mesh.nodes[:, 1])
+        return self.solver.clearance_from_recess(self.recess_q, pq, hn)
+
+    def solve(self, att: Attitude, p_guess: Optional[np.ndarray] = None, tol: float = 1e-10
+              ) -> FESolution:
+        clr = self.clearance(att)
+        P, st = self.solver.solve(clr, p_guess, tol=tol)
+        return FESolution(att, P, clr, self.forces(P, clr), st)
+
+    def forces(self, P: np.ndarray, clr: FEClearance) -> ABSForces:
+        """Force, centres, positive/negative parts and Couette shear (§8.1)."""
+        c = self.conditions
+        w = self.solver.w[:, None]
+        pq = P[self.mesh.tris] @ GAUSS_B.T
+        a = (pq - 1.0) * w
+        xq = self.xq[..., 0]
+        yr = self.xq[..., 1] - 0.5 * c.yl
+        p0xl = c.p0 * c.xl * c.xl / G_LEGACY
+        fl = float(a.sum())
+        pos = a > 0
+        ap = np.where(pos, a, 0.0)
+        an = np.where(pos, 0.0, a)
+        fp = max(float(ap.sum()), 1e-14)
+        fn = min(float(an.sum()), -1e-14)
+        f = fl * p0xl * G_LEGACY
+        flx = fl if fl != 0.0 else 1e-300
+        # Couette shear with the dissertation's (corrected) lever y − yl/2 and μ = amu
+        bn = calc_bearing_number(np.array([0.0]), np.array([0.0]), c)
+        ssk, csk = np.sin(bn.ske), np.cos(bn.ske)
+        tau = c.amu * c.omega * bn.ra / (np.maximum(clr.hq, 1e-12) * c.hm) * w * c.xl * c.xl
+        fshear = float(tau.sum())
+        zshear = float((tau * (csk * yr * c.xl + ssk * (xq - 0.5) * c.xl)).sum())
+        return ABSForces(f=f, xf=float((a * xq).sum()) / flx, yf=float((a * yr).sum()) / flx,
+                         fp=fp * p0xl, xp=float((ap * xq).sum()) / fp,
+                         yp=float((ap * yr).sum()) / fp, fn=fn * p0xl,
+                         xn=float((an * xq).sum()) / fn, yn=float((an * yr).sum()) / fn,
+                         fl=fl, fshear=fshear, zshear=zshear)
+
+    def load_vector(self, P: np.ndarray) -> np.ndarray:
+        """(F, M_pitch, M_roll) dimensionless integrals ∫(P−1)(1, x, y − yl/2) dA."""
+        w = self.solver.w[:, None]
+        a = (P[self.mesh.tris] @ GAUSS_B.T - 1.0) * w
+        return np.array([a.sum(), (a * self.xq[..., 0]).sum(),
+                         (a * (self.xq[..., 1] - 0.5 * self.yl)).sum()])
+
+    def load_gradient(self) -> np.ndarray:
+        """(3, N) derivative of :meth:`load_vector` with respect to the nodal P."""
+        w = self.solver.w[:, None]
+        out = np.zeros((3, self.mesh.n_nodes))
+        for k, fac in enumerate((np.ones_like(self.xq[..., 0]), self.xq[..., 0],
+                                 self.xq[..., 1] - 0.5 * self.yl)):
+            contrib = (w * fac) @ GAUSS_B                  # (M, 3): Σ_q w f_q B[q, j]
+            out[k] = np.bincount(self.mesh.tris.ravel(), weights=contrib.ravel(),
+                                 minlength=self.mesh.n_nodes)
+        return out
+
+    def attitude_derivative_of_residual(self, P, att: Attitude, eps: float = 1e-4) -> np.ndarray:
+        """(N, 3) ∂R/∂(hmin, hx0, hy) at fixed P (central differences of the residual in
+        the clearance: the residual is smooth in H)."""
+        out = np.zeros((self.mesh.n_nodes, 3))
+        base = np.array([att.hmin, att.hx0, att.hy])
+        for k in range(3):
+            d = np.zeros(3)
+            d[k] = eps
+            rp, _ = self.solver.assemble(P, self.clearance(Attitude(*(base + d))), jac=False)
+            rm, _ = self.solver.assemble(P, self.clearance(Attitude(*(base - d))), jac=False)
+            out[:, k] = (rp - rm) / (2 * eps)
+        return out
+
+    def load_stiffness(self, sol: FESolution) -> np.ndarray:
+        """3×3 d(load_vector)/d(hmin, hx0, hy) from three extra linear solves."""
+        dr = self.attitude_derivative_of_residual(sol.p, sol.attitude)
+        dp = self.solver.sensitivities(sol.p, sol.clearance, dr)
+        return self.load_gradient() @ dp

@@ -1,0 +1,305 @@
+"""SUPG finite-element solution of the generalised Reynolds equation (dissertation ch. 4-5).
+
+Dimensionless equation (the same scaling as the FV solver, legacy-numerics.md §6):
+
+    σ ∂(PH)/∂T + ∇·(Λ P H) − ∇·(Q P H³ ∇P) = 0,    P = 1 on the slider outline,
+
+with P = p/p0, H = h/h_m, (x, y) in units of L, Λ = (Λx, Λy) the nodal bearing numbers
+(6μuL/(p0h_m²)) and Q the Poiseuille flow factor of :mod:`..flow_factors`
+(``qn = Q·(PH)``, so the diffusion coefficient is k = qn(PH)·H²).  Λ comes from a rigid
+rotation of the disk, so ∇·Λ = 0 and ∇·(ΛPH) = Λ·∇(PH).
+
+Discretisation: linear triangles (:mod:`.mesh`), interior 3-point Gauss rule (points at
+barycentric (2/3, 1/6, 1/6), exact for quadratics and never on an element edge, so the
+recess, discontinuous across rail edges, is sampled inside the element it belongs to).
+Streamline-upwind Petrov–Galerkin test functions W_i = N_i + τ_e b_e·∇N_i with
+
+* streamline velocity b = Λ H (the coefficient of ∇P in the advective form
+  Λ·∇(PH) = ΛH·∇P + PΛ·∇H), evaluated at the element centroid (mean of the Gauss values);
+* element length along the streamline h_e = 2|b| / Σ_i |b·∇N_i|;
+* element Péclet number Pe = |b| h_e / (2 k_c), k_c the mean diffusion coefficient;
+* τ_e = h_e / (2|b|) · (coth Pe − 1/Pe)  (the optimal 1-D upwinding).
+
+The SUPG term multiplies the strong residual Λ·(H∇P + P∇H) (+ the squeeze term);
+the diffusion part of the strong residual vanishes for linear elements.  ∇H inside an
+element is the gradient of the linear fit of the three Gauss-point heights.
+
+Newton's method with the exact Jacobian (flow-factor and τ derivatives included) and a
+backtracking line search on ‖R‖₂; linear solves by SuperLU (COLAMD ordering) or by
+ILU-preconditioned GMRES on the reverse-Cuthill–McKee ordered matrix (``linear_solver``).
+
+Decisions (recorded for the report): streamline velocity b = ΛH and the coth-upwinding
+as above (the dissertation's formula was not available; this is the standard SUPG choice
+for the advective form of the Reynolds equation); P = 1 on the whole slider outline (as
+the FV solver, §6).
+"""
+from __future__ import annotations
+
+from dataclasses import dataclass
+from typing import Optional
+
+import numpy as np
+import scipy.sparse as sp
+import scipy.sparse.linalg as spla
+from numba import njit
+from scipy.sparse.csgraph import reverse_cuthill_mckee
+
+from ..flow_factors import FlowModel, flow_qn_deriv
+from .mesh import FEMesh
+
+#: barycentric coordinates of the interior 3-point Gauss rule, B[q, j] = N_j(point q)
+GAUSS_B = np.array([[2 / 3, 1 / 6, 1 / 6], [1 / 6, 2 / 3, 1 / 6], [1 / 6, 1 / 6, 2 / 3]])
+GAUSS_B_INV = np.linalg.inv(GAUSS_B)
+#: lower bound of the Newton iterates (projected steps)
+P_FLOOR = 1.0e-2
+
+
+@njit(cache=True, error_model="numpy")
+def _qn_deriv_array(pn, iqpo, t1, t2, t3, t4, d0, fa, fb, zdat, qndat):
+    q = np.empty(pn.size)
+    dq = np.empty(pn.size)
+    flat = pn.ravel()
+    for k in range(flat.size):
+        a, b = flow_qn_deriv(flat[k], iqpo, t1, t2, t3, t4, d0, fa, fb, zdat, qndat)
+        q[k] = a
+        dq[k] = b
+    return q, dq
+
+
+def qn_and_derivative(flow: FlowModel, pn: np.ndarray):
+    """Vectorised (qn, d qn/d pn) of the shared flow-factor model."""
+    q, dq = _qn_deriv_array(np.ascontiguousarray(pn, float), *flow.params())
+    return q.reshape(pn.shape), dq.reshape(pn.shape)
+
+
+@dataclass
+class FEClearance:
+    """Film clearance (units of h_m) at the Gauss points ``hq`` (M, 3), its element
+    gradient ``grad`` (M, 2), the nodal clearance ``h_nodes`` (N,) (for output/shear),
+    and ``crash`` (some Gauss-point clearance ≤ 0)."""
+
+    hq: np.ndarray
+    grad: np.ndarray
+    h_nodes: np.ndarray
+    crash: bool = False
+
+    @property
+    def h(self) -> np.ndarray:
+        return self.h_nodes
+
+
+@dataclass
+class NewtonStats:
+    residual: float
+    iterations: int
+    linear_solves: int
+    converged: bool
+
+
+def _xi(pe):
+    """(coth Pe − 1/Pe, its derivative), stable for small and large Pe."""
+    pe = np.asarray(pe, float)
+    small = pe < 1e-3
+    big = pe > 30.0
+    ps = np.where(small | big, 1.0, pe)
+    xi = np.where(small, pe / 3.0, np.where(big, 1.0 - 1.0 / np.where(big, pe, 1.0),
+                                             1.0 / np.tanh(ps) - 1.0 / ps))
+    dxi = np.where(small, 1.0 / 3.0 - pe * pe / 15.0,
+                   np.where(big, 1.0 / np.where(big, pe, 1.0) ** 2,
+                            1.0 / ps ** 2 - 1.0 / np.sinh(ps) ** 2))
+    return xi, dxi
+
+
+class FEReynolds:
+    """Holds the mesh data of one mesh; residual/Jacobian assembly and Newton solves.
+
+    ``lam_q`` (M, 3, 2) the bearing numbers at the Gauss points.  ``supg`` False gives
+    the plain Galerkin method (for checks).  ``linear_solver``: ``"direct"`` (SuperLU) or
+    ``"gmres"`` (RCM + ILU-preconditioned GMRES).
+    """
+
+    def __init__(self, mesh: FEMesh, flow: FlowModel, lam_q: np.ndarray, *, supg: bool = True,
+                 linear_solver: str = "direct"):
+        if linear_solver not in ("direct", "gmres"):
+            raise ValueError(f"unknown linear solver {linear_solver!r}")
+        self.mesh = mesh
+        self.flow = flow
+        self.supg = supg
+        self.linear_solver = linear_solver
+        nodes, tris = mesh.nodes, mesh.tris
+        p = nodes[tris]                                   # (M, 3, 2)
+        self.area = mesh.areas
+        # gradients of the shape functions: ∇N_i = (y_j − y_k, x_k − x_j) / (2A)
+        j = [1, 2, 0]
+        k = [2, 0, 1]
+        g = np.empty((tris.shape[0], 3, 2))
+        g[:, :, 0] = (p[:, j, 1] - p[:, k, 1]) / (2 * self.area[:, None])
+        g[:, :, 1] = (p[:, k, 0] - p[:, j, 0]) / (2 * self.area[:, None])
+        self.grad = g
+        self.gg = np.einsum("eid,ejd->eij", g, g)
+        self.xq = np.einsum("qj,ejd->eqd", GAUSS_B, p)     # Gauss points (M, 3, 2)
+        self.lam_q = np.asarray(lam_q, float)
+        self.lam_n = np.einsum("eqd,eid->eqi", self.lam_q, g)   # Λ_q·∇N_i (M, 3, 3)
+        self.w = self.area / 3.0
+        self.free = np.nonzero(~mesh.boundary)[0]
+        n = mesh.n_nodes
+        self.n = n
+        rows = np.repeat(tris, 3, axis=1).ravel()
+        cols = np.tile(tris, (1, 3)).ravel()
+        key = rows * n + cols
+        self._order = np.argsort(key, kind="stable")
+        ks = key[self._order]
+        self._starts = np.concatenate([[0], np.nonzero(ks[1:] != ks[:-1])[0] + 1])
+        uk = ks[self._starts]
+        self._jrows, self._jcols = uk // n, uk % n
+        self._perm = None
+        self.trace = False
+
+    # ------------------------------------------------------------------
+    def clearance_from_recess(self, recess_q: np.ndarray, plane_q: np.ndarray,
+                              h_nodes: np.ndarray) -> FEClearance:
+        hq = recess_q + plane_q
+        hhat = hq @ GAUSS_B_INV.T
+        grad = np.einsum("ej,ejd->ed", hhat, self.grad)
+        return FEClearance(hq, grad, h_nodes, bool((hq <= 0).any()))
+
+    def _element_terms(self, P, clr: FEClearance, sq: float, old_q=None, jac=True):
+        """Element residuals (M, 3) and Jacobians (M, 3, 3).
+
+        ``sq`` ≥ 0 adds the squeeze term sq·(P H − old_q) at the Gauss points (``old_q``
+        (M, 3) the previous-level PH, or the explicit part of the time rule)."""
+        t = self.mesh.tris
+        pn_ = P[t]                                        # (M, 3)
+        pq = pn_ @ GAUSS_B.T                              # (M, 3)
+        hq = clr.hq
+        gp = np.einsum("ej,ejd->ed", pn_, self.grad)      # ∇P (M, 2)
+        qn, dqn = qn_and_derivative(self.flow, pq * hq)
+        kq = qn * hq * hq
+        dkq = dqn * hq ** 3
+        w = self.w[:, None]
+        dg = np.einsum("eid,ed->ei", self.grad, gp)       # ∇N_i·∇P
+        ln = self.lam_n                                   # Λ_q·∇N_i  (e, q, i)
+        phq = pq * hq
+        R = w * (kq.sum(1)[:, None] * dg - np.einsum("eq,eqi->ei", phq, ln))
+        if sq > 0.0:
+            sres = sq * (phq - old_q)                     # (M, 3)
+            R += w * np.einsum("eq,qi->ei", sres, GAUSS_B)
+        Jm = None
+        if jac:
+            Jm = (w[:, :, None] * (kq.sum(1)[:, None, None] * self.gg
+                                   + np.einsum("eq,qj,ei->eij", dkq, GAUSS_B, dg)
+                                   - np.einsum("qj,eq,eqi->eij", GAUSS_B, hq, ln)))
+            if sq > 0.0:
+                Jm += w[:, :, None] * sq * np.einsum("qi,eq,qj->eij", GAUSS_B, hq, GAUSS_B)
+        if self.supg:
+            b = np.einsum("eqd,eq->ed", self.lam_q, hq) / 3.0       # streamline velocity
+            bn = np.einsum("ed,eid->ei", b, self.grad)              # b·∇N_i
+            bmag = np.sqrt((b * b).sum(1))
+            sabs = np.abs(bn).sum(1)
+            ok = (bmag > 0) & (sabs > 0)
+            he = np.where(ok, 2.0 * bmag / np.where(ok, sabs, 1.0), 0.0)
+            kc = kq.mean(1)
+            pe = np.where(ok, bmag * he / (2.0 * kc), 0.0)
+            xi, dxi = _xi(pe)
+            fac = np.where(ok, he / (2.0 * np.where(ok, bmag, 1.0)), 0.0)
+            tau = fac * xi
+            lgp = np.einsum("eqd,ed->eq", self.lam_q, gp)            # Λ_q·∇P
+            lgh = np.einsum("eqd,ed->eq", self.lam_q, clr.grad)      # Λ_q·∇H
+            rq = hq * lgp + pq * lgh
+            if sq > 0.0:
+                rq = rq + sres
+            rs = rq.sum(1)
+            R += (w[:, 0] * tau * rs)[:, None] * bn
+            if jac:
+                drq = hq[:, :, None] * ln + lgh[:, :, None] * GAUSS_B[None]   # (e, q, j)
+                if sq > 0.0:
+                    drq = drq + sq * hq[:, :, None] * GAUSS_B[None]
+                drs = drq.sum(1)                                            # (e, j)
+                dtau_dk = fac * dxi * (-pe / kc)
+                dkc = np.einsum("eq,qj->ej", dkq, GAUSS_B) / 3.0
+                dtau = dtau_dk[:, None] * dkc                              # (e, j)
+                Jm += w[:, :, None] * bn[:, :, None] * (tau[:, None, None] * drs[:, None, :]
+                                                       + rs[:, None, None] * dtau[:, None, :])
+        return R, Jm
+
+    def assemble(self, P, clr: FEClearance, sq: float = 0.0, old_q=None, jac=True):
+        """Global residual (N,) and Jacobian (CSR, N × N) (Dirichlet rows not removed)."""
+        Re, Je = self._element_terms(P, clr, sq, old_q, jac)
+        R = np.bincount(self.mesh.tris.ravel(), weights=Re.ravel(), minlength=self.n)
+        if not jac:
+            return R, None
+        data = np.add.reduceat(Je.reshape(-1)[self._order], self._starts)
+        J = sp.csr_matrix((data, (self._jrows, self._jcols)), shape=(self.n, self.n))
+        return R, J
+
+    # ------------------------------------------------------------------
+    def _solve_linear(self, A: sp.csr_matrix, b: np.ndarray) -> np.ndarray:
+        if self.linear_solver == "direct":
+            return spla.splu(A.tocsc(), permc_spec="COLAMD").solve(b)
+        if self._perm is None or self._perm.size != A.shape[0]:
+            self._perm = reverse_cuthill_mckee(A, symmetric_mode=False)
+        pr = self._perm
+        Ap = A[pr][:, pr].tocsc()
+        ilu = spla.spilu(Ap, drop_tol=1e-5, fill_factor=3)
+        M = spla.LinearOperator(Ap.shape, ilu.solve)
+        x, info = spla.gmres(Ap, b[pr], M=M, rtol=1e-10, atol=0.0, restart=60, maxiter=20)
+        out = np.empty_like(x)
+        out[pr] = x
+        return out
+
+    def solve(self, clr: FEClearance, p0: Optional[np.ndarray] = None, *, sq: float = 0.0,
+              old_q=None, tol: float = 1e-10, max_iter: int = 60) -> tuple[np.ndarray, NewtonStats]:
+        """Newton with backtracking line search; returns (P (N,), stats).
+
+        Converged when ‖R_free‖∞ ≤ tol·(scale), scale = ‖Λ‖·(element size) and an update
+        below 1e-9 in max |δP|.  ``p0`` the starting iterate (default ambient); its outline
+        values are replaced by 1."""
+        P = np.ones(self.n) if p0 is None else np.array(p0, float)
+        P[self.mesh.boundary] = 1.0
+        f = self.free
+        R, J = self.assemble(P, clr, sq, old_q)
+        r = R[f]
+        norm = np.linalg.norm(r)
+        scale = max(np.abs(self.lam_q).max() * np.sqrt(self.area.mean()) * self.area.mean(), 1e-300)
+        it = 0
+        solves = 0
+        converged = False
+        while it < max_iter:
+            it += 1
+            d = -self._solve_linear(J[f][:, f], r)
+            solves += 1
+            # projected step: P stays above P_FLOOR (a non-physical near-vacuum iterate
+            # would stall the line search; the converged P is far above the floor)
+            alpha = 1.0
+            while True:
+                Pn = P.copy()
+                Pn[f] = np.maximum(P[f] + alpha * d, P_FLOOR)
+                Rn, _ = self.assemble(Pn, clr, sq, old_q, jac=False)
+                nn = np.linalg.norm(Rn[f])
+                if nn <= (1.0 - 1e-4 * alpha) * norm or alpha < 1.0 / 64:
+                    break
+                alpha *= 0.5
+            P = Pn
+            step = alpha * np.abs(d).max()
+            norm = nn
+            if self.trace:
+                print(f"newton {it}: |R| = {nn:.3e} alpha = {alpha:.3g} |dP| = {step:.3e}")
+            if np.abs(Rn[f]).max() < tol * scale or (alpha == 1.0 and step < 1e-10):
+                converged = True
+                break
+            R, J = self.assemble(P, clr, sq, old_q)
+            r = R[f]
+        return P, NewtonStats(float(np.abs(self.assemble(P, clr, sq, old_q, jac=False)[0][f]).max()),
+                              it, solves, converged)
+
+    def sensitivities(self, P, clr: FEClearance, dR_dq: np.ndarray, sq: float = 0.0,
+                      old_q=None) -> np.ndarray:
+        """dP/dq for columns of ∂R/∂q (N, k) at the solution: k extra linear solves with
+        the Jacobian (the three attitude sensitivities of the inverse problem)."""
+        _, J = self.assemble(P, clr, sq, old_q)
+        f = self.free
+        A = J[f][:, f].tocsc()
+        lu = spla.splu(A, permc_spec="COLAMD")
+        out = np.zeros((self.n, dR_dq.shape[1]))
+        out[f] = -lu.solve(np.ascontiguousarray(dR_dq[f]))
+        return out

@@ -1,0 +1,100 @@
+"""SUPG FE Reynolds solver (issue 9 part c): Jacobian, consistency with the FV solver,
+stiffness from three extra solves."""
+import math
+
+import numpy as np
+import pytest
+
+from cml_dluls.airbearing.bearing import BearingConditions
+from cml_dluls.airbearing.fe import mesh as M
+from cml_dluls.airbearing.fe.bearing_fe import FEBearing, bearing_numbers_at
+from cml_dluls.airbearing.bearing import calc_bearing_number
+from cml_dluls.airbearing.flow_factors import FlowModel
+from cml_dluls.airbearing.fv.bearing_fv import FVAirBearing
+from cml_dluls.airbearing.fv.clearance import Attitude
+from cml_dluls.airbearing.fv.reynolds import ReynoldsSettings
+
+from _fv_geometry import flat_recess
+
+XL = 8.5e-4
+YL = 7.0e-4 / 8.5e-4
+HM = 1.0e-8
+COND = BearingConditions(omega=2 * math.pi * 10000 / 60, ra=0.027, ske=-0.096, xg=0.5, yl=YL,
+                         xl=XL, amu=1.84e-5, p0=101325.0, hm=HM)
+FK = FlowModel.from_mean_free_path(5, 6.86e-8, HM)
+ATT = Attitude(hmin=2.0, hx0=-8.5, hy=0.3)
+
+
+def test_bearing_numbers_match_fv_formula():
+    x = np.linspace(0, 1, 5)
+    y = np.linspace(0, YL, 4)
+    bn = calc_bearing_number(x, y, COND)
+    pts = np.stack(np.meshgrid(x, y, indexing="ij"), axis=-1)
+    lam = bearing_numbers_at(pts, COND)
+    assert np.allclose(lam[..., 0], bn.bx, rtol=1e-13)
+    assert np.allclose(lam[..., 1], bn.by, rtol=1e-13)
+
+
+@pytest.mark.parametrize("supg", [True, False])
+def test_jacobian_matches_finite_differences(supg):
+    m = M.rectangle_mesh(YL, 0.15)
+    b = FEBearing(m, None, COND, FK, supg=supg)
+    clr = b.clearance(ATT)
+    rng = np.random.default_rng(3)
+    P = 1.0 + 0.5 * rng.random(m.n_nodes)
+    R, J = b.solver.assemble(P, clr)
+    J = J.toarray()
+    for j in rng.choice(m.n_nodes, 6, replace=False):
+        e = 1e-6
+        Pp, Pm = P.copy(), P.copy()
+        Pp[j] += e
+        Pm[j] -= e
+        fd = (b.solver.assemble(Pp, clr, jac=False)[0]
+              - b.solver.assemble(Pm, clr, jac=False)[0]) / (2 * e)
+        assert np.allclose(J[:, j], fd, rtol=1e-5, atol=1e-6 * np.abs(J).max())
+
+
+def test_zero_bearing_number_gives_ambient():
+    cond = BearingConditions(omega=0.0, ra=0.027, ske=0.0, xg=0.5, yl=YL, xl=XL, amu=1.84e-5,
+                             p0=101325.0, hm=HM)
+    m = M.rectangle_mesh(YL, 0.1)
+    s = FEBearing(m, None, cond, FK).solve(ATT)
+    assert np.allclose(s.p, 1.0, atol=1e-12)
+
+
+def _fv_flat(n, flow, att):
+    x = np.linspace(0, 1, n)
+    y = np.linspace(0, YL, int(n * YL) | 1)
+    hxy, faces = flat_recess(x.size, y.size)
+    return FVAirBearing(x, y, hxy, faces, COND, ReynoldsSettings(flow)).solve_steady(att).forces
+
+
+def test_fe_and_fv_converge_to_the_same_flat_slider_force():
+    """Flat slider, Fukui-Kaneko flow: Richardson limits of both solvers agree to 1 %."""
+    att = Attitude(hmin=3.0, hx0=-8.5, hy=0.0)
+    fv = [_fv_flat(n, FK, att).f for n in (65, 129)]
+    fe = []
+    for h in (0.04, 0.02):
+        s = FEBearing(M.rectangle_mesh(YL, h), None, COND, FK).solve(att)
+        assert s.stats.converged and s.stats.iterations < 10
+        fe.append(s.forces.f)
+    # first-order extrapolation (the observed order of both is ~1-1.3)
+    fv_lim = 2 * fv[1] - fv[0]
+    fe_lim = 2 * fe[1] - fe[0]
+    assert fe_lim == pytest.approx(fv_lim, rel=0.01)
+    assert abs(fe[1] - fv_lim) < 0.6 * abs(fe[0] - fv_lim)      # converging
+
+
+def test_load_stiffness_from_three_solves_matches_finite_differences():
+    m = M.rectangle_mesh(YL, 0.06)
+    b = FEBearing(m, None, COND, FK)
+    s = b.solve(ATT)
+    k = b.load_stiffness(s)
+    base = np.array([ATT.hmin, ATT.hx0, ATT.hy])
+    for j, e in enumerate((1e-3, 1e-3, 1e-3)):
+        d = np.zeros(3)
+        d[j] = e
+        lp = b.load_vector(b.solve(Attitude(*(base + d)), s.p, tol=1e-13).p)
+        lm = b.load_vector(b.solve(Attitude(*(base - d)), s.p, tol=1e-13).p)
+        assert np.allclose(k[:, j], (lp - lm) / (2 * e), rtol=2e-4,
+                           atol=1e-6 * np.abs(k).max())
