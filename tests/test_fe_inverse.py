@@ -1,0 +1,50 @@
+"""FE steady inverse problem (issue 9 part e): methods 1 and 2 recover a known attitude."""
+import math
+
+import numpy as np
+import pytest
+
+from cml_dluls.airbearing.bearing import BearingConditions
+from cml_dluls.airbearing.fe import mesh as M
+from cml_dluls.airbearing.fe.bearing_fe import FEBearing
+from cml_dluls.airbearing.fe.inverse import (LoadTarget, solve_attitude_coupled,
+                                              solve_attitude_newton)
+from cml_dluls.airbearing.flow_factors import FlowModel
+from cml_dluls.airbearing.fv.clearance import Attitude
+
+XL = 8.5e-4
+YL = 7.0e-4 / 8.5e-4
+HM = 1.0e-8
+COND = BearingConditions(omega=2 * math.pi * 10000 / 60, ra=0.027, ske=-0.096, xg=0.5, yl=YL,
+                         xl=XL, amu=1.84e-5, p0=101325.0, hm=HM)
+FK = FlowModel.from_mean_free_path(5, 6.86e-8, HM)
+
+
+@pytest.fixture(scope="module")
+def problem():
+    b = FEBearing(M.rectangle_mesh(YL, 0.07), None, COND, FK)
+    true = Attitude(hmin=2.5, hx0=-9.0, hy=0.4)
+    s = b.solve(true)
+    f = s.forces
+    # the load that this attitude carries, applied at its centre of pressure plus torques
+    target = LoadTarget(force=f.f, xc=0.6, yc=0.01,
+                        pitch_torque=f.f * (f.xf - 0.6) * XL,
+                        roll_torque=f.f * (f.yf - 0.01) * XL)
+    return b, true, target
+
+
+@pytest.mark.parametrize("method", [solve_attitude_newton, solve_attitude_coupled])
+def test_inverse_recovers_the_attitude(problem, method):
+    b, true, target = problem
+    r = method(b, target, Attitude(hmin=3.2, hx0=-7.0, hy=0.0), tol=1e-9)
+    assert np.allclose(r.theta, [true.hmin, true.hx0, true.hy], rtol=1e-6, atol=1e-6)
+    assert r.error <= 1e-9
+    # stiffness: force decreases as the spacing grows
+    assert r.stiffness[0, 0] < 0
+
+
+def test_method_1_uses_broyden_between_exact_stiffness(problem):
+    b, true, target = problem
+    r = solve_attitude_newton(b, target, Attitude(hmin=2.6, hx0=-8.8, hy=0.35), tol=1e-9)
+    assert r.iterations <= 8
+    assert r.forward_solves <= r.iterations + 3
