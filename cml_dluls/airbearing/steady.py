@@ -258,87 +258,164 @@ class AttitudeSolution:
     ak: float
 
 
-def _evaluate(prob: CMLAirProblem, theta, p_guess, want_jac=True, tol=None):
-    """Reynolds solve at ``theta``: (p, forces, residual vector, jac | None, ak)."""
-    tol = tol if tol is not None else min(prob.akmax, 1.0e-9)
-    sol = prob.solver.solve(theta, p_guess, tol=tol, sensitivities=want_jac)
-    fr = prob.forces(sol.p, theta)
-    f0, xfs, yfs, dxfs, dyfs = prob.targets(theta)
-    r = np.array([fr.f - f0, fr.xf - xfs, fr.yf - yfs])
-    jac = None
-    if want_jac:
-        jac = np.empty((3, 3))
-        base = fr.vector()
+class _Coupled:
+    """Newton on the coupled system R(P, theta) = 0, g(P, theta) = 0 (bordered system).
+
+    R the Reynolds residual (interior nodes), g = (f - f0, xf - xfs, yf - yfs) the load
+    balance.  With a = J^-1 R and B = J^-1 dR/dtheta (one factorisation of the
+    Reynolds Jacobian J, four back-substitutions), the Newton step is
+    dtheta = -(G_theta - G_P B)^-1 (g - G_P a), dP = -a - B dtheta, where G_P v is
+    evaluated as g(P + v) - g(P) (the forces are affine in P) and G_theta at fixed P
+    by differences of the explicit terms (IMF, shear, suspension torques).
+    K = G_theta - G_P B is the exact stiffness of the discrete problem.
+    """
+
+    EPS_THETA = 1.0e-6
+
+    def __init__(self, prob: "CMLAirProblem"):
+        self.prob = prob
+        self.s = prob.solver
+        self.lu = None
+
+    def balance(self, p, theta):
+        fr = self.prob.forces(p, theta)
+        f0, xfs, yfs, _, _ = self.prob.targets(theta)
+        return fr, np.array([fr.f - f0, fr.xf - xfs, fr.yf - yfs])
+
+    def state(self, p, theta, want_jac=True):
+        hn = self.s.plane(*theta)
+        ak, rn = self.s._assemble(p, hn, want_jac)
+        fr, g = self.balance(p, theta)
+        return ak, rn, fr, g
+
+    def g_p(self, p, theta, g, v):
+        """G_P v for v (n,) on the interior (forces affine in P)."""
+        q = p.copy()
+        q[1:-1, 1:-1] += v.reshape(self.s.my, self.s.mx).T
+        return self.balance(q, theta)[1] - g
+
+    def g_theta(self, p, theta, g):
+        out = np.empty((3, 3))
         for k in range(3):
-            # pressure part: forces are affine in P at fixed theta
-            pk = sol.p + sol.dp[k]
-            dpart = prob.forces(pk, theta).vector() - base
-            # explicit theta-dependence at fixed P (IMF, shear)
-            eps = 1.0e-6
             th = np.array(theta, dtype=float)
-            th[k] += eps
-            dexp = (prob.forces(sol.p, th).vector() - base) / eps
-            jac[:, k] = dpart + dexp
-        jac[1, 1] -= dxfs
-        jac[2, 2] -= dyfs
-    return sol.p, fr, r, jac, sol.ak
+            th[k] += self.EPS_THETA
+            out[:, k] = (self.balance(p, th)[1] - g) / self.EPS_THETA
+        return out
+
+    def solve_j(self, rhs, refine=0):
+        """J^-1 rhs with the current factors, plus ``refine`` refinement steps against
+        the currently assembled J (for factors of a slightly earlier J)."""
+        x = self.lu.solve(rhs)
+        if refine:
+            a = self.s._matrix()
+            for _ in range(refine):
+                x = x + self.lu.solve(rhs - a @ x)
+        return x
+
+    def stiffness(self, p, theta, g, refine=0):
+        """(K, B): exact stiffness d g / d theta of the converged discrete problem."""
+        s = self.s
+        bcols = np.empty((3, s.mx * s.my))
+        gpb = np.empty((3, 3))
+        for k in range(3):
+            bcols[k] = self.solve_j(s.dres[k].copy(), refine)
+            gpb[:, k] = self.g_p(p, theta, g, bcols[k])
+        return self.g_theta(p, theta, g) - gpb, bcols
 
 
 def solve_attitude(prob: CMLAirProblem, theta0=None, p0=None, *, emax=None, final=True,
-                   max_iter=50) -> AttitudeSolution:
-    """Newton / line-search / Broyden search of the attitude balancing the load.
+                   max_iter=60) -> AttitudeSolution:
+    """Attitude balancing the load: Newton on the coupled Reynolds / balance system.
 
-    ``final``: converge to emax/10 and evaluate the exact stiffness at the answer;
-    otherwise stop at CML Air's criterion err < ``emax`` (the intermediate search
-    before the second grid adaptation).
+    ``p0`` the starting pressure (default: the steady pressure at ``theta0``).
+    ``final``: converge the balance to emax/10 (and the Reynolds residual to
+    akmax/10) and return the exact stiffness; otherwise stop at CML Air's criterion
+    err < ``emax`` (the intermediate search before the second grid adaptation).
+    A step is halved (up to 10 times) until the merit ak/akmax + err/emax decreases
+    and the trial attitude does not crash; a failed search re-factorises.
     """
+    s = prob.solver
     theta = np.array(prob.theta0 if theta0 is None else theta0, dtype=float)
     emax = prob.emax if emax is None else emax
     target = emax / 10.0 if final else emax
-    # a start that crashes the slider: raise hmin by 0.2 until clear (``fullmult``)
-    for _ in range(200):
-        if not prob.solver.crash(prob.solver.plane(*theta)):
+    tol = prob.akmax / 10.0 if final else prob.akmax
+    for _ in range(200):         # a crashed start: raise hmin by 0.2 until clear (``fullmult``)
+        if not s.crash(s.plane(*theta)):
             break
         theta[0] += 0.2
-    p, fr, r, jac, ak = _evaluate(prob, theta, p0)
-    err = float(np.abs(r).sum() / prob.f0)
+    if p0 is None:
+        p0 = s.solve(theta, None, tol=tol).p
+    p = np.array(p0, dtype=float)
+    c = _Coupled(prob)
+    ak, rn, fr, g = c.state(p, theta)
+    err = float(np.abs(g).sum() / prob.f0)
+
+    def merit(ak_, err_):
+        return ak_ / prob.akmax + err_ / emax
+
     it = 0
-    while err >= target:
+    chord_ok = False       # the factors of an earlier Jacobian gave a good step
+    while not (err < target and ak < tol):
         if it >= max_iter:
             raise NumericalError(f"steady: attitude not converged in {max_iter} iterations "
-                                 f"(error {err:.3e})")
+                                 f"(balance error {err:.3e}, Reynolds residual {ak:.3e})")
         it += 1
+        # chord steps (factors of an earlier Jacobian) while they cut the merit fourfold
+        # or more; otherwise factorise the current Jacobian
+        chord = chord_ok and c.lu is not None
+        if not chord:
+            c.lu = s.factor()
+        a = c.solve_j(s.res.copy())
+        k_mat, bcols = c.stiffness(p, theta, g)
+        rhs = -g + c.g_p(p, theta, g, a)
         try:
-            step = -np.linalg.solve(jac, r)
+            dth = np.linalg.solve(k_mat, rhs)
         except np.linalg.LinAlgError:
             raise NumericalError("steady: singular air-bearing stiffness") from None
-        # keep the trial steps moderate (hm units / slopes)
-        scale = max(1.0, float(np.max(np.abs(step) / np.array([0.5 * max(theta[0], 0.2),
-                                                               5.0, 5.0]))))
-        step /= scale
-        lam = 1.0
+        dp = -a - bcols.T @ dth
+        # keep the steps moderate: |dhmin| <= hmin / 2, slopes <= 5 (hm/L units)
+        lim = max(1.0, abs(dth[0]) / (0.5 * max(theta[0], 0.2)), abs(dth[1]) / 5.0,
+                  abs(dth[2]) / 5.0)
+        lam = 1.0 / lim
+        m0 = merit(ak, err)
         accepted = False
-        for _ in range(9):
-            th = theta + lam * step
-            if not prob.solver.crash(prob.solver.plane(*th)):
-                try:
-                    p_t, fr_t, r_t, jac_t, ak_t = _evaluate(prob, th, p)
-                except NumericalError:
-                    p_t = None
-                if p_t is not None:
-                    err_t = float(np.abs(r_t).sum() / prob.f0)
-                    if err_t < err:
-                        accepted = True
-                        break
-                    # Broyden rank-one update from the failed trial (secant information)
-                    s_ = lam * step
-                    jac = jac + np.outer((r_t - r) - jac @ s_, s_) / float(s_ @ s_)
+        inner = p[1:-1, 1:-1]
+        d2 = dp.reshape(s.my, s.mx).T
+        neg = inner + lam * d2 < 0.2 * inner
+        if neg.any():
+            lam = min(lam, float(np.min(-0.8 * inner[neg] / d2[neg])))
+        for _ in range(11):
+            th_t = theta + lam * dth
+            if not s.crash(s.plane(*th_t)):
+                p_t = p.copy()
+                p_t[1:-1, 1:-1] = inner + lam * d2
+                ak_t, rn_t, fr_t, g_t = c.state(p_t, th_t, want_jac=False)
+                err_t = float(np.abs(g_t).sum() / prob.f0)
+                if np.isfinite(ak_t) and merit(ak_t, err_t) < m0:
+                    accepted = True
+                    break
             lam *= 0.5
         if not accepted:
-            raise NumericalError(f"steady: line search failed at error {err:.3e}")
-        theta, p, fr, r, jac, ak, err = th, p_t, fr_t, r_t, jac_t, ak_t, err_t
-        log.info("steady: iteration %d  hmin %.6g  hx0 %.6g  hy %.6g  error %.3e",
-                 it, theta[0], theta[1], theta[2], err)
+            if chord:
+                chord_ok = False
+                it -= 1
+                continue
+            raise NumericalError(f"steady: line search failed (balance error {err:.3e}, "
+                                 f"Reynolds residual {ak:.3e})")
+        chord_ok = merit(ak_t, err_t) < 0.25 * m0
+        theta, p = th_t, p_t
+        ak, rn, fr, g = c.state(p, theta)
+        err = float(np.abs(g).sum() / prob.f0)
+        log.info("steady: iteration %d  hmin %.6g  hx0 %.6g  hy %.6g  error %.3e  ak %.2e"
+                 "  step %.3g%s", it, theta[0], theta[1], theta[2], err, ak, lam,
+                 " (chord)" if chord else "")
+    jac = None
+    if final:
+        # exact stiffness at the answer: factors of the last iterate's Jacobian,
+        # refined against the Jacobian assembled at the answer
+        if c.lu is None:
+            c.lu = s.factor()
+        jac, _ = c.stiffness(p, theta, g, refine=3)
     return AttitudeSolution(theta, p, fr, jac, err, it, ak)
 
 

@@ -31,8 +31,8 @@ from dataclasses import dataclass
 
 import numpy as np
 import scipy.sparse as sp
-from numba import njit
-from scipy.sparse.linalg import splu
+from numba import njit, prange
+from scipy.sparse.linalg import LinearOperator, gmres, splu
 
 from ...errors import NumericalError
 from .air import flow_q_deriv
@@ -140,14 +140,37 @@ def _face(pa, pb, ha_plane, hb_plane, hmax, hmin, hmean, c, ua, ub, cross, delta
     return phi, dphi_a, dphi_b, dphi_s, g, f
 
 
-@njit(cache=True, error_model="numpy")
-def assemble(x, y, yl, p, hn, xmax, xmin, xmean, xc, ymax, ymin, ymean, yc, bx, by,
-             f2p, idisc, flow, slots, data, res, dres, want_jac):
-    """Residual ``res`` (interior rows), Jacobian values ``data`` and dR/dtheta ``dres``.
+@njit(cache=True, parallel=True, error_model="numpy")
+def _all_faces(x, y, p, hn, xmax, xmin, xmean, xc, ymax, ymin, ymean, yc, bx, by, f2p,
+               idisc, flow, fx, fy):
+    """Face fluxes and derivatives, in parallel: ``fx[k, i, j]`` for the x-face between
+    (i-1, j) and (i, j), ``fy[k, i, j]`` for the y-face between (i, j-1) and (i, j);
+    k = phi, dphi/dPa, dphi/dPb, dphi/ds, g, F."""
+    nx = x.size
+    ny = y.size
+    for j in prange(1, ny - 1):
+        cross = (y[j + 1] - y[j - 1]) / 2.0
+        for i in range(1, nx):
+            r = _face(p[i - 1, j], p[i, j], hn[i - 1, j], hn[i, j], xmax[i, j], xmin[i, j],
+                      xmean[i, j], xc[i, j], bx[i - 1, j], bx[i, j], cross, x[i] - x[i - 1],
+                      f2p, idisc, flow)
+            for k in range(6):
+                fx[k, i, j] = r[k]
+    for i in prange(1, nx - 1):
+        cross = (x[i + 1] - x[i - 1]) / 2.0
+        for j in range(1, ny):
+            r = _face(p[i, j - 1], p[i, j], hn[i, j - 1], hn[i, j], ymax[i, j], ymin[i, j],
+                      ymean[i, j], yc[i, j], by[i, j - 1], by[i, j], cross, y[j] - y[j - 1],
+                      f2p, idisc, flow)
+            for k in range(6):
+                fy[k, i, j] = r[k]
 
-    ``hn`` the plane heights at the nodes, theta = (hmin, hx0, hy) with
-    hn = hmin + hx0 (x - 1) - hy (y - yl/2).  Returns CML Air's convergence measure
-    ak = mean over interior nodes of |r| / (a_P P).
+
+@njit(cache=True, error_model="numpy")
+def _scatter(x, y, yl, p, fx, fy, slots, data, res, dres, want_jac):
+    """Residuals (sum of outgoing face fluxes), Jacobian and dR/dtheta from the faces.
+
+    Returns (ak, |R|_2): CML Air's mean nodal relative residual and the Euclidean norm.
     """
     nx = x.size
     ny = y.size
@@ -158,15 +181,15 @@ def assemble(x, y, yl, p, hn, xmax, xmin, xmean, xc, ymax, ymin, ymean, yc, bx, 
         dres[:, :] = 0.0
     ap = np.zeros(res.size)
     dfl = np.zeros(res.size)
-    # x faces: between (i-1, j) and (i, j), interior rows j
     for j in range(1, ny - 1):
-        cross = (y[j + 1] - y[j - 1]) / 2.0
         yc_ = -(y[j] - yl / 2.0)
         for i in range(1, nx):
-            phi, da, db, ds, g, f = _face(p[i - 1, j], p[i, j], hn[i - 1, j], hn[i, j],
-                                          xmax[i, j], xmin[i, j], xmean[i, j], xc[i, j],
-                                          bx[i - 1, j], bx[i, j], cross, x[i] - x[i - 1],
-                                          f2p, idisc, flow)
+            phi = fx[0, i, j]
+            da = fx[1, i, j]
+            db = fx[2, i, j]
+            ds = fx[3, i, j]
+            g = fx[4, i, j]
+            f = fx[5, i, j]
             th1 = (x[i - 1] + x[i]) / 2.0 - 1.0
             ra = (i - 2) + (j - 1) * mx if i - 1 >= 1 else -1
             rb = (i - 1) + (j - 1) * mx if i <= nx - 2 else -1
@@ -192,15 +215,15 @@ def assemble(x, y, yl, p, hn, xmax, xmin, xmean, xc, ymax, ymin, ymean, yc, bx, 
                     dres[0, rb] -= ds
                     dres[1, rb] -= ds * th1
                     dres[2, rb] -= ds * yc_
-    # y faces: between (i, j-1) and (i, j), interior columns i
     for i in range(1, nx - 1):
-        cross = (x[i + 1] - x[i - 1]) / 2.0
         th1 = x[i] - 1.0
         for j in range(1, ny):
-            phi, da, db, ds, g, f = _face(p[i, j - 1], p[i, j], hn[i, j - 1], hn[i, j],
-                                          ymax[i, j], ymin[i, j], ymean[i, j], yc[i, j],
-                                          by[i, j - 1], by[i, j], cross, y[j] - y[j - 1],
-                                          f2p, idisc, flow)
+            phi = fy[0, i, j]
+            da = fy[1, i, j]
+            db = fy[2, i, j]
+            ds = fy[3, i, j]
+            g = fy[4, i, j]
+            f = fy[5, i, j]
             yc_ = -((y[j - 1] + y[j]) / 2.0 - yl / 2.0)
             ra = (i - 1) + (j - 2) * mx if j - 1 >= 1 else -1
             rb = (i - 1) + (j - 1) * mx if j <= ny - 2 else -1
@@ -227,12 +250,31 @@ def assemble(x, y, yl, p, hn, xmax, xmin, xmean, xc, ymax, ymin, ymean, yc, bx, 
                     dres[1, rb] -= ds * th1
                     dres[2, rb] -= ds * yc_
     ak = 0.0
+    rn = 0.0
     for j in range(1, ny - 1):
         for i in range(1, nx - 1):
             r = (i - 1) + (j - 1) * mx
             a_p = ap[r] + (dfl[r] if dfl[r] > 0.0 else 0.0)
             ak += abs(res[r]) / (a_p * p[i, j])
-    return ak / res.size
+            rn += res[r] * res[r]
+    return ak / res.size, np.sqrt(rn)
+
+
+def assemble(x, y, yl, p, hn, xmax, xmin, xmean, xc, ymax, ymin, ymean, yc, bx, by,
+             f2p, idisc, flow, slots, data, res, dres, want_jac, work=None):
+    """Residual ``res`` (interior rows), Jacobian values ``data`` and dR/dtheta ``dres``.
+
+    ``hn`` the plane heights at the nodes, theta = (hmin, hx0, hy) with
+    hn = hmin + hx0 (x - 1) - hy (y - yl/2).  Returns (ak, |R|_2), ak being CML Air's
+    convergence measure: the mean over interior nodes of |r| / (a_P P).
+    ``work``: two (6, nx, ny) arrays for the face quantities (allocated if None).
+    """
+    if work is None:
+        work = (np.zeros((6, x.size, y.size)), np.zeros((6, x.size, y.size)))
+    fx, fy = work
+    _all_faces(x, y, p, hn, xmax, xmin, xmean, xc, ymax, ymin, ymean, yc, bx, by, f2p,
+               idisc, flow, fx, fy)
+    return _scatter(x, y, yl, p, fx, fy, slots, data, res, dres, want_jac)
 
 
 @dataclass
@@ -273,6 +315,7 @@ class CMLReynolds:
         self.dres = np.zeros((3, n))
         self.factorizations = 0
         self.lu = None
+        self.work = (np.zeros((6, nx, ny)), np.zeros((6, nx, ny)))
 
     def plane(self, hmin, hx0, hy):
         """hnew = hmin + hx0 (x - 1) - hy (y - yl/2) at the nodes (``gethx``)."""
@@ -287,11 +330,12 @@ class CMLReynolds:
                     or (f.ymin[1:-1, 1:] + sy < H_MIN_CLAMP).any())
 
     def _assemble(self, p, hn, want_jac=True):
+        """Assemble at ``p``; returns (ak, |R|_2)."""
         f = self.faces
         return assemble(self.x, self.y, self.yl, p, hn, f.xmax, f.xmin, f.xmean, f.xc,
                         f.ymax, f.ymin, f.ymean, f.yc, self.bx, self.by, self.f2p,
                         self.idisc, self.flow, self.slots, self.data, self.res, self.dres,
-                        want_jac)
+                        want_jac, self.work)
 
     def _matrix(self):
         n = self.mx * self.my
@@ -299,19 +343,40 @@ class CMLReynolds:
 
     def factor(self):
         """SuperLU factors of the Jacobian last assembled."""
+        self.factorizations += 1
         return splu(self._matrix(), permc_spec="MMD_AT_PLUS_A")
+
+    def _krylov(self, rhs, lu, rtol):
+        """Solve J d = rhs with the current J by GMRES preconditioned with the factors
+        ``lu`` of an earlier Jacobian; None unless the true relative residual reaches
+        ``rtol`` within 3 restarts of 20 iterations."""
+        a = self._matrix()
+        m = LinearOperator(a.shape, matvec=lu.solve, dtype=float)
+        bn = float(np.sqrt(rhs @ rhs))
+        if bn == 0.0:
+            return np.zeros_like(rhs)
+        d = lu.solve(rhs)
+        for _ in range(3):
+            r = rhs - a @ d
+            if float(np.sqrt(r @ r)) <= rtol * bn:
+                return d
+            dd, _info = gmres(a, r, M=m, rtol=0.1 * rtol * bn / float(np.sqrt(r @ r)),
+                              atol=0.0, restart=20, maxiter=1)
+            d = d + dd
+        r = rhs - a @ d
+        return d if float(np.sqrt(r @ r)) <= rtol * bn else None
 
     def solve(self, attitude, p_guess=None, *, tol=1.0e-10, max_iter=50,
               sensitivities=False, lu=None, exact=True) -> ReynoldsSolution:
         """Steady P at ``attitude`` = (hmin, hx0, hy) (hm units / normalised slopes).
 
-        Newton-chord iteration: the factors ``lu`` (of an earlier Jacobian, e.g. of
-        the previous attitude) are reused while they reduce the residual at least
-        tenfold per step, else the current Jacobian is factorised; a backtracking line
-        search on the Euclidean residual keeps P positive.  Converged when CML Air's
-        measure ak < ``tol``.  With ``sensitivities`` dP/dtheta = -J^-1 dR/dtheta are
-        returned too: with the converged Jacobian if ``exact``, else with the last
-        factors (an approximation good enough to steer the attitude search).
+        Inexact Newton: each step solves J d = -R by GMRES preconditioned with the
+        factors ``lu`` of an earlier Jacobian (of an earlier iterate or attitude on the
+        same grid); the current Jacobian is factorised only when GMRES stalls or the
+        step fails the line search.  A backtracking line search on |R|_2 keeps P
+        positive.  Converged when CML Air's measure ak < ``tol``.  With
+        ``sensitivities`` dP/dtheta = -J^-1 dR/dtheta with the converged Jacobian are
+        returned too (relative accuracy 1e-10 if ``exact``, else 1e-5).
         """
         nx, ny, mx, my = self.x.size, self.y.size, self.mx, self.my
         hn = self.plane(*attitude)
@@ -319,11 +384,9 @@ class CMLReynolds:
         p[0, :] = p[-1, :] = 1.0
         p[:, 0] = p[:, -1] = 1.0
         trial = p.copy()
-        ak = self._assemble(p, hn)
-        rn = float(np.linalg.norm(self.res))
+        ak, rn = self._assemble(p, hn)
         it = 0
         fresh = False          # lu factors the Jacobian at the current p
-        stale = lu is not None
         while True:
             if not np.isfinite(ak):
                 raise NumericalError("steady Reynolds: non-finite residual")
@@ -335,44 +398,53 @@ class CMLReynolds:
                 raise NumericalError(f"steady Reynolds: no convergence in {max_iter} Newton "
                                      f"iterations (residual {ak:.3e})")
             it += 1
-            if lu is None or not stale:
-                lu = self.factor()
-                self.factorizations += 1
-            chord = stale
-            d2 = -lu.solve(self.res).reshape(my, mx).T
+            d = None
+            if lu is not None and not fresh:
+                d = self._krylov(-self.res, lu, 1.0e-4)
+            if d is None:
+                if not fresh:
+                    lu = self.factor()
+                    fresh = True
+                d = lu.solve(-self.res)
+            d2 = d.reshape(my, mx).T
             inner = p[1:-1, 1:-1]
             lam = 1.0
             neg = inner + d2 < 0.2 * inner
             if neg.any():
                 lam = min(1.0, float(np.min(-0.8 * inner[neg] / d2[neg])))
             ok = False
-            for _ in range(1 if chord else 30):
+            for _ in range(30):
                 trial[1:-1, 1:-1] = inner + lam * d2
-                self._assemble(trial, hn, want_jac=False)
-                rn_t = float(np.linalg.norm(self.res))
-                if np.isfinite(rn_t) and rn_t < rn * (0.1 if chord else 1.0 - 1e-4 * lam):
+                _, rn_t = self._assemble(trial, hn, want_jac=False)
+                if np.isfinite(rn_t) and rn_t < rn * (1.0 - 1e-4 * lam):
                     ok = True
                     break
                 lam *= 0.5
-            if chord and not ok:
-                # stale factors not good enough: factorise the current Jacobian
-                stale = False
-                it -= 1
+            if not ok:
                 self._assemble(p, hn)
+                if fresh:
+                    raise NumericalError("steady Reynolds: the Newton step does not reduce "
+                                         f"the residual ({ak:.3e})")
+                lu = self.factor()      # retry this iteration with exact factors
+                fresh = True
+                it -= 1
                 continue
             p, trial = trial, p
-            ak = self._assemble(p, hn)
-            rn = float(np.linalg.norm(self.res))
-            # keep the factors for chord steps while the iteration converges fast
-            stale = True
-            fresh = float(np.max(np.abs(lam * d2))) < 1.0e-7 and not chord
+            ak, rn = self._assemble(p, hn)
+            fresh = False
         dp = None
         if sensitivities:
-            if exact and not fresh:
-                lu = self.factor()
-                self.factorizations += 1
             dp = np.zeros((3, nx, ny))
             for k in range(3):
-                dp[k, 1:-1, 1:-1] = -lu.solve(self.dres[k]).reshape(my, mx).T
+                rhs = -self.dres[k]
+                v = None
+                if lu is not None and not fresh:
+                    v = self._krylov(rhs, lu, 1.0e-10 if exact else 1.0e-5)
+                if v is None:
+                    if not fresh:
+                        lu = self.factor()
+                        fresh = True
+                    v = lu.solve(rhs)
+                dp[k, 1:-1, 1:-1] = v.reshape(my, mx).T
         self.lu = lu
         return ReynoldsSolution(p, ak, it, dp)
