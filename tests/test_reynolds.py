@@ -206,7 +206,7 @@ def test_newton_jacobian_matches_finite_differences(idisc, iqpo):
     flow = FlowModel.from_mean_free_path(iqpo, MFP).params()
     ns = NewtonSolver(nx, ny)
     common = (x, y, None, clr.hyd, clr.hyu, clr.eta, clr.hxl, clr.hxr, clr.zta, bx, by, idisc,
-              True, flow, True, 50.0, clr.h, clr.h * 1.01, p.copy(), ns.slots)
+              True, flow, True, (50.0, 1.0, 1.0), clr.h, clr.h * 1.01, p.copy(), ns.slots)
 
     def resid(pp):
         r = np.zeros(ns.res.size)

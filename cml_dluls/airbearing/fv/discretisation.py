@@ -89,7 +89,7 @@ def face_coef(pf, hmin, hmax, phi, lam_sum, delta, upstream_low, idisc, exp_limi
 
 @njit(cache=True, error_model="numpy")
 def node_faces(i, j, x, y, p, hyd, hyu, eta, hxl, hxr, zta, bx, by, idisc, exp_limit, flow):
-    """Coefficients a_W, a_E, a_S, a_N and ΔF = Δy(F̄e − F̄w) + Δx(F̄n − F̄s) of node (i, j)."""
+    """a_W, a_E, a_S, a_N, the face fluxes ΔyF̄w, ΔyF̄e, ΔxF̄s, ΔxF̄n, and Δx, Δy of node (i, j)."""
     dyp = y[j + 1] - y[j]
     dym = y[j] - y[j - 1]
     ymyp = (y[j + 1] - y[j - 1]) / 2.0
@@ -105,12 +105,8 @@ def node_faces(i, j, x, y, p, hyd, hyu, eta, hxl, hxr, zta, bx, by, idisc, exp_l
                        by[i, j - 1] + by[i, j], dym, True, idisc, exp_limit, flow)
     cn, fn = face_coef((p[i, j + 1] + pc) / 2.0, hxl[i, j + 1], hxr[i, j + 1], zta[i, j + 1],
                        by[i, j + 1] + by[i, j], dyp, False, idisc, exp_limit, flow)
-    aw = ymyp * cw
-    ae = ymyp * ce
-    as_ = xmxp * cs
-    an = xmxp * cn
-    dflux = -ymyp * fw + ymyp * fe - xmxp * fs + xmxp * fn
-    return aw, ae, as_, an, dflux, xmxp * ymyp
+    return ymyp * cw, ymyp * ce, xmxp * cs, xmxp * cn, ymyp * fw, ymyp * fe, xmxp * fs, \
+        xmxp * fn, xmxp, ymyp
 
 
 @njit(cache=True, error_model="numpy")
@@ -120,22 +116,24 @@ def coefficients(x, y, p, hyd, hyu, eta, hxl, hxr, zta, bx, by, idisc, exp_limit
     """Fill the interior coefficient arrays (positive Patankar form) in place.
 
     ``flow`` is :meth:`FlowModel.params`; ``transient`` switches the squeeze term on with
-    ``sq = σ/(Δt ω0)`` (a_P += ΔxΔy·sq·H_new, b = ΔxΔy·sq·H_old·P_old); otherwise b = 0.
+    ``sq = (σ, Δt, ω0)``: c = ΔxΔy·σ/Δt/ω0 (in that order of operations), a_P += c·H_new,
+    b = c·H_old·P_old; otherwise b = 0.  a_P is summed in the legacy order
+    a_W + a_E + a_S + a_N − ΔyF̄w + ΔyF̄e − ΔxF̄s + ΔxF̄n.
     """
     nx = x.size
     ny = y.size
     for j in range(1, ny - 1):
         for i in range(1, nx - 1):
-            cw, ce, cs, cn, dflux, area = node_faces(i, j, x, y, p, hyd, hyu, eta, hxl, hxr,
-                                                     zta, bx, by, idisc, exp_limit, flow)
+            cw, ce, cs, cn, fw, fe, fs, fn, xmxp, ymyp = node_faces(
+                i, j, x, y, p, hyd, hyu, eta, hxl, hxr, zta, bx, by, idisc, exp_limit, flow)
             k, l = i - 1, j - 1
             aw[k, l] = cw
             ae[k, l] = ce
             as_[k, l] = cs
             an[k, l] = cn
-            apv = cw + ce + cs + cn + dflux
+            apv = cw + ce + cs + cn - fw + fe - fs + fn
             if transient:
-                amult = area * sq
+                amult = xmxp * ymyp * sq[0] / sq[1] / sq[2]
                 b[k, l] = amult * h_old[i, j] * p_old[i, j]
                 apv = apv + amult * h_new[i, j]
             else:
@@ -156,8 +154,18 @@ def residual_norm(aw, ae, as_, an, ap, b, u):
         for k in range(mx):
             i = k + 1
             j = l + 1
-            r = (ap[k, l] * u[i, j] - aw[k, l] * u[i - 1, j] - ae[k, l] * u[i + 1, j]
-                 - as_[k, l] * u[i, j - 1] - an[k, l] * u[i, j + 1] - b[k, l])
+            # legacy association: (a·P_W + b·P + c·P_E) − d with the boundary links moved
+            # into d (a = −a_W, c = −a_E, d = b + a_S P_S + a_N P_N [+ boundary terms])
+            d = b[k, l] + as_[k, l] * u[i, j - 1] + an[k, l] * u[i, j + 1]
+            lo = -aw[k, l]
+            hi = -ae[k, l]
+            if k == 0:
+                d = d + aw[k, l] * u[i - 1, j]
+                lo = 0.0
+            elif k == mx - 1:
+                d = d + ae[k, l] * u[i + 1, j]
+                hi = 0.0
+            r = lo * u[i - 1, j] + ap[k, l] * u[i, j] + hi * u[i + 1, j] - d
             akd += abs(r)
             akn += abs(ap[k, l] * u[i, j])
     return akd / akn

@@ -146,7 +146,7 @@ class ReynoldsSolver:
         bx = np.ascontiguousarray(bx, dtype=float)
         by = np.ascontiguousarray(by, dtype=float)
         common = (self.x, self.y, p, clr.hyd, clr.hyu, clr.eta, clr.hxl, clr.hxr, clr.zta,
-                  bx, by, s.scheme, s.exp_limit, flow, transient, float(sq), clr.h, h_old,
+                  bx, by, s.scheme, s.exp_limit, flow, transient, sq, clr.h, h_old,
                   p_old)
         if solver == "legacy":
             ak, nre, inner = reyneq_legacy(*common, float(s.akmax), self._ws.legacy_levels(),
@@ -163,7 +163,7 @@ class ReynoldsSolver:
         """
         if p_guess is None:
             p_guess = np.ones((self.x.size, self.y.size))
-        return self._run(clr, bx, by, p_guess, False, 0.0, None, None, solver)
+        return self._run(clr, bx, by, p_guess, False, (0.0, 1.0, 1.0), None, None, solver)
 
     def transient(self, clr: Clearance, bx, by, h_old, p_old, dt: float, sigma: float,
                   omega0: float, p_guess=None, solver=None) -> ReynoldsResult:
@@ -175,7 +175,7 @@ class ReynoldsSolver:
         """
         if p_guess is None:
             p_guess = p_old
-        sq = sigma / dt / omega0
+        sq = (float(sigma), float(dt), float(omega0))
         return self._run(clr, bx, by, p_guess, True, sq, h_old, p_old, solver)
 
     def residual(self, clr: Clearance, bx, by, p, h_old=None, p_old=None, dt=None,
@@ -183,14 +183,14 @@ class ReynoldsSolver:
         """Legacy residual norm of ``p`` (coefficients evaluated at ``p``)."""
         s = self.settings
         transient = dt is not None
-        sq = sigma / dt / omega0 if transient else 0.0
+        sq = (float(sigma), float(dt), float(omega0)) if transient else (0.0, 1.0, 1.0)
         p = np.ascontiguousarray(p, dtype=float)
         h_old = clr.h if h_old is None else np.ascontiguousarray(h_old, dtype=float)
         p_old = p if p_old is None else np.ascontiguousarray(p_old, dtype=float)
         c = self._ws.coeffs
         coefficients(self.x, self.y, p, clr.hyd, clr.hyu, clr.eta, clr.hxl, clr.hxr, clr.zta,
                      np.ascontiguousarray(bx, float), np.ascontiguousarray(by, float),
-                     s.scheme, s.exp_limit, s.flow.params(), transient, float(sq), clr.h,
+                     s.scheme, s.exp_limit, s.flow.params(), transient, sq, clr.h,
                      h_old, p_old, *c.arrays())
         return float(residual_norm(*c.arrays(), p))
 
@@ -199,14 +199,14 @@ class ReynoldsSolver:
         """Fresh coefficient arrays at ``p`` (for checks and post-processing)."""
         s = self.settings
         transient = dt is not None
-        sq = sigma / dt / omega0 if transient else 0.0
+        sq = (float(sigma), float(dt), float(omega0)) if transient else (0.0, 1.0, 1.0)
         p = np.ascontiguousarray(p, dtype=float)
         h_old = clr.h if h_old is None else np.ascontiguousarray(h_old, dtype=float)
         p_old = p if p_old is None else np.ascontiguousarray(p_old, dtype=float)
         c = Coefficients(self.x.size, self.y.size)
         coefficients(self.x, self.y, p, clr.hyd, clr.hyu, clr.eta, clr.hxl, clr.hxr, clr.zta,
                      np.ascontiguousarray(bx, float), np.ascontiguousarray(by, float),
-                     s.scheme, s.exp_limit, s.flow.params(), transient, float(sq), clr.h,
+                     s.scheme, s.exp_limit, s.flow.params(), transient, sq, clr.h,
                      h_old, p_old, *c.arrays())
         return c
 

@@ -47,11 +47,14 @@ def tridag(a, b, c, d, n):
 
 
 @njit(cache=True, error_model="numpy")
-def adi_sweep(aw, ae, as_, an, ap, b, u, clip):
+def adi_sweep(aw, ae, as_, an, ap, b, u, clip, fine):
     """One ADI sweep on a level (x lines, x block correction, y lines, y block correction).
 
     ``u`` has shape ``(mx+2, my+2)`` with boundary values; with ``clip`` every value < 0
-    is set to 0.05 after the final y block correction.
+    is set to 0.05 after the final y block correction.  ``fine`` selects the level-0
+    arithmetic (right-hand side b + neighbour terms, boundary links added) against the
+    coarse-level one (neighbour terms + b, zero boundary corrections), so that every
+    sum is formed in the legacy order.
     """
     mx, my = ap.shape
     n = max(mx, my)
@@ -67,10 +70,14 @@ def adi_sweep(aw, ae, as_, an, ap, b, u, clip):
             ta[k] = -aw[k, l]
             tb[k] = ap[k, l]
             tc[k] = -ae[k, l]
-            td[k] = b[k, l] + as_[k, l] * u[i, j - 1] + an[k, l] * u[i, j + 1]
-        td[0] += aw[0, l] * u[0, j]
+            if fine:
+                td[k] = b[k, l] + as_[k, l] * u[i, j - 1] + an[k, l] * u[i, j + 1]
+            else:
+                td[k] = as_[k, l] * u[i, j - 1] + an[k, l] * u[i, j + 1] + b[k, l]
+        if fine:
+            td[0] = td[0] + aw[0, l] * u[0, j]
+            td[mx - 1] = td[mx - 1] + ae[mx - 1, l] * u[mx + 1, j]
         ta[0] = 0.0
-        td[mx - 1] += ae[mx - 1, l] * u[mx + 1, j]
         tc[mx - 1] = 0.0
         tridag(ta, tb, tc, td, mx)
         for k in range(mx):
@@ -84,16 +91,15 @@ def adi_sweep(aw, ae, as_, an, ap, b, u, clip):
         sd = 0.0
         for l in range(my):
             j = l + 1
-            sa -= aw[k, l]
-            bb = ap[k, l]
+            sa = sa - aw[k, l]
+            sb = sb + ap[k, l]
             if l != 0:
-                bb -= as_[k, l]
+                sb = sb - as_[k, l]
             if l != my - 1:
-                bb -= an[k, l]
-            sb += bb
-            sc -= ae[k, l]
-            sd += (b[k, l] + aw[k, l] * u[i - 1, j] + ae[k, l] * u[i + 1, j]
-                   + as_[k, l] * u[i, j - 1] + an[k, l] * u[i, j + 1] - ap[k, l] * u[i, j])
+                sb = sb - an[k, l]
+            sc = sc - ae[k, l]
+            sd = (sd + b[k, l] + aw[k, l] * u[i - 1, j] + ae[k, l] * u[i + 1, j]
+                  + as_[k, l] * u[i, j - 1] + an[k, l] * u[i, j + 1] - ap[k, l] * u[i, j])
         ta[k] = sa
         tb[k] = sb
         tc[k] = sc
@@ -112,10 +118,14 @@ def adi_sweep(aw, ae, as_, an, ap, b, u, clip):
             ta[l] = -as_[k, l]
             tb[l] = ap[k, l]
             tc[l] = -an[k, l]
-            td[l] = b[k, l] + aw[k, l] * u[i - 1, j] + ae[k, l] * u[i + 1, j]
-        td[0] += as_[k, 0] * u[i, 0]
+            if fine:
+                td[l] = b[k, l] + aw[k, l] * u[i - 1, j] + ae[k, l] * u[i + 1, j]
+            else:
+                td[l] = aw[k, l] * u[i - 1, j] + ae[k, l] * u[i + 1, j] + b[k, l]
+        if fine:
+            td[0] = td[0] + as_[k, 0] * u[i, 0]
+            td[my - 1] = td[my - 1] + an[k, my - 1] * u[i, my + 1]
         ta[0] = 0.0
-        td[my - 1] += an[k, my - 1] * u[i, my + 1]
         tc[my - 1] = 0.0
         tridag(ta, tb, tc, td, my)
         for l in range(my):
@@ -129,16 +139,15 @@ def adi_sweep(aw, ae, as_, an, ap, b, u, clip):
         sd = 0.0
         for k in range(mx):
             i = k + 1
-            sa -= as_[k, l]
-            bb = ap[k, l]
+            sa = sa - as_[k, l]
+            sb = sb + ap[k, l]
             if k != 0:
-                bb -= aw[k, l]
+                sb = sb - aw[k, l]
             if k != mx - 1:
-                bb -= ae[k, l]
-            sb += bb
-            sc -= an[k, l]
-            sd += (b[k, l] + aw[k, l] * u[i - 1, j] + ae[k, l] * u[i + 1, j]
-                   + as_[k, l] * u[i, j - 1] + an[k, l] * u[i, j + 1] - ap[k, l] * u[i, j])
+                sb = sb - ae[k, l]
+            sc = sc - an[k, l]
+            sd = (sd + b[k, l] + aw[k, l] * u[i - 1, j] + ae[k, l] * u[i + 1, j]
+                  + as_[k, l] * u[i, j - 1] + an[k, l] * u[i, j + 1] - ap[k, l] * u[i, j])
         ta[l] = sa
         tb[l] = sb
         tc[l] = sc
@@ -159,7 +168,9 @@ def restrict(aw, ae, as_, an, ap, b, u, caw, cae, cas, can, cap, cb):
     """Additive-correction coarse operator on 2x2 aggregates and the restricted residual.
 
     Coarse unknown (kc, lc) aggregates the fine interior unknowns 2kc, 2kc+1 in each
-    direction; the coarse RHS is the sum of the 4 fine residuals at the current ``u``.
+    direction; the coarse RHS is the sum of the 4 fine residuals at the current ``u``,
+    summed term by term in the legacy order (4 b, 4 a_P·u, then W, E, S, N links of the
+    two fine nodes of the left column, then of the right column).
     """
     mcx, mcy = cap.shape
     for lc in range(mcy):
@@ -175,14 +186,15 @@ def restrict(aw, ae, as_, an, ap, b, u, caw, cae, cas, can, cap, cb):
             cae[kc, lc] = ae[k2, l1] + ae[k2, l2]
             cas[kc, lc] = as_[k1, l1] + as_[k2, l1]
             can[kc, lc] = an[k1, l2] + an[k2, l2]
-            r = 0.0
+            r = b[k1, l1] + b[k2, l1] + b[k1, l2] + b[k2, l2]
+            r = (r - ap[k1, l1] * u[k1 + 1, l1 + 1] - ap[k2, l1] * u[k2 + 1, l1 + 1]
+                 - ap[k1, l2] * u[k1 + 1, l2 + 1] - ap[k2, l2] * u[k2 + 1, l2 + 1])
             for k in (k1, k2):
-                for l in (l1, l2):
-                    i = k + 1
-                    j = l + 1
-                    r += (b[k, l] - ap[k, l] * u[i, j] + aw[k, l] * u[i - 1, j]
-                          + ae[k, l] * u[i + 1, j] + as_[k, l] * u[i, j - 1]
-                          + an[k, l] * u[i, j + 1])
+                i = k + 1
+                r = (r + aw[k, l1] * u[i - 1, l1 + 1] + aw[k, l2] * u[i - 1, l2 + 1]
+                     + ae[k, l1] * u[i + 1, l1 + 1] + ae[k, l2] * u[i + 1, l2 + 1]
+                     + as_[k, l1] * u[i, l1] + as_[k, l2] * u[i, l2]
+                     + an[k, l1] * u[i, l1 + 2] + an[k, l2] * u[i, l2 + 2])
             cb[kc, lc] = r
 
 
@@ -214,34 +226,34 @@ def v_cycle(aw, ae, as_, an, ap, b, p, levels):
     restrict(aw, ae, as_, an, ap, b, p, l1[0], l1[1], l1[2], l1[3], l1[4], l1[5])
     l1[6][:, :] = 0.0
     for _ in range(SWEEPS_DOWN):
-        adi_sweep(l1[0], l1[1], l1[2], l1[3], l1[4], l1[5], l1[6], False)
+        adi_sweep(l1[0], l1[1], l1[2], l1[3], l1[4], l1[5], l1[6], False, False)
     restrict(l1[0], l1[1], l1[2], l1[3], l1[4], l1[5], l1[6],
              l2[0], l2[1], l2[2], l2[3], l2[4], l2[5])
     l2[6][:, :] = 0.0
     for _ in range(SWEEPS_DOWN):
-        adi_sweep(l2[0], l2[1], l2[2], l2[3], l2[4], l2[5], l2[6], False)
+        adi_sweep(l2[0], l2[1], l2[2], l2[3], l2[4], l2[5], l2[6], False, False)
     restrict(l2[0], l2[1], l2[2], l2[3], l2[4], l2[5], l2[6],
              l3[0], l3[1], l3[2], l3[3], l3[4], l3[5])
     l3[6][:, :] = 0.0
     for _ in range(SWEEPS_DOWN):
-        adi_sweep(l3[0], l3[1], l3[2], l3[3], l3[4], l3[5], l3[6], False)
+        adi_sweep(l3[0], l3[1], l3[2], l3[3], l3[4], l3[5], l3[6], False, False)
     restrict(l3[0], l3[1], l3[2], l3[3], l3[4], l3[5], l3[6],
              l4[0], l4[1], l4[2], l4[3], l4[4], l4[5])
     l4[6][:, :] = 0.0
     for _ in range(SWEEPS_DOWN):
-        adi_sweep(l4[0], l4[1], l4[2], l4[3], l4[4], l4[5], l4[6], False)
+        adi_sweep(l4[0], l4[1], l4[2], l4[3], l4[4], l4[5], l4[6], False, False)
     # back up: 16 sweeps on level 3, 16 on level 2, 2 on level 1
     prolong_add(l4[6], l3[6])
     for _ in range(SWEEPS_UP[0]):
-        adi_sweep(l3[0], l3[1], l3[2], l3[3], l3[4], l3[5], l3[6], False)
+        adi_sweep(l3[0], l3[1], l3[2], l3[3], l3[4], l3[5], l3[6], False, False)
     prolong_add(l3[6], l2[6])
     for _ in range(SWEEPS_UP[1]):
-        adi_sweep(l2[0], l2[1], l2[2], l2[3], l2[4], l2[5], l2[6], False)
+        adi_sweep(l2[0], l2[1], l2[2], l2[3], l2[4], l2[5], l2[6], False, False)
     prolong_add(l2[6], l1[6])
     for _ in range(SWEEPS_UP[2]):
-        adi_sweep(l1[0], l1[1], l1[2], l1[3], l1[4], l1[5], l1[6], False)
+        adi_sweep(l1[0], l1[1], l1[2], l1[3], l1[4], l1[5], l1[6], False, False)
     prolong_add(l1[6], p)
-    adi_sweep(aw, ae, as_, an, ap, b, p, True)
+    adi_sweep(aw, ae, as_, an, ap, b, p, True, True)
 
 
 def make_levels(nx: int, ny: int):
@@ -281,7 +293,7 @@ def reyneq_legacy(x, y, p, hyd, hyu, eta, hxl, hxr, zta, bx, by, idisc, exp_limi
         while True:
             kint += 1
             total_inner += 1
-            adi_sweep(aw, ae, as_, an, ap, b, p, False)
+            adi_sweep(aw, ae, as_, an, ap, b, p, False, True)
             rak = residual_norm(aw, ae, as_, an, ap, b, p)
             ratio = rak / rakpre
             rakpre = rak

@@ -181,7 +181,7 @@ def assemble(x, y, p, hyd, hyu, eta, hxl, hxr, zta, bx, by, idisc, exp_limit, fl
             pc = p[i, j]
             bb = 0.0
             if transient:
-                amult = xmxp * ymyp * sq
+                amult = xmxp * ymyp * sq[0] / sq[1] / sq[2]
                 bb = amult * h_old[i, j] * p_old[i, j]
                 ap = ap + amult * h_new[i, j]
             r = (ap * pc - cw * p[i - 1, j] - ce * p[i + 1, j] - cs * p[i, j - 1]
@@ -217,12 +217,12 @@ def assemble_picard(x, y, p, hyd, hyu, eta, hxl, hxr, zta, bx, by, idisc, exp_li
     my = ny - 2
     for j in range(1, ny - 1):
         for i in range(1, nx - 1):
-            cw, ce, cs, cn, dflux, area = node_faces(i, j, x, y, p, hyd, hyu, eta, hxl, hxr,
-                                                     zta, bx, by, idisc, exp_limit, flow)
-            ap = cw + ce + cs + cn + dflux
+            cw, ce, cs, cn, fw, fe, fs, fn, xmxp, ymyp = node_faces(
+                i, j, x, y, p, hyd, hyu, eta, hxl, hxr, zta, bx, by, idisc, exp_limit, flow)
+            ap = cw + ce + cs + cn - fw + fe - fs + fn
             bb = 0.0
             if transient:
-                amult = area * sq
+                amult = xmxp * ymyp * sq[0] / sq[1] / sq[2]
                 bb = amult * h_old[i, j] * p_old[i, j]
                 ap = ap + amult * h_new[i, j]
             row = (i - 1) + (j - 1) * mx
