@@ -251,3 +251,54 @@ def test_functional_entry_points():
     np.testing.assert_array_equal(a.p, b.p)
     t = solve_transient(x, y, clr, bx, by, clr.h, a.p, 1e-6, 1e4, 1e3, st)
     assert np.abs(t.p - a.p).max() < 1e-6 * a.p.max()
+
+
+def test_legacy_stopping_rules():
+    """At least two coefficient evaluations per call, at most 101 (§6.6)."""
+    nx = ny = 18
+    x, y, clr = tapered_film(nx, ny, 0.8, hmin=0.7, hx0=-5.0)
+    bx = np.full((nx, ny), 800.0)
+    by = np.full((nx, ny), 30.0)
+    flow = FlowModel.from_mean_free_path(5, MFP)
+    s = ReynoldsSolver(x, y, ReynoldsSettings(flow, akmax=1e-9, solver="legacy", profile=LEGACY))
+    first = s.steady(clr, bx, by)
+    assert first.iterations >= 2 and first.residual < 1e-9
+    again = s.steady(clr, bx, by, first.p)          # already converged: still 2 evaluations
+    assert again.iterations == 2 and again.inner >= 1
+    capped = ReynoldsSolver(x, y, ReynoldsSettings(flow, akmax=0.0, solver="legacy",
+                                                   profile=LEGACY)).steady(clr, bx, by)
+    assert capped.iterations == 101
+
+
+def test_additive_correction_coarse_operator():
+    """The restricted operator is Rᵀ A P for piecewise-constant P on 2x2 aggregates and
+    the restricted right-hand side is the aggregated fine residual."""
+    from cml_dluls.airbearing.fv.solver_legacy import prolong_add, restrict
+
+    rng = np.random.default_rng(3)
+    mx, my = 8, 6
+    aw, ae, as_, an = (rng.random((mx, my)) for _ in range(4))
+    ap = aw + ae + as_ + an + rng.random((mx, my))
+    b = rng.standard_normal((mx, my))
+    u = rng.standard_normal((mx + 2, my + 2))
+    cs = [np.zeros((mx // 2, my // 2)) for _ in range(6)]
+    restrict(aw, ae, as_, an, ap, b, u, *cs)
+    caw, cae, cas, can, cap, cb = cs
+
+    def apply(aw, ae, as_, an, ap, v):          # (A v) at interior nodes, v with its border
+        return (ap * v[1:-1, 1:-1] - aw * v[:-2, 1:-1] - ae * v[2:, 1:-1]
+                - as_ * v[1:-1, :-2] - an * v[1:-1, 2:])
+
+    def aggregate(f):
+        return f[0::2, 0::2] + f[1::2, 0::2] + f[0::2, 1::2] + f[1::2, 1::2]
+
+    ec = np.zeros((mx // 2 + 2, my // 2 + 2))
+    ec[1:-1, 1:-1] = rng.standard_normal((mx // 2, my // 2))
+    ef = np.zeros((mx + 2, my + 2))
+    prolong_add(ec, ef)
+    np.testing.assert_allclose(apply(caw, cae, cas, can, cap, ec),
+                               aggregate(apply(aw, ae, as_, an, ap, ef)), rtol=1e-12, atol=1e-12)
+    # fine residual b − A u, the border values of u entering through the edge links
+    full = (b - ap * u[1:-1, 1:-1] + aw * u[:-2, 1:-1] + ae * u[2:, 1:-1]
+            + as_ * u[1:-1, :-2] + an * u[1:-1, 2:])
+    np.testing.assert_allclose(cb, aggregate(full), rtol=1e-12, atol=1e-12)
