@@ -43,6 +43,19 @@ def test_inverse_recovers_the_attitude(problem, method):
     assert r.stiffness[0, 0] < 0
 
 
+@pytest.mark.parametrize("method", [solve_attitude_newton, solve_attitude_coupled])
+def test_inverse_with_suspension_stiffness(problem, method):
+    b, true, _ = problem
+    f = b.solve(true).forces
+    kp = kr = 0.05
+    pitch, roll = -true.hx0 * HM / XL, true.hy * HM / XL
+    target = LoadTarget(force=f.f, xc=0.5, pitch_stiffness=kp, roll_stiffness=kr,
+                        psa=pitch + f.f * (f.xf - 0.5) * XL / kp,
+                        rsa=roll + f.f * f.yf * XL / kr)
+    r = method(b, target, Attitude(hmin=3.0, hx0=-7.5, hy=0.0), tol=1e-9)
+    assert np.allclose(r.theta, [true.hmin, true.hx0, true.hy], rtol=1e-6, atol=1e-6)
+
+
 def test_method_1_uses_broyden_between_exact_stiffness(problem):
     b, true, target = problem
     r = solve_attitude_newton(b, target, Attitude(hmin=2.6, hx0=-8.8, hy=0.35), tol=1e-9)

@@ -39,21 +39,47 @@ from .bearing_fe import FEBearing, FESolution
 @dataclass(frozen=True)
 class LoadTarget:
     """Load ``force`` (N) at (``xc``, ``yc``) (units of L; yc from the centre line) and
-    extra ``pitch_torque``/``roll_torque`` (N·m) about it."""
+    extra ``pitch_torque``/``roll_torque`` (N·m) about it.
+
+    Optional suspension angular stiffnesses (CML Air's ``usestiff``): the torques become
+    pitch_torque + kp·(psa − pitch) and roll_torque + kr·(rsa − roll) with
+    pitch = −hx0·h_m/L and roll = hy·h_m/L (the FV attitude, §3), so the balance depends
+    on θ explicitly (:meth:`explicit_jacobian`)."""
 
     force: float
     xc: float
     yc: float = 0.0
     pitch_torque: float = 0.0
     roll_torque: float = 0.0
+    pitch_stiffness: float = 0.0
+    roll_stiffness: float = 0.0
+    psa: float = 0.0
+    rsa: float = 0.0
 
-    def balance(self, bearing: FEBearing, lv: np.ndarray) -> np.ndarray:
+    def _torques(self, bearing: FEBearing, theta):
+        c = bearing.conditions
+        pitch = -theta[1] * c.hm / c.xl
+        roll = theta[2] * c.hm / c.xl
+        return (self.pitch_torque + self.pitch_stiffness * (self.psa - pitch),
+                self.roll_torque + self.roll_stiffness * (self.rsa - roll))
+
+    def balance(self, bearing: FEBearing, lv: np.ndarray, theta=(0.0, 0.0, 0.0)) -> np.ndarray:
         c = bearing.conditions
         s2 = c.p0 * c.xl * c.xl
         s3 = s2 * c.xl
+        tp, tr = self._torques(bearing, theta)
         return np.array([lv[0] - self.force / s2,
-                         lv[1] - self.xc * lv[0] - self.pitch_torque / s3,
-                         lv[2] - self.yc * lv[0] - self.roll_torque / s3])
+                         lv[1] - self.xc * lv[0] - tp / s3,
+                         lv[2] - self.yc * lv[0] - tr / s3])
+
+    def explicit_jacobian(self, bearing: FEBearing) -> np.ndarray:
+        """∂g/∂θ at fixed pressure (the suspension stiffness terms)."""
+        c = bearing.conditions
+        s3 = c.p0 * c.xl ** 3
+        k = np.zeros((3, 3))
+        k[1, 1] = -self.pitch_stiffness * c.hm / c.xl / s3
+        k[2, 2] = self.roll_stiffness * c.hm / c.xl / s3
+        return k
 
     def balance_matrix(self) -> np.ndarray:
         """d g / d L (constant)."""
@@ -86,41 +112,50 @@ def solve_attitude_newton(bearing: FEBearing, target: LoadTarget, start: Attitud
     th = _theta(start)
     sol = bearing.solve(start, p_guess)
     nsolve = 1
-    g = target.balance(bearing, bearing.load_vector(sol.p))
+    g = target.balance(bearing, bearing.load_vector(sol.p), th)
     err = target.error(bearing, g)
     B = target.balance_matrix()
-    K = B @ bearing.load_stiffness(sol)
+    E = target.explicit_jacobian(bearing)
+    K = B @ bearing.load_stiffness(sol) + E
+    exact = True
     it = 0
     while err > tol and it < max_iter:
         it += 1
-        step = -np.linalg.solve(K, g)
-        # trust limit: at most half the spacing, 5 h_m-units of slope per step
-        lim = np.array([0.5 * max(th[0], 0.2), 5.0, 5.0])
-        step /= max(1.0, float(np.max(np.abs(step) / lim)))
-        lam = 1.0
-        for _ in range(8):
-            tn = th + lam * step
-            att = Attitude(*tn)
-            clr = bearing.clearance(att)
-            if not clr.crash:
-                sn = bearing.solve(att, sol.p)
-                nsolve += 1
-                gn = target.balance(bearing, bearing.load_vector(sn.p))
-                en = target.error(bearing, gn)
-                if sn.stats.converged and en < err:
-                    break
-            lam *= 0.5
-        else:
-            raise NumericalError(f"FE inverse: line search failed at error {err:.3e}")
+        found = False
+        while not found:
+            step = -np.linalg.solve(K, g)
+            # trust limit: at most half the spacing, 5 h_m-units of slope per step
+            lim = np.array([0.5 * max(th[0], 0.2), 5.0, 5.0])
+            step /= max(1.0, float(np.max(np.abs(step) / lim)))
+            lam = 1.0
+            for _ in range(10):
+                tn = th + lam * step
+                att = Attitude(*tn)
+                if not bearing.clearance(att).crash:
+                    sn = bearing.solve(att, sol.p)
+                    nsolve += 1
+                    gn = target.balance(bearing, bearing.load_vector(sn.p), tn)
+                    en = target.error(bearing, gn)
+                    if sn.stats.converged and en < err:
+                        found = True
+                        break
+                lam *= 0.5
+            if not found:
+                if exact:
+                    raise NumericalError(f"FE inverse: line search failed at error {err:.3e}")
+                K = B @ bearing.load_stiffness(sol) + E        # stale Broyden matrix: re-form
+                exact = True
         s = tn - th
         if en < 0.5 * err:
             K = K + np.outer(gn - g - K @ s, s) / float(s @ s)     # Broyden
+            exact = False
         else:
-            K = B @ bearing.load_stiffness(sn)                     # exact: 3 extra solves
+            K = B @ bearing.load_stiffness(sn) + E                     # exact: 3 extra solves
+            exact = True
         th, sol, g, err = tn, sn, gn, en
     if err > tol:
         raise NumericalError(f"FE inverse: not converged in {max_iter} iterations ({err:.3e})")
-    return InverseResult(sol, th, err, it, nsolve, B @ bearing.load_stiffness(sol))
+    return InverseResult(sol, th, err, it, nsolve, B @ bearing.load_stiffness(sol) + E)
 
 
 def solve_attitude_coupled(bearing: FEBearing, target: LoadTarget, start: Attitude,
@@ -135,7 +170,8 @@ def solve_attitude_coupled(bearing: FEBearing, target: LoadTarget, start: Attitu
     sol = bearing.solve(start, p_guess)
     P = sol.p.copy()
     th = _theta(start)
-    g = target.balance(bearing, bearing.load_vector(P))
+    E = target.explicit_jacobian(bearing)
+    g = target.balance(bearing, bearing.load_vector(P), th)
     err = target.error(bearing, g)
     gscale = target.force / (bearing.conditions.p0 * bearing.conditions.xl ** 2)
 
@@ -159,7 +195,7 @@ def solve_attitude_coupled(bearing: FEBearing, target: LoadTarget, start: Attitu
         it += 1
         Rth = bearing.attitude_derivative_of_residual(P, Attitude(*th))[f]   # (nf, 3)
         A = sp.bmat([[J[f][:, f], sp.csr_matrix(Rth)],
-                     [sp.csr_matrix(LP), sp.csr_matrix((3, 3))]], format="csc")
+                     [sp.csr_matrix(LP), sp.csr_matrix(E)]], format="csc")
         d = -spla.splu(A, permc_spec="COLAMD").solve(np.concatenate([r, g]))
         dP, dth = d[:nf], d[nf:]
         lim = np.array([0.5 * max(th[0], 0.2), 5.0, 5.0])
@@ -171,7 +207,7 @@ def solve_attitude_coupled(bearing: FEBearing, target: LoadTarget, start: Attitu
             Pn[f] = np.maximum(P[f] + lam * dP, 1e-2)
             tn = th + lam * dth
             cn = bearing.clearance(Attitude(*tn))
-            gn = target.balance(bearing, bearing.load_vector(Pn))
+            gn = target.balance(bearing, bearing.load_vector(Pn), tn)
             if not cn.crash and merit(Pn, cn, gn) < m0:
                 break
             lam *= 0.5
@@ -189,4 +225,4 @@ def solve_attitude_coupled(bearing: FEBearing, target: LoadTarget, start: Attitu
     sol = FESolution(att, P, clr, bearing.forces(P, clr), st)
     if err > tol:
         raise NumericalError(f"FE inverse (coupled): not converged ({err:.3e})")
-    return InverseResult(sol, th, err, it, 1, B @ bearing.load_stiffness(sol))
+    return InverseResult(sol, th, err, it, 1, B @ bearing.load_stiffness(sol) + E)

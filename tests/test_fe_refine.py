@@ -1,0 +1,85 @@
+"""FE refinement criteria and the adaptive loop (issue 9 part e, section 4.4.4)."""
+import math
+
+import numpy as np
+import pytest
+
+from cml_dluls.airbearing.bearing import BearingConditions
+from cml_dluls.airbearing.fe import mesh as M
+from cml_dluls.airbearing.fe.bearing_fe import FEBearing
+from cml_dluls.airbearing.fe.inverse import LoadTarget
+from cml_dluls.airbearing.fe.refine import CRITERIA, adapt, indicator, mark
+from cml_dluls.airbearing.flow_factors import FlowModel
+from cml_dluls.airbearing.fv.clearance import Attitude
+
+XL = 8.5e-4
+YL = 7.0e-4 / 8.5e-4
+HM = 1.0e-8
+COND = BearingConditions(omega=2 * math.pi * 10000 / 60, ra=0.027, ske=-0.096, xg=0.5, yl=YL,
+                         xl=XL, amu=1.84e-5, p0=101325.0, hm=HM)
+FK = FlowModel.from_mean_free_path(5, 6.86e-8, HM)
+
+
+@pytest.fixture(scope="module")
+def solved():
+    b = FEBearing(M.rectangle_mesh(YL, 0.08), None, COND, FK)
+    return b, b.solve(Attitude(2.0, -9.0, 0.3))
+
+
+@pytest.mark.parametrize("criterion", CRITERIA)
+def test_indicators_finite_nonnegative_and_largest_at_trailing_edge(solved, criterion):
+    b, s = solved
+    eta = indicator(b, s, criterion)
+    assert eta.shape == (b.mesh.n_elements,) and np.all(np.isfinite(eta)) and np.all(eta >= 0)
+    if criterion not in ("clearance", "streamwise_clearance"):
+        # the pressure peak of a flat inclined slider sits at the trailing edge
+        top = b.mesh.centroids[np.argsort(eta)[-5:], 0]
+        assert np.all(top > 0.6)
+
+
+def test_geometric_indicators_vanish_for_a_parallel_film():
+    b = FEBearing(M.rectangle_mesh(YL, 0.1), None, COND, FK)
+    s = b.solve(Attitude(2.0, 0.0, 0.0))
+    assert np.abs(indicator(b, s, "clearance")).max() < 1e-12
+    assert np.abs(indicator(b, s, "streamwise_clearance")).max() < 1e-12
+
+
+def test_flux_jump_vanishes_for_a_continuous_flux():
+    # P = 1 everywhere with a flat film: q = ΛH is continuous, interior jumps are zero,
+    # (the outline edges have no neighbour and carry no jump)
+    b = FEBearing(M.rectangle_mesh(YL, 0.1), None, COND, FK)
+    s = b.solve(Attitude(2.0, 0.0, 0.0))
+    s.p[:] = 1.0
+    eta = indicator(b, s, "flux_jump")
+    interior = (b.mesh.neighbors >= 0).all(1)
+    qscale = np.abs(b.solver.lam_q).max() * 2.0
+    assert np.abs(eta).max() < 1e-12 * qscale
+    # a perturbed pressure makes the interior jumps non-zero
+    s.p[~b.mesh.boundary] += 0.1 * np.sin(7 * b.mesh.nodes[~b.mesh.boundary, 0])
+    assert indicator(b, s, "flux_jump")[interior].max() > 1e-6 * qscale
+
+
+def test_mark_fraction():
+    eta = np.arange(100.0)
+    mk = mark(eta, 0.2)
+    assert mk.sum() == 20 and mk[-20:].all()
+
+
+def test_adaptive_loop_refines_and_converges():
+    b0 = FEBearing(M.rectangle_mesh(YL, 0.03), None, COND, FK)
+    s = b0.solve(Attitude(2.0, -9.0, 0.0))
+    # suspension pitch/roll stiffness (CML Air's usestiff) keeps the inverse well posed:
+    # a flat slider's centre of pressure hardly moves with the attitude
+    f = s.forces
+    kp = kr = 0.05
+    pitch, roll = 9.0 * HM / XL, 0.0
+    target = LoadTarget(force=f.f, xc=0.5, yc=0.0, pitch_stiffness=kp, roll_stiffness=kr,
+                        psa=pitch + f.f * (f.xf - 0.5) * XL / kp,
+                        rsa=roll + f.f * f.yf * XL / kr)
+    run = adapt(lambda m: FEBearing(m, None, COND, FK), M.rectangle_mesh(YL, 0.03), target,
+                Attitude(2.0, -9.0, 0.0), "flux_jump", max_nodes=3000, fraction=0.3)
+    n = [st.n_nodes for st in run.steps]
+    assert len(n) >= 3 and all(a < b for a, b in zip(n, n[1:]))
+    th = np.array([st.theta for st in run.steps])
+    d = np.linalg.norm(np.diff(th, axis=0), axis=1)      # attitude change per refinement
+    assert np.all(d[1:] < d[:-1])
