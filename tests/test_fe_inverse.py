@@ -48,7 +48,7 @@ def test_inverse_with_suspension_stiffness(problem, method):
     b, true, _ = problem
     f = b.solve(true).forces
     kp = kr = 0.05
-    pitch, roll = -true.hx0 * HM / XL, true.hy * HM / XL
+    pitch, roll = -true.hx0 * HM / XL, -true.hy * HM / XL
     target = LoadTarget(force=f.f, xc=0.5, pitch_stiffness=kp, roll_stiffness=kr,
                         psa=pitch + f.f * (f.xf - 0.5) * XL / kp,
                         rsa=roll + f.f * f.yf * XL / kr)

@@ -43,8 +43,9 @@ class LoadTarget:
 
     Optional suspension angular stiffnesses (CML Air's ``usestiff``): the torques become
     pitch_torque + kp·(psa − pitch) and roll_torque + kr·(rsa − roll) with
-    pitch = −hx0·h_m/L and roll = hy·h_m/L (the FV attitude, §3), so the balance depends
-    on θ explicitly (:meth:`explicit_jacobian`)."""
+    pitch = −hx0·h_m/L and the IDEMA roll = −hy·h_m/L (:meth:`Attitude.from_physical`;
+    CML Air's ``UpdateSuspensionTorques`` signs), so the balance depends on θ explicitly
+    (:meth:`explicit_jacobian`); both springs restore (virtual work of the rigid slider)."""
 
     force: float
     xc: float
@@ -59,7 +60,7 @@ class LoadTarget:
     def _torques(self, bearing: FEBearing, theta):
         c = bearing.conditions
         pitch = -theta[1] * c.hm / c.xl
-        roll = theta[2] * c.hm / c.xl
+        roll = -theta[2] * c.hm / c.xl
         return (self.pitch_torque + self.pitch_stiffness * (self.psa - pitch),
                 self.roll_torque + self.roll_stiffness * (self.rsa - roll))
 
@@ -78,7 +79,7 @@ class LoadTarget:
         s3 = c.p0 * c.xl ** 3
         k = np.zeros((3, 3))
         k[1, 1] = -self.pitch_stiffness * c.hm / c.xl / s3
-        k[2, 2] = self.roll_stiffness * c.hm / c.xl / s3
+        k[2, 2] = -self.roll_stiffness * c.hm / c.xl / s3
         return k
 
     def balance_matrix(self) -> np.ndarray:
