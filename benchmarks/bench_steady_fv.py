@@ -17,6 +17,11 @@ What is measured (all in one run, same machine load):
    12.9 s quick4 time for the same case (target: under half, 6.45 s, on this 2-core
    machine).
 
+4. the ``steady`` command itself (``cml_dluls.steady``, issue 3: CML Air's problem from
+   the shipped run.dat, adapted 193 x 193 grid; and the uniform-193 variant), compared
+   with CML Air's 12.9 s and with the legacy-solver whole solve of item 3 measured in
+   the same run (``--steady-command-only`` runs item 4 alone).
+
 The 193-point CML grid is 16n+1; as the legacy does for old grids (§5.1 / §16 item 20,
 ``ioldgrid = 1``) a mid-point is inserted before the last node (194 = 16n+2) and the
 force integration skips it (``igp1``).  Air: CML Air's standard atmosphere at 25 C.
@@ -114,7 +119,12 @@ def attitude_search(ab, start, f0, tp, xc, iters=20, tol=1e-4):
 def main():
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--repeat", type=int, default=1)
+    ap.add_argument("--steady-command-only", action="store_true",
+                    help="only section 4 (cml_dluls.steady), without the in-run reference")
     args = ap.parse_args()
+    if args.steady_command_only:
+        bench_steady_command()
+        return
 
     p0, lam, mu = standard_air()
     flow = FlowModel.from_mean_free_path(5, lam, HM)
@@ -198,6 +208,38 @@ def main():
     print(f"ratio newton / legacy (whole steady solve): {whole['newton'] / whole['legacy']:.2f}"
           f" wall, {whole_c['newton'] / whole_c['legacy']:.2f} CPU")
     print(f"machine load average: {os.getloadavg()[0]:.1f} (2 cores; wall times scale with it)")
+    bench_steady_command(whole, whole_c)
+
+
+def bench_steady_command(whole=None, whole_c=None):
+    """Section 4 (issue 3): the real ``steady`` path, ``cml_dluls.steady`` on TFC3.
+
+    The shipped run.dat (CML Air's problem: standard air, its discretisation, its
+    193 x 193 grid adapted twice: three grids, face sampling on each) and the
+    ``uniform-193`` variant (one fixed grid).  The in-run reference is the
+    legacy-solver whole attitude solve of section 3 (same machine load).
+    """
+    import cml_dluls
+    cml_dluls.steady(CASE, nx=33, ny=33, uniform=True)          # JIT warm-up / cache load
+    runs = {}
+    for name, kwargs in (("shipped run.dat (193 adaptive)", {}),
+                         ("uniform 193 (iadpt = 0 variant)", {"uniform": True})):
+        t = time.perf_counter()
+        c = time.process_time()
+        st = cml_dluls.steady(CASE, **kwargs)
+        runs[name] = (time.perf_counter() - t, time.process_time() - c)
+        print(f"steady command [{name}] {runs[name][0]:7.3f} s wall {runs[name][1]:7.3f} s CPU: "
+              f"FH {st.fh_tec_m * 1e9:.4f} nm, pitch {st.pitch_rad * 1e6:.3f} urad, "
+              f"roll {st.roll_rad * 1e6:.3f} urad, {st.iterations} iterations")
+    w, cpu = runs["shipped run.dat (193 adaptive)"]
+    print(f"steady command vs CML Air quick4 {CMLAIR_SECONDS:.1f} s: {w / CMLAIR_SECONDS:.2f} wall, "
+          f"{cpu / CMLAIR_SECONDS:.2f} CPU (target < 0.5: "
+          f"{'PASS' if w < CMLAIR_SECONDS / 2 else 'FAIL'} wall, "
+          f"{'PASS' if cpu < CMLAIR_SECONDS / 2 else 'FAIL'} CPU)")
+    if whole:
+        print(f"ratio steady command / legacy-solver whole steady solve (same run): "
+              f"{w / whole['legacy']:.3f} wall, {cpu / whole_c['legacy']:.3f} CPU")
+    print(f"machine load average: {os.getloadavg()[0]:.1f}")
 
 
 if __name__ == "__main__":

@@ -389,13 +389,15 @@ def solve_attitude(prob: CMLAirProblem, theta0=None, p0=None, *, emax=None, fina
             if not s.crash(s.plane(*th_t)):
                 p_t = p.copy()
                 p_t[1:-1, 1:-1] = inner + lam * d2
-                ak_t, rn_t, fr_t, g_t = c.state(p_t, th_t, want_jac=False)
+                # assembled with the Jacobian: if accepted, nothing is re-assembled
+                ak_t, rn_t, fr_t, g_t = c.state(p_t, th_t)
                 err_t = float(np.abs(g_t).sum() / prob.f0)
                 if np.isfinite(ak_t) and merit(ak_t, err_t) < m0:
                     accepted = True
                     break
             lam *= 0.5
         if not accepted:
+            c.state(p, theta)          # the solver's arrays back at the current iterate
             if chord:
                 chord_ok = False
                 it -= 1
@@ -404,8 +406,8 @@ def solve_attitude(prob: CMLAirProblem, theta0=None, p0=None, *, emax=None, fina
                                  f"Reynolds residual {ak:.3e})")
         chord_ok = merit(ak_t, err_t) < 0.25 * m0
         theta, p = th_t, p_t
-        ak, rn, fr, g = c.state(p, theta)
-        err = float(np.abs(g).sum() / prob.f0)
+        ak, rn, fr, g = ak_t, rn_t, fr_t, g_t
+        err = err_t
         log.info("steady: iteration %d  hmin %.6g  hx0 %.6g  hy %.6g  error %.3e  ak %.2e"
                  "  step %.3g%s", it, theta[0], theta[1], theta[2], err, ak, lam,
                  " (chord)" if chord else "")
