@@ -367,7 +367,7 @@ class CMLReynolds:
         return d if float(np.sqrt(r @ r)) <= rtol * bn else None
 
     def solve(self, attitude, p_guess=None, *, tol=1.0e-10, max_iter=50,
-              sensitivities=False, lu=None, exact=True) -> ReynoldsSolution:
+              sensitivities=False, lu=None, exact=True, krylov=False) -> ReynoldsSolution:
         """Steady P at ``attitude`` = (hmin, hx0, hy) (hm units / normalised slopes).
 
         Inexact Newton: each step solves J d = -R by GMRES preconditioned with the
@@ -377,6 +377,9 @@ class CMLReynolds:
         positive.  Converged when CML Air's measure ak < ``tol``.  With
         ``sensitivities`` dP/dtheta = -J^-1 dR/dtheta with the converged Jacobian are
         returned too (relative accuracy 1e-10 if ``exact``, else 1e-5).
+        Without ``krylov`` every step factorises the current Jacobian (faster when
+        BLAS-heavy GMRES iterations cost more than a factorisation, as on a loaded
+        2-core machine); ``lu`` is then only used for the sensitivities.
         """
         nx, ny, mx, my = self.x.size, self.y.size, self.mx, self.my
         hn = self.plane(*attitude)
@@ -399,7 +402,7 @@ class CMLReynolds:
                                      f"iterations (residual {ak:.3e})")
             it += 1
             d = None
-            if lu is not None and not fresh:
+            if krylov and lu is not None and not fresh:
                 d = self._krylov(-self.res, lu, 1.0e-4)
             if d is None:
                 if not fresh:
