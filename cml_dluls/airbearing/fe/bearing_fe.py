@@ -53,6 +53,10 @@ class FESolution:
     clearance: FEClearance
     forces: ABSForces
     stats: NewtonStats
+    #: (sq, old_q) of the time step that produced it (None: steady)
+    step_terms: Optional[tuple] = None
+    #: the old-level residual of a trapezoidal step (None otherwise)
+    extra: Optional[np.ndarray] = None
 
 
 class FEBearing:
@@ -148,21 +152,84 @@ class FEBearing:
                                  minlength=self.mesh.n_nodes)
         return out
 
-    def attitude_derivative_of_residual(self, P, att: Attitude, eps: float = 1e-4) -> np.ndarray:
+    def attitude_derivative_of_residual(self, P, att: Attitude, eps: float = 1e-4,
+                                        sq: float = 0.0, old_q=None) -> np.ndarray:
         """(N, 3) ∂R/∂(hmin, hx0, hy) at fixed P (central differences of the residual in
-        the clearance: the residual is smooth in H)."""
+        the clearance: the residual is smooth in H); ``sq``/``old_q`` the time-step terms."""
         out = np.zeros((self.mesh.n_nodes, 3))
         base = np.array([att.hmin, att.hx0, att.hy])
         for k in range(3):
             d = np.zeros(3)
             d[k] = eps
-            rp, _ = self.solver.assemble(P, self.clearance(Attitude(*(base + d))), jac=False)
-            rm, _ = self.solver.assemble(P, self.clearance(Attitude(*(base - d))), jac=False)
+            rp, _ = self.solver.assemble(P, self.clearance(Attitude(*(base + d))), sq, old_q,
+                                         jac=False)
+            rm, _ = self.solver.assemble(P, self.clearance(Attitude(*(base - d))), sq, old_q,
+                                         jac=False)
             out[:, k] = (rp - rm) / (2 * eps)
         return out
 
     def load_stiffness(self, sol: FESolution) -> np.ndarray:
-        """3×3 d(load_vector)/d(hmin, hx0, hy) from three extra linear solves."""
-        dr = self.attitude_derivative_of_residual(sol.p, sol.attitude)
-        dp = self.solver.sensitivities(sol.p, sol.clearance, dr)
+        """3×3 d(load_vector)/d(hmin, hx0, hy) from three extra linear solves.
+
+        For a solution of :meth:`step` this is the *algorithmic* stiffness of the time
+        step (section 5.3.11): the derivative of the step's load with respect to the
+        attitude at the new level, the old level held fixed (the squeeze term included)."""
+        sq, old_q = (sol.step_terms if sol.step_terms is not None else (0.0, None))
+        dr = self.attitude_derivative_of_residual(sol.p, sol.attitude, sq=sq, old_q=old_q)
+        dp = self.solver.sensitivities(sol.p, sol.clearance, dr, sq, old_q)
         return self.load_gradient() @ dp
+
+    def damping(self, sol: FESolution, omega0: float) -> np.ndarray:
+        """3×3 d(load_vector)/d(θ̇) (1/s → s) of the linearised air bearing at a steady
+        solution (section 5.3.10): the squeeze term (σ/ω0)·P·∂H/∂θ·θ̇ as a right-hand
+        side, three extra solves with the steady Jacobian."""
+        sig = self.squeeze_number(omega0) / omega0
+        dhq = self._dh_dtheta_q()
+        P = sol.p
+        pq = P[self.mesh.tris] @ GAUSS_B.T
+        base, _ = self.solver.assemble(P, sol.clearance, 0.0, None, jac=False)
+        rhs = np.zeros((self.mesh.n_nodes, 3))
+        for k in range(3):
+            old = pq * sol.clearance.hq - pq * dhq[k]
+            r, _ = self.solver.assemble(P, sol.clearance, sig, old, jac=False)
+            rhs[:, k] = r - base
+        dp = self.solver.sensitivities(P, sol.clearance, rhs)
+        return self.load_gradient() @ dp
+
+    def _dh_dtheta_q(self):
+        x = self.xq[..., 0]
+        y = self.xq[..., 1]
+        return (np.ones_like(x), -(1.0 - x), y - 0.5 * self.yl)
+
+    def squeeze_number(self, omega0: float) -> float:
+        """σ = 12 μ ω0 L² / (p0 h_m²) (§2.2)."""
+        c = self.conditions
+        return 12.0 * c.amu * omega0 * c.xl * c.xl / (c.p0 * c.hm * c.hm)
+
+    def step(self, att: Attitude, dt: float, previous: FESolution, omega0: float,
+             p_guess: Optional[np.ndarray] = None, method: str = "trapezoidal",
+             tol: float = 1e-10) -> FESolution:
+        """One time step of length ``dt`` (s) from ``previous`` (section 5.3).
+
+        ``method``: ``"trapezoidal"`` (the dissertation's rule: the spatial residual
+        averaged over the two levels, second order) or ``"euler"`` (backward Euler, as
+        the FV solver).  The squeeze term is σ/ω0·∂(PH)/∂t with σ of
+        :meth:`squeeze_number`."""
+        if method not in ("trapezoidal", "euler"):
+            raise ValueError(f"unknown time rule {method!r}")
+        clr = self.clearance(att)
+        sig = self.squeeze_number(omega0) / omega0
+        pq_old = previous.p[self.mesh.tris] @ GAUSS_B.T
+        old_q = pq_old * previous.clearance.hq
+        if method == "trapezoidal":
+            sq = 2.0 * sig / dt
+            extra, _ = self.solver.assemble(previous.p, previous.clearance, jac=False)
+        else:
+            sq = sig / dt
+            extra = None
+        P, st = self.solver.solve(clr, previous.p if p_guess is None else p_guess, sq=sq,
+                                  old_q=old_q, extra=extra, tol=tol)
+        out = FESolution(att, P, clr, self.forces(P, clr), st)
+        out.step_terms = (sq, old_q) if extra is None else (sq, old_q)
+        out.extra = extra
+        return out

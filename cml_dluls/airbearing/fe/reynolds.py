@@ -222,10 +222,15 @@ class FEReynolds:
                                                        + rs[:, None, None] * dtau[:, None, :])
         return R, Jm
 
-    def assemble(self, P, clr: FEClearance, sq: float = 0.0, old_q=None, jac=True):
-        """Global residual (N,) and Jacobian (CSR, N × N) (Dirichlet rows not removed)."""
+    def assemble(self, P, clr: FEClearance, sq: float = 0.0, old_q=None, jac=True, extra=None):
+        """Global residual (N,) and Jacobian (CSR, N × N) (Dirichlet rows not removed).
+
+        ``extra`` (N,) a constant vector added to the residual (the old-level half of the
+        trapezoidal rule)."""
         Re, Je = self._element_terms(P, clr, sq, old_q, jac)
         R = np.bincount(self.mesh.tris.ravel(), weights=Re.ravel(), minlength=self.n)
+        if extra is not None:
+            R = R + extra
         if not jac:
             return R, None
         data = np.add.reduceat(Je.reshape(-1)[self._order], self._starts)
@@ -248,19 +253,25 @@ class FEReynolds:
         return out
 
     def solve(self, clr: FEClearance, p0: Optional[np.ndarray] = None, *, sq: float = 0.0,
-              old_q=None, tol: float = 1e-10, max_iter: int = 60) -> tuple[np.ndarray, NewtonStats]:
+              old_q=None, extra=None, tol: float = 1e-10,
+              max_iter: int = 60) -> tuple[np.ndarray, NewtonStats]:
         """Newton with backtracking line search; returns (P (N,), stats).
 
-        Converged when ‖R_free‖∞ ≤ tol·(scale), scale = ‖Λ‖·(element size) and an update
-        below 1e-9 in max |δP|.  ``p0`` the starting iterate (default ambient); its outline
+        Converged when ‖R_free‖∞ ≤ tol·scale (scale: one element's convective plus
+        squeeze residual at P ~ 1), or a full step below 1e-10 / any step below 1e-13 in
+        max |δP| (round-off level).  ``p0`` the starting iterate (default ambient); its outline
         values are replaced by 1."""
         P = np.ones(self.n) if p0 is None else np.array(p0, float)
         P[self.mesh.boundary] = 1.0
         f = self.free
-        R, J = self.assemble(P, clr, sq, old_q)
+        R, J = self.assemble(P, clr, sq, old_q, extra=extra)
         r = R[f]
         norm = np.linalg.norm(r)
-        scale = max(np.abs(self.lam_q).max() * np.sqrt(self.area.mean()) * self.area.mean(), 1e-300)
+        # residual scale: the size of one element's convective (Λ P H ∇N ~ Λ H h) and
+        # squeeze (sq P H A) terms at P ~ 1
+        am = float(self.area.mean())
+        hbar = float(np.abs(clr.hq).mean())
+        scale = max(hbar * (np.abs(self.lam_q).max() * np.sqrt(am) + sq * am), 1e-300)
         it = 0
         solves = 0
         converged = False
@@ -274,7 +285,7 @@ class FEReynolds:
             while True:
                 Pn = P.copy()
                 Pn[f] = np.maximum(P[f] + alpha * d, P_FLOOR)
-                Rn, _ = self.assemble(Pn, clr, sq, old_q, jac=False)
+                Rn, _ = self.assemble(Pn, clr, sq, old_q, jac=False, extra=extra)
                 nn = np.linalg.norm(Rn[f])
                 if nn <= (1.0 - 1e-4 * alpha) * norm or alpha < 1.0 / 64:
                     break
@@ -284,13 +295,13 @@ class FEReynolds:
             norm = nn
             if self.trace:
                 print(f"newton {it}: |R| = {nn:.3e} alpha = {alpha:.3g} |dP| = {step:.3e}")
-            if np.abs(Rn[f]).max() < tol * scale or (alpha == 1.0 and step < 1e-10):
+            if np.abs(Rn[f]).max() < tol * scale or step < 1e-13 or (alpha == 1.0 and step < 1e-10):
                 converged = True
                 break
-            R, J = self.assemble(P, clr, sq, old_q)
+            R, J = self.assemble(P, clr, sq, old_q, extra=extra)
             r = R[f]
-        return P, NewtonStats(float(np.abs(self.assemble(P, clr, sq, old_q, jac=False)[0][f]).max()),
-                              it, solves, converged)
+        rfin = self.assemble(P, clr, sq, old_q, jac=False, extra=extra)[0][f]
+        return P, NewtonStats(float(np.abs(rfin).max()), it, solves, converged)
 
     def sensitivities(self, P, clr: FEClearance, dR_dq: np.ndarray, sq: float = 0.0,
                       old_q=None) -> np.ndarray:
