@@ -237,8 +237,33 @@ def bench_steady_command(whole=None, whole_c=None):
           f"{'PASS' if w < CMLAIR_SECONDS / 2 else 'FAIL'} wall, "
           f"{'PASS' if cpu < CMLAIR_SECONDS / 2 else 'FAIL'} CPU)")
     if whole:
-        print(f"ratio steady command / legacy-solver whole steady solve (same run): "
-              f"{w / whole['legacy']:.3f} wall, {cpu / whole_c['legacy']:.3f} CPU")
+        print(f"ratio steady command / legacy-solver whole steady solve of item 3 (same run; "
+              f"item 3 is one imported grid): {w / whole['legacy']:.3f} wall, "
+              f"{cpu / whole_c['legacy']:.3f} CPU")
+    # in-run reference for the search itself: the same CML Air problem (uniform 193) solved
+    # by the CML Air-style nested quasi-Newton (Reynolds solve per attitude evaluation,
+    # forward-difference Jacobian, Broyden) vs the coupled Newton of the steady command
+    from cml_dluls.airbearing.steady import cmlair_problem, solve_attitude, solve_attitude_nested
+    from cml_dluls.io.rundat import read_run_dat
+    rail = read_rail(CASE / "rail.dat")
+    run = read_run_dat(CASE / "run.dat")
+    t = time.perf_counter()
+    c = time.process_time()
+    prob = cmlair_problem(rail, run, uniform=True)
+    setup = (time.perf_counter() - t, time.process_time() - c)
+    res = {}
+    for name, fn in (("nested", solve_attitude_nested), ("coupled", solve_attitude)):
+        prob.solver.lu = None
+        t = time.perf_counter()
+        c = time.process_time()
+        sol = fn(prob)
+        res[name] = (time.perf_counter() - t + setup[0], time.process_time() - c + setup[1])
+        print(f"uniform 193 whole solve [{name:7s}] {res[name][0]:7.3f} s wall "
+              f"{res[name][1]:7.3f} s CPU (setup {setup[0]:.2f} s): hmin {sol.theta[0]:.6f}, "
+              f"hx0 {sol.theta[1]:.5f}, hy {sol.theta[2]:.5f}, error {sol.error:.1e}")
+    print(f"ratio coupled / nested (same run, same problem): "
+          f"{res['coupled'][0] / res['nested'][0]:.2f} wall, "
+          f"{res['coupled'][1] / res['nested'][1]:.2f} CPU")
     print(f"machine load average: {os.getloadavg()[0]:.1f}")
 
 

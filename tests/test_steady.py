@@ -342,3 +342,13 @@ def test_cli_errors(tmp_path):
     bad.write_text(text.replace(" 2 3 1.0000E-007", " 2 7 1.0000E-007"), encoding="latin-1")
     r = _cli(d, "--uniform", "--nx", 33, "--ny", 33)
     assert r.returncode == 2 and "run.dat" in r.stderr
+
+
+def test_coupled_and_nested_searches_agree(small):
+    # two different algorithms (coupled Newton; CML Air-style nested quasi-Newton with
+    # forward-difference Jacobian and Broyden updates) converge to the same attitude
+    from cml_dluls.airbearing.steady import solve_attitude_nested
+    a = solve_attitude(small)
+    b = solve_attitude_nested(small)
+    assert b.error < small.emax / 10
+    assert np.allclose(a.theta, b.theta, rtol=2e-5, atol=1e-5)

@@ -231,6 +231,11 @@ def cmlair_problem(rail, run, *, x=None, y=None, nx=None, ny=None, uniform=False
     f2p = air.p0 * hm * hm / xl / xl / air.mu / 12.0
     solver = CMLReynolds(x, y, yl, faces, bx, by, f2p, _idisc_checked(run), flow)
     acc = run.accommodation if run.accommodation is not None else 1.0
+    if run.icmodel in (1, 2) or (run.elecpot or 0.0) != 0.0:
+        # decision: warn rather than refuse; a flying slider far above the asperities
+        # carries no contact force, so the answer is unaffected there
+        log.warning("steady: the asperity contact model and the electrostatic force of "
+                    "run.dat are not modelled (no contact / electrostatic force)")
     use_imf = bool(run.use_imf) or run.icmodel == 3
     hb = run.hamaker_b if run.hamaker_b is not None else 0.0
     if use_imf and run.icmodel not in (0, 3):
@@ -339,10 +344,7 @@ def solve_attitude(prob: CMLAirProblem, theta0=None, p0=None, *, emax=None, fina
     emax = prob.emax if emax is None else emax
     target = emax / 10.0 if final else emax
     tol = prob.akmax / 10.0 if final else prob.akmax
-    for _ in range(200):         # a crashed start: raise hmin by 0.2 until clear (``fullmult``)
-        if not s.crash(s.plane(*theta)):
-            break
-        theta[0] += 0.2
+    theta = _uncrashed(prob, theta)
     if p0 is None:
         p0 = s.solve(theta, None, tol=tol).p
     p = np.array(p0, dtype=float)
@@ -419,6 +421,77 @@ def solve_attitude(prob: CMLAirProblem, theta0=None, p0=None, *, emax=None, fina
             c.lu = s.factor()
         jac, _ = c.stiffness(p, theta, g, refine=3)
     return AttitudeSolution(theta, p, fr, jac, err, it, ak)
+
+
+def _uncrashed(prob: CMLAirProblem, theta):
+    """``fullmult``: a start that crashes the slider is raised by 0.2 hm until clear."""
+    theta = np.array(theta, dtype=float)
+    for _ in range(200):
+        if not prob.solver.crash(prob.solver.plane(*theta)):
+            break
+        theta[0] += 0.2
+    return theta
+
+
+def solve_attitude_nested(prob: CMLAirProblem, theta0=None, p0=None, *, emax=None,
+                          max_iter=50) -> AttitudeSolution:
+    """Reference path (benchmarks, cross-checks): CML Air's style of attitude search.
+
+    Every attitude evaluation is a Reynolds solve converged to akmax/10; the Jacobian
+    d g / d theta is formed by forward differences with steps 0.05 signed toward the
+    error (``calc_deriv``), updated by Broyden's rank-one formula after each accepted
+    step; a step that does not reduce err is halved twice, then the Jacobian is
+    re-formed (``inverse``).  Stops at err < emax/10 like :func:`solve_attitude`.
+    """
+    s = prob.solver
+    theta = _uncrashed(prob, prob.theta0 if theta0 is None else theta0)
+    emax = prob.emax if emax is None else emax
+    tol = prob.akmax / 10.0
+    c = _Coupled(prob)
+
+    def evaluate(th, guess):
+        sol = s.solve(th, guess, tol=tol)
+        return sol.p, c.balance(sol.p, th)[1], sol.ak
+
+    def fd_jacobian(th, p, g):
+        jac = np.empty((3, 3))
+        signs = (1.0 if g[0] > 0 else -1.0, 1.0 if g[1] > 0 else -1.0,
+                 -1.0 if g[2] > 0 else 1.0)
+        for k in range(3):
+            h = 0.05 * signs[k]
+            t2 = th.copy()
+            t2[k] += h
+            while s.crash(s.plane(*t2)):
+                h /= 2.0
+                t2[k] = th[k] + h
+            jac[:, k] = (evaluate(t2, p)[1] - g) / h
+        return jac
+
+    p, g, ak = evaluate(theta, p0)
+    jac = fd_jacobian(theta, p, g)
+    err = float(np.abs(g).sum() / prob.f0)
+    it = 0
+    while err >= emax / 10.0:
+        if it >= max_iter:
+            raise NumericalError(f"steady (nested): not converged (error {err:.3e})")
+        it += 1
+        step = -np.linalg.solve(jac, g)
+        ok = False
+        for _ in range(3):
+            t2 = theta + step
+            if not s.crash(s.plane(*t2)):
+                p2, g2, ak2 = evaluate(t2, p)
+                e2 = float(np.abs(g2).sum() / prob.f0)
+                if e2 < err:
+                    ok = True
+                    break
+            step = step / 2.0
+        if not ok:
+            jac = fd_jacobian(theta, p, g)
+            continue
+        jac = jac + np.outer((g2 - g) - jac @ step, step) / float(step @ step)
+        theta, p, g, ak, err = t2, p2, g2, ak2, e2
+    return AttitudeSolution(theta, p, c.balance(p, theta)[0], jac, err, it, ak)
 
 
 def cmlair_stiffness(jac, xl, hm, xf0, yf0):
@@ -498,7 +571,22 @@ def _state_from(prob: CMLAirProblem, sol: AttitudeSolution, source: str) -> Stea
 # ---------------------------------------------------------------------------
 def steady_from_run_dat(rail, run, *, nx=None, ny=None, uniform=False, user_geometry=(),
                         case_index=(0, 0, 0)) -> SteadyState:
-    """Steady attitude of a CML Air case (spec section 2.1)."""
+    """Steady attitude of a CML Air case (spec section 2.1).
+
+    Decisions (recorded): only the first radius / rpm / altitude of the run.dat is
+    solved (``case_index`` selects another; CML Air loops over all of them and writes
+    one result block each); sensitivity runs are not done; ``isolv = 2`` (geometry
+    only) is refused (use ``cml-dluls geometry``).  ``isolv = 0`` (fixed attitude in
+    CML Air) is solved as a flying-attitude problem too: ``steady`` always balances
+    the load.
+    """
+    where = run.path or "run.dat"
+    if run.isolv == 2:
+        raise InputError(where, None, "isolv = 2 is a geometry-only run: use "
+                         "'cml-dluls geometry'", "isolv")
+    if len(run.radii) * len(run.rpms) * len(run.altitudes) > 1 and case_index == (0, 0, 0):
+        log.warning("steady: run.dat lists %d radii, %d rpms, %d altitudes; solving the "
+                    "first of each", len(run.radii), len(run.rpms), len(run.altitudes))
     adaptive = (run.iadpt != 0) and not uniform
     if adaptive:
         from .cmlair.grid import adaptive_steady

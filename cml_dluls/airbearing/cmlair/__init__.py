@@ -10,4 +10,34 @@ Spec: ``shared/spec/cmlair-vs-lulshock.md`` section 2.1.  The modules here are u
   (``reynolds.f90: GetReynoldsVariables``), its Newton Jacobian and attitude
   derivatives, forces (``force.f90: getfxp``, ``shear``);
 * :mod:`.grid` -- CML Air's grid adaptation (``grid.f90``).
+
+Where CML Air differs from the dynamic code (``cmlair-vs-lulshock.md`` table; the
+numbers are the table's items), ``cml-dluls steady`` on a run.dat follows CML Air:
+
+====  ==================================================================================
+ 1    grid sizes rounded to 16k+1 (33..993), ``get_grids`` sections, no initial snapping
+ 2    face sampling: 10 mid-points on constant-x faces, 20 on constant-y faces; min,
+      max, mean; c = fraction at the *max* recess, 0.5 below 1e-5 hm
+ 4-7  one conductance per face with the c-weighted Q h^3, h- clamped at 2e-10 hm,
+      convective flux from the mean recess, one Peclet number per face; CML Air's
+      scheme codes (0 upwind, 1 hybrid, 3 central, other power law)
+ 8-9  slip codes: run.dat 3 = FK table of CML Air (linear tables in z), first order
+      t1 = 6 lambda (no 1.25)
+ 10   standard air at ``temperature`` whenever ``use_standard_air`` (default) is on
+ 11   height scale hm = max(run.dat hm, 5 nm)
+ 12   bearing velocities with the skew at the slider centre, no actuator terms
+ 15   forces: midpoint rule, torques about the load point (0.5 + xf0, yl/2 + yf0),
+      shear torques with the slider thickness as lever (``zl`` of rail.dat)
+ 17   targets f0, xfs, yfs (uN m) or PSA/RSA x stiffness updated with the attitude
+ 18   adaptation twice (initial attitude, approximate FH at 4 emax), backward
+      gradients, min/max caps, refinement regions (with the repeated division by L),
+      no taper term, snapping to rail vertices (``snapGridNonNested``)
+ 20   IMF per interior node with the west-face mean recess, levers about the load point
+====  ==================================================================================
+
+Not copied (spec items 14 and 16 allow it): the FAS multigrid (replaced by Newton with
+a sparse direct solver, converged to akmax/10) and the quasi-Newton attitude search
+(replaced by Newton on the coupled Reynolds / balance system, converged to emax/10).
+Not implemented: contact (``icmodel`` 1/2, ``getrcf``), electrostatic force,
+humidity, user-defined geometry beyond what ``geometry.rails`` reads, sensitivities.
 """
