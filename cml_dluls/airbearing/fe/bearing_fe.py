@@ -90,6 +90,13 @@ class FEBearing:
         self.recess_nodes = recess_fn(mesh.nodes[:, 0], mesh.nodes[:, 1])
         self.xq = xq
 
+    def set_conditions(self, conditions: BearingConditions) -> None:
+        """New operating point (disk speed, actuator motion): new bearing numbers."""
+        self.conditions = conditions
+        s = self.solver
+        s.lam_q = bearing_numbers_at(self.xq, conditions)
+        s.lam_n = np.einsum("eqd,eid->eqi", s.lam_q, s.grad)
+
     # ------------------------------------------------------------------
     def plane(self, att: Attitude, x, y):
         return (att.hmin - att.hx0 * (1.0 - x)) + att.hy * (y - 0.5 * self.yl)

@@ -294,25 +294,39 @@ def _area_of(h):
 
 def mesh_slider(geom: SliderGeometry, options: MeshOptions = MeshOptions()) -> FEMesh:
     """Conforming, wall-graded mesh of the slider (see module docstring)."""
-    segs = geometry_lines(geom, options.walls)
+    return mesh_from_lines(geometry_lines(geom, options.walls), geom.yl, options)
+
+
+def mesh_from_lines(segs: np.ndarray, yl: float, options: MeshOptions = MeshOptions()
+                    ) -> FEMesh:
+    """Dense-edge mesh of the rectangle [0, 1] × [0, yl] conforming to the line segments
+    ``segs`` (S, 2, 2) (which must include the outline, as :func:`geometry_lines` does)."""
     V, E = clean_pslg(segs, options.merge_tol, options.edge_h)
     q = f"pq{options.min_angle:g}a{_area_of(options.h_max):.6e}"
     t = triangle.triangulate(dict(vertices=V, segments=E), q + "Q")
     # distance-graded second pass: limit each element by its distance to the interior
     # lines (sampled at edge_h, so the distance is exact to edge_h / 2)
     from scipy.spatial import cKDTree
-    interior = ~_outline_segment(V[E[:, 0]], V[E[:, 1]], geom.yl)
+    interior = ~_outline_segment(V[E[:, 0]], V[E[:, 1]], yl)
     ids = np.unique(E[interior])
     tree = cKDTree(V[ids]) if ids.size else None
     for _ in range(2):
         cen = t["vertices"][t["triangles"]].mean(1)
         d = tree.query(cen)[0] if tree is not None else np.full(cen.shape[0], np.inf)
-        h = np.minimum(options.edge_h + options.grading * d, options.h_max)
+        fin = np.isfinite(d)
+        h = np.where(fin, np.minimum(options.edge_h + options.grading * np.where(fin, d, 0.0),
+                                     options.h_max), options.h_max)
         t = triangle.triangulate(dict(vertices=t["vertices"], triangles=t["triangles"],
                                       segments=t["segments"],
                                       triangle_max_area=_area_of(h)),
                                  f"rpq{options.min_angle:g}aQ")
-    return FEMesh(t["vertices"], t["triangles"], t["segments"], geom.yl)
+    return FEMesh(t["vertices"], t["triangles"], t["segments"], yl)
+
+
+def outline_lines(yl: float) -> np.ndarray:
+    """The four outline segments of the slider rectangle."""
+    c = np.array([[0, 0], [1, 0], [1, yl], [0, yl]], float)
+    return np.stack([c, np.roll(c, -1, axis=0)], axis=1)
 
 
 def _outline_segment(a, b, yl, tol=1e-9):

@@ -1,0 +1,63 @@
+"""FEAirBearing: the FE solver behind the AirBearing interface of the time loop."""
+import math
+
+import numpy as np
+import pytest
+
+from cml_dluls.airbearing.bearing import BearingConditions
+from cml_dluls.airbearing.fe import mesh as M
+from cml_dluls.airbearing.fe.air_bearing import FEAirBearing, FEAirBearingState
+from cml_dluls.airbearing.flow_factors import FlowModel
+from cml_dluls.airbearing.fv.bearing_fv import FVAirBearing
+from cml_dluls.airbearing.fv.clearance import Attitude
+from cml_dluls.airbearing.fv.reynolds import ReynoldsSettings
+from cml_dluls.airbearing.interface import AirBearing
+
+from _fv_geometry import flat_recess
+
+XL = 8.5e-4
+YL = 7.0e-4 / 8.5e-4
+HM = 1.0e-8
+COND = BearingConditions(omega=2 * math.pi * 10000 / 60, ra=0.027, ske=-0.096, xg=0.5, yl=YL,
+                         xl=XL, amu=1.84e-5, p0=101325.0, hm=HM)
+FK = FlowModel.from_mean_free_path(5, 6.86e-8, HM)
+ATT = Attitude(3.0, -8.5, 0.0)
+
+
+@pytest.fixture(scope="module")
+def bearings():
+    x = np.linspace(0, 1, 65)
+    y = np.linspace(0, YL, 53)
+    hxy, faces = flat_recess(x.size, y.size)
+    fv = FVAirBearing(x, y, hxy, faces, COND, ReynoldsSettings(FK))
+    fe = FEAirBearing(fv, None, M.rectangle_mesh(YL, 0.02))
+    return fv, fe
+
+
+def test_interface_and_grid_pressure(bearings):
+    fv, fe = bearings
+    assert isinstance(fe, AirBearing)
+    s = fe.solve_steady(ATT)
+    assert isinstance(s, FEAirBearingState) and s.fe is not None
+    assert s.p.shape == (fv.x.size, fv.y.size)
+    assert np.allclose(s.p[0, :], 1.0) and np.allclose(s.p[:, -1], 1.0)
+    # FE and FV on comparable resolutions agree to a few per cent on a flat slider
+    ref = fv.solve_steady(ATT)
+    assert s.forces.f == pytest.approx(ref.forces.f, rel=0.05)
+    # pointwise away from the steep trailing-edge and side-edge drops (boundary layers
+    # about one FE element wide at this resolution)
+    inner = (fv.x[:, None] < 0.9) & (fv.y[None, :] > 0.1) & (fv.y[None, :] < YL - 0.1)
+    assert np.abs(s.p - ref.p)[inner].max() < 0.05 * ref.p.max()
+
+
+def test_step_from_steady_is_steady_and_conditions_propagate(bearings):
+    fv, fe = bearings
+    s = fe.solve_steady(ATT)
+    st = fe.step(ATT, 1e-6, s)
+    assert np.abs(st.fe.p - s.fe.p).max() < 1e-8
+    from dataclasses import replace
+    bn = fe.set_conditions(replace(COND, omega=0.5 * COND.omega))
+    assert bn.bx.max() == pytest.approx(0.5 * fv.bearing.bx.max() / 0.5, rel=1e-12)
+    slow = fe.solve_steady(ATT)
+    assert slow.forces.f < s.forces.f
+    fe.set_conditions(COND)
