@@ -357,6 +357,10 @@ def solve_attitude(prob: CMLAirProblem, theta0=None, p0=None, *, emax=None, fina
 
     it = 0
     chord_ok = False       # the factors of an earlier Jacobian gave a good step
+    # keep chord steps while they cut the merit by this factor: a factorisation costs
+    # ~20 back-substitutions at 193^2, ~35 at 401^2 (SuperLU), so slower chord
+    # convergence pays off on large grids
+    chord_rate = 0.25 if s.mx * s.my < 60000 else 0.6
     while not (err < target and ak < tol):
         if it >= max_iter:
             raise NumericalError(f"steady: attitude not converged in {max_iter} iterations "
@@ -406,7 +410,7 @@ def solve_attitude(prob: CMLAirProblem, theta0=None, p0=None, *, emax=None, fina
                 continue
             raise NumericalError(f"steady: line search failed (balance error {err:.3e}, "
                                  f"Reynolds residual {ak:.3e})")
-        chord_ok = merit(ak_t, err_t) < 0.25 * m0
+        chord_ok = merit(ak_t, err_t) < chord_rate * m0
         theta, p = th_t, p_t
         ak, rn, fr, g = ak_t, rn_t, fr_t, g_t
         err = err_t
