@@ -99,3 +99,25 @@ def test_free_vibration_frequency_matches_linearised_model(steady):
     f_sim = dominant_frequency(tr.t, tr.theta[:, 0])
     assert f_sim == pytest.approx(f_lin, rel=0.01)
     assert np.all(tr.theta[:, 1] == TRUE.hx0)
+
+
+def test_static_balance_of_the_slider_is_the_load_target(steady):
+    """Q(θ*) = 0 exactly where the inverse problem's balance g(θ*) = 0."""
+    from cml_dluls.airbearing.fe.inverse import solve_attitude_newton
+    from cml_dluls.airbearing.fe.transient import generalized_force
+    b, s = steady
+    f = s.forces
+    k, tp, tr = 2e-5, 1e-9, -2e-10
+    sl = RigidSlider(mass=1e-6, ip=1e-13, ir=1e-13, xg=0.5, f0=f.f, xc=0.5, kp=k, kr=k,
+                     psa=-TRUE.hx0 * HM / XL + (f.f * (f.xf - 0.5) * XL - tp) / k,
+                     rsa=-TRUE.hy * HM / XL + (f.f * f.yf * XL - tr) / k,
+                     pitch_torque=tp, roll_torque=tr)
+    r = solve_attitude_newton(b, sl.target(), Attitude(2.1, -8.7, 0.2), s.p, tol=1e-12)
+    assert np.allclose(r.theta, [TRUE.hmin, TRUE.hx0, TRUE.hy], atol=1e-6)
+    q = generalized_force(b, sl, r.theta, b.load_vector(r.solution.p))
+    scale = sl.f0 * HM
+    assert np.abs(q).max() < 1e-8 * scale
+    # and away from it Q is not zero
+    moved = b.solve(Attitude(*(r.theta + [0.1, 0, 0])), r.solution.p)
+    q2 = generalized_force(b, sl, r.theta + [0.1, 0, 0], b.load_vector(moved.p))
+    assert np.abs(q2).max() > 1e-3 * scale

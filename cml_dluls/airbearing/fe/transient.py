@@ -56,6 +56,8 @@ class RigidSlider:
     psa: float = 0.0
     rsa: float = 0.0
     dofs: tuple = (True, True, True)
+    pitch_torque: float = 0.0   #: constant suspension torques (N m), LoadTarget signs
+    roll_torque: float = 0.0
 
     def tmap(self, hm: float, xl: float) -> np.ndarray:
         return hm * np.array([[1.0, -(1.0 - self.xg), 0.0],
@@ -68,15 +70,16 @@ class RigidSlider:
 
     def target(self) -> LoadTarget:
         """The static balance Q = 0 as a :class:`LoadTarget`."""
-        return LoadTarget(self.f0, self.xc, self.yc, 0.0, 0.0, self.kp, self.kr, self.psa,
-                          self.rsa)
+        return LoadTarget(self.f0, self.xc, self.yc, self.pitch_torque, self.roll_torque,
+                          self.kp, self.kr, self.psa, self.rsa)
 
     def spring(self, hm, xl):
         """(S, q0): spring part of Q = S θ + q0 (S constant)."""
         da = np.array([0.0, -hm / xl, 0.0])
         db = np.array([0.0, 0.0, -hm / xl])
         s = -self.kp * np.outer(da, da) - self.kr * np.outer(db, db)
-        q0 = self.kp * self.psa * da + self.kr * self.rsa * db
+        q0 = ((self.kp * self.psa + self.pitch_torque) * da
+              + (self.kr * self.rsa + self.roll_torque) * db)
         return s, q0
 
 
