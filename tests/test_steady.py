@@ -281,7 +281,7 @@ def test_acceptance4_steady98_deck_balance_matches_settled_dynamics():
     # the corrected run oscillates (pitch +-2 urad, period ~150 us, lightly damped) to the
     # end; its settled attitude is the mean over the last three periods (150..600 us)
     fh, pitch, roll = _settled_mean("steady-98", 150e-6)
-    st = steady(ORACLE / "steady-98")
+    st = steady(ORACLE / "steady-98", profile="oracle-corrected")   # the reference's build
     assert st.source == "deck" and st.grid["nx"] == 98
     assert st.fh_tec_m == pytest.approx(fh, rel=0.005)
     assert st.pitch_rad == pytest.approx(pitch, rel=0.005)
@@ -292,7 +292,7 @@ def test_flying_deck_balance_near_dynamic_run():
     # fast guard on the 66 x 66 flying case (its 200 us run has not settled: pitch still
     # swings 87..90 urad, so the bound is loose)
     fh, pitch, roll = _settled_mean("flying", 100e-6)
-    st = steady(ORACLE / "flying")
+    st = steady(ORACLE / "flying", profile="oracle-corrected")
     assert st.source == "deck"
     assert st.fh_tec_m == pytest.approx(fh, rel=0.01)
     assert st.pitch_rad == pytest.approx(pitch, rel=0.03)
@@ -352,3 +352,25 @@ def test_coupled_and_nested_searches_agree(small):
     b = solve_attitude_nested(small)
     assert b.error < small.emax / 10
     assert np.allclose(a.theta, b.theta, rtol=2e-5, atol=1e-5)
+
+
+def test_suspension_stiffness_targets(tfc3):
+    # usestiff = 1: the pitch/roll torques about the load point must equal
+    # (PSA - pitch) Kp and (RSA - roll) Kr at the answer (UpdateSuspensionTorques)
+    from dataclasses import replace
+    rail, run = tfc3
+    run = replace(run, use_stiffness=1, psa=0.0185, rsa=1.0e-4)
+    prob = cmlair_problem(rail, run, nx=33, ny=33, uniform=True)
+    sol = solve_attitude(prob)
+    xl, hm = prob.xl, prob.hm
+    pitch = -sol.theta[1] * hm / xl
+    roll = sol.theta[2] * hm / xl
+    tp = sol.forces.xf * xl * 9.81          # N m about the load point
+    tr = sol.forces.yf * xl * 9.81
+    assert tp == pytest.approx((0.0185 - pitch) * run.pitch_stiffness, rel=1e-5)
+    assert tr == pytest.approx((1.0e-4 - roll) * run.roll_stiffness, rel=1e-4, abs=1e-13)
+    assert sol.forces.f == pytest.approx(run.load, rel=1e-5)
+    # a stiffer roll spring pulls the roll towards RSA
+    run2 = replace(run, roll_stiffness=run.roll_stiffness * 100)
+    sol2 = solve_attitude(cmlair_problem(rail, run2, nx=33, ny=33, uniform=True))
+    assert abs(sol2.theta[2] * hm / xl - 1e-4) < abs(roll - 1e-4)

@@ -607,6 +607,11 @@ def steady(path=".", *, nx=None, ny=None, uniform=False, air_bearing="fv",
            profile="corrected") -> SteadyState:
     """Steady flying attitude of the run directory ``path``.
 
+    ``profile`` (decks only): the numerics profile of the dynamic code whose steady
+    state is wanted (``"corrected"`` default, ``"legacy"``, ``"oracle-corrected"`` or a
+    :class:`~cml_dluls.profiles.NumericsProfile`); it decides the deck's grid and the
+    legacy force quirks exactly as in ``cml-dluls run``.
+
     With ``rail.dat`` + ``run.dat`` the CML Air problem is solved (its rules, spec
     section 2.1); otherwise the dynamics deck's reduced suspension balances the air
     bearing (section 2.2, :mod:`.steady_deck`).
@@ -721,13 +726,13 @@ def steady_from_deck(d, *, nx=None, ny=None, uniform=False, profile="corrected",
     formula while the steps reduce the error, re-formed otherwise.
     """
     from ..case import read_case
-    from ..profiles import CORRECTED, LEGACY, ORACLE_CORRECTED
+    from ..profiles import NumericsProfile
     from ..simulation.setup import build_model
     from .fv.clearance import Attitude
     if nx is not None or ny is not None or uniform:
         raise InputError(d, None, "--nx/--ny/--uniform apply to rail.dat + run.dat cases; a "
                          "dynamics deck's grid is set by its grid-control menu", "nx")
-    prof = {"corrected": ORACLE_CORRECTED, "legacy": LEGACY, "strict": CORRECTED}.get(profile, profile)
+    prof = NumericsProfile.from_name(profile) if isinstance(profile, str) else profile
     case = read_case(d)
     deck = case.deck
     if int(deck.imf.imf_opt) != 0:
