@@ -147,3 +147,96 @@ def test_cli_missing_directory_is_input_error(tmp_path, capsys):
     rc = main(["run", str(tmp_path / "nope"), "--quiet"])
     assert rc == 2
     assert capsys.readouterr().err.startswith("error: ")
+
+
+# ---------------------------------------------------------------- acceptance 4: dimple
+def _dimple_case(d):
+    """A small case made from the flying deck: no disk rotation (no air bearing), slider
+    10 um above the disk, no gram load, dimple preload 1 mN, 34 x 34 grid, and a 4000 G
+    half-sine shock along -z (suspension pulled away from the disk) for 10 us from 2 us."""
+    import shutil
+    src = ORACLE / "flying"
+    d.mkdir()
+    for name in ("rail.dat", "susp_K.dat", "susp_M.dat", "susp_cords.dat"):
+        shutil.copy2(src / name, d / name)
+    s = (src / "dynluls.def").read_text()
+    reps = [("8.000000E-04  0.000000E+00  0.000000E+00", "0.000000E+00  0.000000E+00  0.000000E+00"),
+            ("0.000000E+00  1.000000E+04  1.000000E-07  2.000000E-04",
+             "0.000000E+00  0.000000E+00  1.000000E-07  4.000000E-05"),
+            ("7.000000E-09  1.200000E-04  0.000000E+00", "1.000000E-05  1.000000E-04  0.000000E+00"),
+            ("1  0  0  66  66  1  1", "0  0  0  34  34  1  1"),
+            ("8  9  1  0.000000E+00  0.000000E+00", "8  9  1  0.000000E+00  1.000000E+00"),
+            ("0  0.000000E+00  0.000000E+00  1.000000E+00  0.000000E+00  0.000000E+00  0.000000E+00  "
+             "1.000000E+00",
+             "1  0.000000E+00  0.000000E+00  -1.000000E+00  2.000000E-06  1.000000E-05  4.000000E+03  "
+             "1.000000E+00")]
+    for a, b in reps:
+        assert s.count(a) == 1, a
+        s = s.replace(a, b)
+    (d / "dynluls.def").write_text(s)
+    return d
+
+
+class _Recorder:
+    """Sink that records the raw dimple multiplier force and status after every step."""
+
+    def __init__(self, model):
+        self.m = model
+        self.rows = []
+
+    def group_b(self, st, events):
+        s = self.m.susp
+        self.rows.append((st.t, st.susp.closed[0], float(st.susp.u[s.n] / st.susp.ffac),
+                          float(s.contact_gaps(st.susp)[0]), tuple(events)))
+
+    def group_a(self, *a):
+        pass
+
+    def actuator(self, *a):
+        pass
+
+    def disk_atd(self, *a):
+        pass
+
+
+@pytest.mark.parametrize("profile", ["corrected", "legacy"])
+def test_dimple_opens_and_closes_under_a_strong_shock(tmp_path, profile):
+    """Acceptance 4: the dimple separates during the pulse and closes again afterwards; the
+    closing is triggered by the penetration test (gap <= -1e-8 mm), the impact condition
+    then makes the penetration decay, and the raw contact force stays above the release
+    threshold (-1e-3 mN) while the element is closed.  cestatii.dat shows the changes."""
+    from cml_dluls.case import read_case
+    from cml_dluls.profiles import NumericsProfile
+    from cml_dluls.simulation.setup import build_model
+    from cml_dluls.simulation.stepper import Stepper
+
+    d = _dimple_case(tmp_path / "dimple")
+    prof = NumericsProfile.from_name(profile)
+    model = build_model(read_case(d), prof)
+    rec = _Recorder(model)
+    stepper = Stepper(model, rec)
+    st = stepper.initial()
+    while st.t <= model.tf:
+        st = stepper.coarse_step(st)
+    t, closed, force, gap = (np.array([r[i] for r in rec.rows]) for i in range(4))
+    closed = closed.astype(bool)
+    flips = np.nonzero(closed[1:] != closed[:-1])[0] + 1
+    assert closed[0] and len(flips) >= 2, flips
+    k_open, k_close = flips[0], flips[1]
+    assert not closed[k_open] and closed[k_close]
+    assert 2e-6 < t[k_open] < t[k_close]
+    # opening: released when the multiplier went below -f_fac/1000 (-1e-3 mN); the
+    # multiplier is then zeroed
+    assert force[k_open] == 0.0
+    # closing: the penetration test of section 9.7 fired
+    assert gap[k_close] <= -1e-8
+    # the impact condition and the constraint pull the penetration back towards 0
+    assert abs(gap[-1]) < 1e-3 * abs(gap[k_close])
+    # while closed the contact force stays above the release threshold
+    assert np.all(force[closed] >= -1e-3)
+    # the same in the written file (both profiles write it the same way)
+    run(d, profile=prof, out=tmp_path / "out")
+    ce = read_results(tmp_path / "out")["cestatii"]
+    status = ce.column(2)
+    assert np.array_equal(status.astype(bool), closed)
+    assert np.all(ce.column(4) >= 0.0)

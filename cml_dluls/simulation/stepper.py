@@ -52,8 +52,10 @@ DIVERGENCE_TEST_FROM = 10
 DIVERGENCE_TEST_AFTER_S = 2.0e-3
 #: over-relaxation of a diverging fine-step iteration (section 12.3 item 2)
 OVER_RELAXATION = 1.5
-#: a fly height beyond this (m) is reported as divergence (exit 3)
-DIVERGED_FH_M = 1.0e-3
+#: a fly height beyond this (m), or a pitch / roll beyond DIVERGED_ANGLE_RAD, is reported as
+#: divergence (exit 3); physical runs stay far inside (load/unload: a few um, a few mrad)
+DIVERGED_FH_M = 1.0e-4
+DIVERGED_ANGLE_RAD = 0.05
 
 
 def relative_changes(pre: SliderAttitude, new: SliderAttitude, legacy: bool) -> np.ndarray:
@@ -199,6 +201,11 @@ class Stepper:
         if abs(fh) > DIVERGED_FH_M:
             raise NumericalError(f"solution diverged: fly height {fh:.3e} m ({where})",
                                  time=t, step=step)
+        m = self.m
+        for name, v in (("pitch", att.hx0 * m.hm / m.xl), ("roll", att.hy * m.hm / m.xl)):
+            if abs(v) > DIVERGED_ANGLE_RAD:
+                raise NumericalError(f"solution diverged: {name} {abs(v):.3e} rad ({where})",
+                                     time=t, step=step)
 
     def _spa(self, st: RunState, att: SliderAttitude) -> None:
         """spa(i, j) = nominal node spacing (m) + floor + 0.12 nm (section 12.4, for the IMF)."""
