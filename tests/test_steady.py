@@ -374,3 +374,8 @@ def test_suspension_stiffness_targets(tfc3):
     run2 = replace(run, roll_stiffness=run.roll_stiffness * 100)
     sol2 = solve_attitude(cmlair_problem(rail, run2, nx=33, ny=33, uniform=True))
     assert abs(sol2.theta[2] * hm / xl - 1e-4) < abs(roll - 1e-4)
+
+
+def test_cli_fe_air_bearing_not_wired_yet():
+    r = _cli(TFC3, "--air-bearing", "fe")
+    assert r.returncode == 2 and "not implemented yet" in r.stderr

@@ -619,7 +619,12 @@ def steady(path=".", *, nx=None, ny=None, uniform=False, air_bearing="fv",
     if air_bearing not in ("fv", "fe"):
         raise InputError(None, None, f"unknown air-bearing model {air_bearing!r}", "air-bearing")
     if air_bearing == "fe":
-        raise NotImplementedYet("steady --air-bearing fe (the finite-element air bearing)")
+        # decision: the FE inverse solver (airbearing/fe/inverse.py) exists but is not
+        # wired to CML Air's problem yet (its slip table and force model are the dynamic
+        # code's: no shear-lever or IMF torques, no CML Air slip codes), so it would not
+        # answer the same question as the FV path
+        raise NotImplementedYet("steady --air-bearing fe: the FE inverse solver is not yet "
+                                "wired to the steady command (use --air-bearing fv)")
     d = Path(path)
     if not d.is_dir():
         raise InputError(d, None, "not a directory")
