@@ -11,8 +11,10 @@ import sys
 
 def add_arguments(parser):
     parser.add_argument("dir", nargs="?", default=".", help="run directory (default: .)")
-    parser.add_argument("--profile", choices=("corrected", "legacy"), default="corrected",
-                        help="numerics profile (default: corrected)")
+    parser.add_argument("--profile", choices=("corrected", "legacy", "oracle-corrected"),
+                        default="corrected",
+                        help="numerics profile (default: corrected; oracle-corrected = legacy "
+                             "numerics with only the Newmark fix, the oracle's corrected build)")
     parser.add_argument("--air-bearing", choices=("fv", "fe"), default="fv", dest="air_bearing",
                         help="air-bearing solver (default: fv)")
     parser.add_argument("--tf", type=float, default=None, help="final time (s), overrides the deck")

@@ -203,6 +203,7 @@ def run_model(model: Model, out_dir: Path, *, quiet: bool = True, max_steps: Opt
     out_dir.mkdir(parents=True, exist_ok=True)
     m = model
     t_start = time.perf_counter()
+    c_start = time.process_time()
     if m.write_mesh:
         write_grid_files(out_dir, m.grid.x, m.grid.y)
     write_topog(out_dir / "topog.dat", -m.hm * m.hxy)
@@ -232,7 +233,8 @@ def run_model(model: Model, out_dir: Path, *, quiet: bool = True, max_steps: Opt
         progress.close()
         outputs.close()
     wall = time.perf_counter() - t_start
-    return {"steps": st.step, "fine_steps": st.fine_steps, "fine_intervals": st.fine_intervals,
+    cpu = time.process_time() - c_start
+    return {"steps": st.step, "cpu": cpu, "fine_steps": st.fine_steps, "fine_intervals": st.fine_intervals,
             "t": st.t, "wall": wall, "io": writer.io_time, **stepper.timers}
 
 
