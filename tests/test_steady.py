@@ -196,7 +196,6 @@ def test_exact_stiffness_matches_differences_of_converged_solutions(small):
             p = s.solve(th, sol.p, tol=1e-12).p
             f.append(small.forces(p, th).vector())
         fd = (f[0] - f[1]) / (2 * h)
-        fd[1] -= 0.0   # no suspension torques in this run.dat (use_stiffness 0)
         assert np.allclose(jac[:, k], fd, rtol=2e-4, atol=1e-7 * np.abs(jac).max())
     # the answer balances the load to emax / 10
     assert sol.error < small.emax / 10

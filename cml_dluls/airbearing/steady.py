@@ -3,33 +3,35 @@
 Spec: ``shared/spec/cli.md`` (command, JSON keys), ``cmlair-vs-lulshock.md`` sections
 2.1 (from rail.dat + run.dat, CML Air's rules) and 2.2 (from a dynamics deck).
 
-Method (the dissertation's inverse problem, chapter 4): Newton's method on the
-force/moment balance r(theta) = (f - f0, xf - xfs, yf - yfs) for the attitude
-theta = (hmin, hx0, hy) (CML Air's variables: trailing-edge-centre height in hm units,
-slope hx0 = -pitch L/hm, hy = roll L/hm).  The air-bearing stiffness dF/dtheta is
-exact for the discrete problem: dP/dtheta = -J^-1 dR/dtheta, three extra
-back-substitutions with the factors of the converged Reynolds Jacobian J, plus the
-explicit theta-dependence of the IMF and shear terms (finite differences at fixed P,
-no Reynolds solve).  A step that does not reduce the balance error is halved (line
-search, at most 8 times; a crashed trial attitude counts as a failure).  When the
-exact Jacobian is not available at a trial point (the Reynolds solve there was
-only used for the line search), the Jacobian is updated by Broyden's rank-one
-formula from the accepted step; it is recomputed exactly at every accepted iterate
-(cheap), so Broyden only serves the first trial of the next step.
-Convergence: CML Air's err = (|df| + |dxf| + |dyf|) / f0 < emax (run.dat) and the
-Reynolds residual below akmax.
+Method for a run.dat (the dissertation's inverse problem, chapter 4): Newton's method on
+the coupled system of the Reynolds residual R(P, theta) = 0 and the force/moment balance
+g(P, theta) = (f - f0, xf - xfs, yf - yfs) = 0, theta = (hmin, hx0, hy) (CML Air's
+variables: trailing-edge-centre height in hm units, hx0 = -pitch L/hm, hy = roll L/hm).
+Each step factorises the Reynolds Jacobian J once; J^-1 R and the three columns
+J^-1 dR/dtheta (three extra back-substitutions) give the bordered-system step and the
+exact air-bearing stiffness K = dg/dtheta of the discrete problem (plus the explicit
+theta-dependence of IMF, shear and suspension-torque terms, by differences at fixed P).
+Chord steps reuse the factors while they cut the merit ak/akmax + err/emax fourfold; a
+step is halved (up to 10 times) until the merit decreases and the trial attitude does
+not crash.  Converged when CML Air's err = (|df| + |dxf| + |dyf|) / f0 < emax/10 and
+CML Air's Reynolds measure ak < akmax/10 (tighter than CML Air's own criterion).
+:func:`solve_attitude_nested` is the CML Air-style alternative (Reynolds solve per
+attitude, forward-difference Jacobian, Broyden updates, step halvings), kept as the
+benchmark reference and a cross-check.
 
-Decision (recorded): the search path is not CML Air's (forward differences with steps
-0.05, Broyden, step halvings); item 16 of the spec says only the converged answer
-matters, which is unique to within emax.  We converge to emax/10 so that the answer
-is tighter than CML Air's own tolerance band.
+For a dynamics deck (:func:`steady_from_deck`): the dynamic code's air bearing on the
+grid its run would use, balanced against the reduced FE suspension (static
+condensation onto the slider's vertical and angular DOFs); forward-difference
+Jacobian of the air-bearing loads, Broyden updates.
+
+Decision (recorded): the search path is not CML Air's (spec item 16: only the
+converged answer matters, unique to within emax); the answer is converged to emax/10.
 """
 from __future__ import annotations
 
 import math
 from dataclasses import dataclass, field
 from pathlib import Path
-from typing import Optional
 
 import numpy as np
 
@@ -180,6 +182,8 @@ def bearing_velocities(x, y, yl, xl, ra, rpm, skew_deg):
 
 
 def _idisc_checked(run) -> int:
+    """CML Air's scheme code as read (0 upwind, 1 hybrid, 3 central, else power law;
+    spec item 6: the codes are CML Air's, not the dynamic code's)."""
     return int(run.ischeme)
 
 
