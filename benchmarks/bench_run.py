@@ -58,10 +58,10 @@ def main(argv=None) -> int:
           f"{1e3 * LEGACY_S_PER_STEP:.1f} ms per step, speed-up {LEGACY_S_PER_STEP * n / loop:.2f}x)")
     print(f"CPU time of the loop {stats['cpu']:.2f} s ({1e3 * stats['cpu'] / n:.1f} ms per step; "
           f"the wall time includes waiting for a shared CPU)")
-    for k in ("air_bearing", "suspension", "io"):
+    for k in ("air_bearing", "suspension", "contact", "io"):
         print(f"  {k:12s} {100.0 * stats[k] / loop:5.1f} %")
-    other = loop - stats["air_bearing"] - stats["suspension"] - stats["io"]
-    print(f"  {'other':12s} {100.0 * other / loop:5.1f} %  (clearance, contact, impact, bookkeeping)")
+    other = loop - sum(stats[k] for k in ("air_bearing", "suspension", "contact", "io"))
+    print(f"  {'other':12s} {100.0 * other / loop:5.1f} %  (clearance, asperity forces, bookkeeping)")
     return 0
 
 

@@ -136,8 +136,12 @@ class Stepper:
                                 igp1=self.igp1, profile=self.profile)
 
     def _impact(self, clr: Clearance) -> ImpactResult:
+        import time
         m = self.m
-        return m.impact(x=self.x, y=self.y, h=clr.h, hm=m.hm, xl=m.xl, yl=m.yl, xg=m.xg, yg=m.yg)
+        t0 = time.perf_counter()
+        r = m.impact(x=self.x, y=self.y, h=clr.h, hm=m.hm, xl=m.xl, yl=m.yl, xg=m.xg, yg=m.yg)
+        self.timers["contact"] += time.perf_counter() - t0
+        return r
 
     def _surface(self, st: RunState, clr: Clearance, prev_elec: SurfaceForce):
         """IMF (``calc_ABS_force`` with imf_opt = 1, lagged spacing) and electrostatic force."""
