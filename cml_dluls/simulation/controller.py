@@ -123,12 +123,16 @@ class OutputWriter:
         self.out["actuator"].write(*actuator_log_row(self.m.actuator, act))
         self.io_time += time.perf_counter() - t0
 
-    # group D: disk_atd (luls_opt = 0); no disk model: zeros except the acceleration
+    # group D: disk_atd (luls_opt = 0) and the v5.1 shock.dat; no disk model: zeros except
+    # the acceleration (legacy-outputs.md 1.15, dynamics-def-v51.md "v5.1 output set")
     def disk_atd(self, st: RunState) -> None:
-        if "disk_atd" not in self.out:
-            return
+        from .disk_coupling import shock_row, ZERO_READING
+        d = st.disk if st.disk is not None else ZERO_READING
         t0 = time.perf_counter()
-        self.out["disk_atd"].write(st.t, -st.acc_val, 0.0, 0.0, 0.0, 0.0)
+        if "disk_atd" in self.out:
+            self.out["disk_atd"].write(st.t, -st.acc_val, d.w, d.slope_x, d.slope_y, d.ramp)
+        if "shock" in self.out:
+            self.out["shock"].write(*shock_row(st.t, st.acc_val, d, self.m.profile))
         self.io_time += time.perf_counter() - t0
 
 
@@ -239,14 +243,19 @@ def run_model(model: Model, out_dir: Path, *, quiet: bool = True, max_steps: Opt
 
 
 def run_case(path=".", profile="corrected", tf=None, *, out=None, air_bearing: str = "fv",
-             quiet: bool = True, solver: Optional[str] = None, max_steps: Optional[int] = None):
+             quiet: bool = True, solver: Optional[str] = None, max_steps: Optional[int] = None,
+             disk_reaction: bool = False):
     """Read the run directory ``path``, run it, write the outputs to ``out`` (default
-    ``path``) and return the :class:`~cml_dluls.io.results.Results`."""
+    ``path``) and return the :class:`~cml_dluls.io.results.Results`.
+
+    ``disk_reaction``: apply the slider's reaction to the FE disk (corrected profile only;
+    the legacy disk is one-way coupled, see :mod:`.disk_coupling`)."""
     from ..case import read_case
     from ..io.results import read_results
     prof = resolve_profile(profile)
     case = read_case(path)
-    model = build_model(case, prof, air_bearing=air_bearing, tf=tf, solver=solver)
+    model = build_model(case, prof, air_bearing=air_bearing, tf=tf, solver=solver,
+                        disk_reaction=disk_reaction)
     out_dir = Path(path) if out is None else Path(out)
     stats = run_model(model, out_dir, quiet=quiet, max_steps=max_steps)
     res = read_results(out_dir)

@@ -117,6 +117,8 @@ class Model:
     omega: float                  #: disk speed at t = 0 (0 when rpm = 0, section 12.1)
     hm: float = HM
     warnings: list = field(default_factory=list)
+    #: the disk in the loop (:class:`~.disk_coupling.DiskCoupling`) or None (section 11)
+    disk: Optional[object] = None
 
     @property
     def luls_opt(self) -> int:
@@ -139,8 +141,6 @@ def _check_supported(deck) -> None:
         raise NotImplementedYet("measured track profile (wave.def) in the time loop")
     if deck.flutter.kft != 0:
         raise NotImplementedYet("disk flutter in the time loop")
-    if deck.disk.disk_opt == 1 and deck.luls.luls_opt == 0:
-        raise NotImplementedYet("the FE disk model coupling (disk_opt = 1) in the time loop")
 
 
 def _reynolds_settings(deck, profile, mfp, solver) -> ReynoldsSettings:
@@ -150,7 +150,8 @@ def _reynolds_settings(deck, profile, mfp, solver) -> ReynoldsSettings:
 
 
 def build_model(case, profile: NumericsProfile, *, air_bearing: str = "fv",
-                tf: Optional[float] = None, solver: Optional[str] = None) -> Model:
+                tf: Optional[float] = None, solver: Optional[str] = None,
+                disk_reaction: bool = False) -> Model:
     """Pre-process ``case`` (section 1 steps 2-12, section 12.1 items 1-3).
 
     ``solver``: the Reynolds solver of the time loop (``"legacy"`` or ``"newton"``;
@@ -246,9 +247,10 @@ def build_model(case, profile: NumericsProfile, *, air_bearing: str = "fv",
 
     shock = shock_params_from_deck(deck, case.shock_table)
     base_ang = base_angle_rad(deck, PI_SINGLE if profile.single_precision_literals else math.pi)
-    len_c2c = actuator_centre_distance(False, int(deck.luls.luls_opt), float(pr.ra),
-                                       float(deck.actuator.xact), float(deck.actuator.skeID),
-                                       profile)
+    from .disk_coupling import build_disk_coupling, disk_is_modelled
+    len_c2c = actuator_centre_distance(disk_is_modelled(deck), int(deck.luls.luls_opt),
+                                       float(pr.ra), float(deck.actuator.xact),
+                                       float(deck.actuator.skeID), profile)
     c = deck.contact
     asperity = None
     if c.icmod in (1, 2) and c.zones:
@@ -265,6 +267,11 @@ def build_model(case, profile: NumericsProfile, *, air_bearing: str = "fv",
     poi_y = np.asarray(rail.poi_y[:4], float) / xl
     thh = np.asarray(point_recess(geom, poi_x, poi_y), float)
 
+    shock_dir = normalised_direction((shock.direction), profile)
+    disk, _disk_note = build_disk_coupling(case, deck, profile, xact=float(deck.actuator.xact),
+                                          len_c2c=len_c2c, base_ang=base_ang,
+                                          shock_dir=shock_dir, reaction=disk_reaction)
+    warnings = list(getattr(case, "warnings", []))
     t_final = float(pr.tf if tf is None else tf)
     return Model(case=case, deck=deck, profile=profile, air_bearing=air_bearing, xl=xl, yl=yl,
                  xg=xg, yg=yg, zg=zg, dt=float(pr.dt), tf=t_final,
@@ -275,4 +282,4 @@ def build_model(case, profile: NumericsProfile, *, air_bearing: str = "fv",
                  base_ang=base_ang, len_c2c=len_c2c, asperity=asperity, impact=impact,
                  poi_x=poi_x, poi_y=poi_y, thh=thh, attitude0=att0, p0_steady=p_steady,
                  initial_residual=float(res0), write_mesh=build.write_mesh, omega=omega,
-                 warnings=list(getattr(case, "warnings", [])))
+                 warnings=warnings, disk=disk)

@@ -94,3 +94,4 @@ class RunState:
     spa: Optional[np.ndarray] = None
     fine_steps: int = 0            #: fine sub-steps taken so far
     fine_intervals: int = 0        #: coarse intervals that were fine-stepped
+    disk: Optional[object] = None  #: disk under the slider (:class:`~.disk_coupling.DiskReading`)

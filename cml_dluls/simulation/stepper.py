@@ -39,6 +39,7 @@ from ..structure.actuator import actuator_geometry, advance_actuator
 from ..structure.shock import (shock_acceleration, slider_drive_angle,
                                suspension_shock_components)
 from ..structure.suspension import slider_loads_from_forces
+from .disk_coupling import ZERO_READING, disk_step
 from .setup import Model
 from .state import FineMaxima, ForceSet, MinClearance, RunState, SliderAttitude
 
@@ -103,6 +104,9 @@ class Stepper:
         g = model.grid
         self.x, self.y = g.x, g.y
         self.igp1 = bool(getattr(g, "igp1", 0))
+        # the disk under the slider of the current (sub-)step (section 11; zeros without disk)
+        self.disk = model.disk
+        self.disk_now = ZERO_READING
         # step counters for the timing breakdown of the benchmark
         self.timers = {"air_bearing": 0.0, "suspension": 0.0, "contact": 0.0}
 
@@ -191,9 +195,11 @@ class Stepper:
         return tr
 
     def _attitude_from(self, trial) -> SliderAttitude:
-        # no disk model: w_trn = Dw_x = Dw_y = 0 (section 11); zc = zc_susp - w/hm
-        return SliderAttitude(trial.zc_susp - 0.0 / self.m.hm, trial.hx0_susp + 0.0,
-                              trial.hy_susp + 0.0)
+        # section 9.5 item 7 / 11: zc = zc_susp - w_trn/hm, hx0 = hx0_susp + Dw_x L/hm,
+        # hy = hy_susp + Dw_y L/hm (all zero without a disk model)
+        d, m = self.disk_now, self.m
+        return SliderAttitude(trial.zc_susp - (d.w / m.hm), trial.hx0_susp + (d.slope_x * m.xl / m.hm),
+                              trial.hy_susp + (d.slope_y * m.xl / m.hm))
 
     def _check(self, att: SliderAttitude, where: str, t: float, step: int) -> None:
         """NaN / divergence detection: never write silent NaN rows (exit 3).
@@ -287,6 +293,8 @@ class Stepper:
         t_new = st.t + dt
         acc, comps = self._shock(t_new)
         st.acc_val = acc
+        if self.disk is not None:
+            self.disk_now = disk_step(self.disk, st, t_new, dt, acc, m.bearing.bearing)
         e = np.full(3, 1.0e4)
         att = st.attitude
         p_iter = st.p
@@ -325,6 +333,7 @@ class Stepper:
         st.susp, events = m.susp.advance(st.susp, trial)
         st.trial = trial
         st.attitude = att
+        st.disk = self.disk_now
         self.sink.group_b(st, events)
         self.sink.disk_atd(st)
         st.accepted = ab
@@ -353,6 +362,9 @@ class Stepper:
             impact = self._impact(clr) if crash else ImpactResult()
             acc, comps = self._shock(st.t + dtf)
             st.acc_val = acc
+            if self.disk is not None:
+                self.disk_now = self.disk.fine(ksub, nsub, m.bearing.bearing.ske)
+                st.disk = self.disk_now
             trial = None
             ab = None
             for k in range(1, MAX_COUPLING_ITERATIONS + 1):
