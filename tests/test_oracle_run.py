@@ -101,3 +101,13 @@ def test_legacy_cases_unpatched_build(case, tmp_path):
     t = compare_until(c)
     out, _ = _run(c, "legacy", tmp_path, tf=t + 1e-7)
     assert_matches(out, c / "expected-legacy", 1e-3, until=t, files=("fhhist.dat", "slider.dat"))
+
+
+# ---------------------------------------------------------------- load / unload (extra)
+@pytest.mark.parametrize("case", ["load", "unload"])
+def test_load_unload_legacy_until_first_event(case, tmp_path):
+    """The ramp/tab path of the loop (lultab.dat too) against the legacy build."""
+    c = ORACLE / case
+    t = compare_until(c)
+    out, _ = _run(c, "legacy", tmp_path, tf=t + 1e-7)
+    assert_matches(out, c / "expected-legacy", 1e-3, until=t, files=ACCEPT + ("lultab.dat",))
