@@ -30,6 +30,7 @@ from ..profiles import NumericsProfile
 from .setup import Model, build_model
 from .state import FineMaxima, MinClearance, RunState
 from .stepper import Stepper
+from . import v51_rows
 
 __all__ = ["OutputWriter", "Progress", "run_case", "run_model", "resolve_profile"]
 
@@ -53,6 +54,8 @@ class OutputWriter:
             self._press_pending = {1, 2, 3, 4}
         self.toutp = [float(v) / 1.0e3 for v in (list(model.deck.luls.toutp) + [0.0] * 4)[:4]]
         self.last_min = (0, 0)
+        # a run read from dynamics.def writes the v5.1 layouts (dynamics-def-v51.md)
+        self.v51 = getattr(model.deck.source, "dialect", "6.4") == "5.1"
 
     # group A: hpoint, hfloor, fhhist, wload, cpressures, contact, impact, imf, electro
     def group_a(self, st: RunState, mc: MinClearance, fine: Optional[FineMaxima]) -> None:
@@ -84,7 +87,14 @@ class OutputWriter:
         if m.profile.electrostatic_in_negative_force:
             fn = fn + f.elec.force          # defect 7: N added to kgf
         o["wload"].write(t, ab.f, ab.xf, ab.yf, ab.fp * 9.81, ab.xp, ab.yp, fn * 9.81, ab.xn, ab.yn)
-        o["cpressures"].write(t, f.asperity.max_pressure, f.impact.max_pressure)
+        if self.v51:
+            o["cpressures"].write(*v51_rows.cpressures_v51(t, f.asperity.max_pressure,
+                                                           f.impact.max_pressure,
+                                                           m.conditions.p0))
+            if st.step == 0 and "attitude" in o:
+                o["attitude"].write(*v51_rows.attitude_row(t, m.susp, st.susp))
+        else:
+            o["cpressures"].write(t, f.asperity.max_pressure, f.impact.max_pressure)
         if fine is None:
             asp = f.asperity
             o["contact"].write(t, asp.force, asp.pitch_moment, asp.roll_moment, asp.area_ratio)
@@ -92,7 +102,11 @@ class OutputWriter:
         else:
             o["contact"].write(t, *fine.contact)
             o["impact"].write(t, *fine.impact)
-        o["imf"].write(t, f.imf.force, f.imf.pitch_moment, f.imf.roll_moment)
+        if self.v51:
+            o["imf"].write(*v51_rows.imf_v51(t, f.imf.force, f.imf.pitch_moment,
+                                             f.imf.roll_moment, xl))
+        else:
+            o["imf"].write(t, f.imf.force, f.imf.pitch_moment, f.imf.roll_moment)
         o["electro"].write(t, f.elec.force, f.elec.pitch_moment, f.elec.roll_moment)
         self.rows += 1
         self.io_time += time.perf_counter() - t0
@@ -111,8 +125,14 @@ class OutputWriter:
             vals += [1 if ss.closed[k] else 0, gaps[k], forces[k]]
         o["cestatii"].write(*vals)
         ztab0 = s.static.ztab0
-        o["lultab"].write(st.t, 1 if ss.ramp_on else 0, s.tab_displacement(ss), s.ramp_force(ss),
-                          st.act.dact, ss.ramp_u - ztab0, ss.ramp_v, ss.ramp_a)
+        row = (st.t, 1 if ss.ramp_on else 0, s.tab_displacement(ss), s.ramp_force(ss),
+               st.act.dact, ss.ramp_u - ztab0, ss.ramp_v, ss.ramp_a)
+        if self.v51:
+            o["lultab"].write(*v51_rows.lultab_v51(row))
+            if "attitude" in o:
+                o["attitude"].write(*v51_rows.attitude_row(st.t, s, ss))
+        else:
+            o["lultab"].write(*row)
         o["beam"].write(st.t, *s.beam_displacements(ss))
         self.io_time += time.perf_counter() - t0
 
