@@ -375,6 +375,10 @@ def test_suspension_stiffness_targets(tfc3):
     assert abs(sol2.theta[2] * hm / xl - 1e-4) < abs(roll - 1e-4)
 
 
-def test_cli_fe_air_bearing_not_wired_yet():
-    r = _cli(TFC3, "--air-bearing", "fe")
+def test_cli_fe_air_bearing_options():
+    # the FE air bearing (another helper's airbearing/fe/steady_fe.py) adapts its own
+    # mesh: FV grid options are refused; decks have no FE steady path (exit 2 both)
+    r = _cli(TFC3, "--air-bearing", "fe", "--nx", 65, "--ny", 65)
+    assert r.returncode == 2 and "FE air bearing" in r.stderr
+    r = _cli(ORACLE / "flying", "--air-bearing", "fe")
     assert r.returncode == 2 and "not implemented yet" in r.stderr

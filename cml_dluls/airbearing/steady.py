@@ -622,13 +622,6 @@ def steady(path=".", *, nx=None, ny=None, uniform=False, air_bearing="fv",
     """
     if air_bearing not in ("fv", "fe"):
         raise InputError(None, None, f"unknown air-bearing model {air_bearing!r}", "air-bearing")
-    if air_bearing == "fe":
-        # decision: the FE inverse solver (airbearing/fe/inverse.py) exists but is not
-        # wired to CML Air's problem yet (its slip table and force model are the dynamic
-        # code's: no shear-lever or IMF torques, no CML Air slip codes), so it would not
-        # answer the same question as the FV path
-        raise NotImplementedYet("steady --air-bearing fe: the FE inverse solver is not yet "
-                                "wired to the steady command (use --air-bearing fv)")
     d = Path(path)
     if not d.is_dir():
         raise InputError(d, None, "not a directory")
@@ -637,9 +630,32 @@ def steady(path=".", *, nx=None, ny=None, uniform=False, air_bearing="fv",
     if (d / "run.dat").is_file() and (d / "rail.dat").is_file():
         rail = read_rail(d / "rail.dat")
         run = read_run_dat(d / "run.dat")
+        if air_bearing == "fe":
+            return _steady_fe(rail, run, nx, ny, uniform)
         return steady_from_run_dat(rail, run, nx=nx, ny=ny, uniform=uniform,
                                    user_geometry=read_user_geometries(d))
+    if air_bearing == "fe":
+        raise NotImplementedYet("steady --air-bearing fe for a dynamics deck (the FE air "
+                                "bearing is only wired for rail.dat + run.dat)")
     return steady_from_deck(d, nx=nx, ny=ny, uniform=uniform, profile=profile)
+
+
+def _steady_fe(rail, run, nx, ny, uniform) -> SteadyState:
+    """``--air-bearing fe``: the FE helper's adaptive FE solve of the CML Air problem
+    (``airbearing/fe/steady_fe.py: steady_fe_from_run_dat``), when that module exists.
+
+    Decision: ``--nx``/``--ny``/``--uniform`` describe a finite-volume grid and are
+    refused with the FE air bearing (its mesh is adapted by its own error indicator).
+    """
+    if nx is not None or ny is not None or uniform:
+        raise InputError(None, None, "--nx/--ny/--uniform set the finite-volume grid; the FE "
+                         "air bearing adapts its own mesh", "air-bearing")
+    try:
+        from .fe.steady_fe import steady_fe_from_run_dat
+    except ImportError:
+        raise NotImplementedYet("steady --air-bearing fe (the FE steady solve is not "
+                                "available yet; use --air-bearing fv)") from None
+    return steady_fe_from_run_dat(rail, run)
 
 
 # ---------------------------------------------------------------------------
