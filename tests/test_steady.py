@@ -382,3 +382,17 @@ def test_cli_fe_air_bearing_options():
     assert r.returncode == 2 and "FE air bearing" in r.stderr
     r = _cli(ORACLE / "flying", "--air-bearing", "fe")
     assert r.returncode == 2 and "not implemented yet" in r.stderr
+
+
+def test_answer_independent_of_start_and_height_scale(tfc3):
+    # CML Air's height unit is max(run.dat hm, 5 nm): a different start changes the unit
+    # and the search path, not the converged attitude
+    from dataclasses import replace
+    from cml_dluls.airbearing.steady import steady_from_run_dat
+    rail, run = tfc3
+    a = steady_from_run_dat(rail, run, nx=33, ny=33, uniform=True)
+    b = steady_from_run_dat(rail, replace(run, hm=20e-9, pitch=200e-6, roll=10e-6),
+                            nx=33, ny=33, uniform=True)
+    assert b.fh_tec_m == pytest.approx(a.fh_tec_m, rel=1e-6)
+    assert b.pitch_rad == pytest.approx(a.pitch_rad, rel=1e-6)
+    assert b.roll_rad == pytest.approx(a.roll_rad, rel=1e-4, abs=1e-10)
