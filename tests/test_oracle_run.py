@@ -51,7 +51,7 @@ def test_steady_98_settled_attitude(tmp_path):
     """Mean over the last 50 us of fhhist.dat (FH, pitch, roll) within 0.1 % (roll 0.1 urad)
     of the same mean of expected-corrected."""
     c = ORACLE / "steady-98"
-    out, res = _run(c, "oracle-corrected", tmp_path)
+    out, res = _run(c, "oracle-corrected", tmp_path, solver="newton")
     ref = read_results(c / "expected-corrected")["fhhist"]
     mine = res["fhhist"]
     t_end = ref.t[-1]

@@ -21,8 +21,8 @@ def add_arguments(parser):
     parser.add_argument("--out", default=None, help="output directory (default: DIR)")
     parser.add_argument("--quiet", action="store_true", help="no progress bar")
     parser.add_argument("--solver", choices=("legacy", "newton"), default=None,
-                        help="Reynolds solver of the time loop (default: legacy for the legacy "
-                             "profile, newton otherwise)")
+                        help="Reynolds solver of the time loop (default: the legacy iteration "
+                             "for legacy and oracle-corrected, newton for corrected)")
 
 
 def run(args) -> int:

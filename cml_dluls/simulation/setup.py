@@ -155,7 +155,8 @@ def build_model(case, profile: NumericsProfile, *, air_bearing: str = "fv",
     """Pre-process ``case`` (section 1 steps 2-12, section 12.1 items 1-3).
 
     ``solver``: the Reynolds solver of the time loop (``"legacy"`` or ``"newton"``;
-    default: legacy for the legacy profile, Newton otherwise).  The pre-processing
+    default: the legacy iteration for profiles that keep the legacy Reynolds numerics
+    (``legacy``, ``oracle-corrected``), Newton otherwise (``corrected``)).  The pre-processing
     steady solve before adaptation always uses the legacy iteration, so the
     adapted grid reproduces the legacy x.dat/y.dat in every profile (decision: the
     grid depends on the O(akmax) details of the converged pressure).
@@ -170,7 +171,10 @@ def build_model(case, profile: NumericsProfile, *, air_bearing: str = "fv",
     pr = deck.problem
     xl, yl, xg, yg, zg = float(pr.xl), float(pr.yl), float(pr.xg), float(pr.yg), float(pr.zg)
     if solver is None:
-        solver = "legacy" if profile.name == "legacy" else "newton"
+        # the legacy ADI/multigrid iteration wherever the profile keeps the legacy Reynolds
+        # numerics (legacy, oracle-corrected): its O(akmax) result is what the oracle holds
+        # (section 17 item 4); Newton (fast, converged to akmax/100) otherwise
+        solver = "legacy" if profile.reynolds_clip_post_multigrid else "newton"
     p0, mfp, amu = air_properties(deck, profile)
 
     # ---- geometry and grid (section 1 steps 5-9)
