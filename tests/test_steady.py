@@ -285,6 +285,11 @@ def test_acceptance4_steady98_deck_balance_matches_settled_dynamics():
     assert st.fh_tec_m == pytest.approx(fh, rel=0.005)
     assert st.pitch_rad == pytest.approx(pitch, rel=0.005)
     assert abs(st.roll_rad - roll) < 0.5e-6
+    # the last row itself: FH within 0.5 % (0.12 %); its pitch (89.47 urad) is one phase
+    # of the +-2 urad oscillation, 2 % below the balance (not asserted, see the report)
+    last = np.loadtxt(ORACLE / "steady-98" / "expected-corrected" / "fhhist.dat")[-1]
+    assert st.fh_tec_m == pytest.approx(last[1], rel=0.005)
+    assert st.min_clearance_m == pytest.approx(last[5], rel=0.01)
 
 
 def test_flying_deck_balance_near_dynamic_run():
