@@ -401,3 +401,38 @@ def test_answer_independent_of_start_and_height_scale(tfc3):
     assert b.fh_tec_m == pytest.approx(a.fh_tec_m, rel=1e-6)
     assert b.pitch_rad == pytest.approx(a.pitch_rad, rel=1e-6)
     assert b.roll_rad == pytest.approx(a.roll_rad, rel=1e-4, abs=1e-10)
+
+
+def _old_grid_case(tmp_path, iadpt=0):
+    d = tmp_path / "tfc3-oldgrid"
+    d.mkdir()
+    shutil.copy(TFC3 / "rail.dat", d / "rail.dat")
+    text = (UNIFORM_193 / "run.dat").read_text(encoding="latin-1")
+    assert " 1 1 0 0 1\n" in text
+    (d / "run.dat").write_text(text.replace(" 1 1 0 0 1\n", f" 1 1 1 {iadpt} 1\n"),
+                               encoding="latin-1")
+    for f in ("x.dat", "y.dat"):
+        shutil.copy(TFC3 / "cmlair" / f, d / f)
+    return d
+
+
+def test_old_grid_input_errors(tmp_path):
+    d = _old_grid_case(tmp_path)
+    (d / "y.dat").unlink()
+    with pytest.raises(InputError, match="x.dat and y.dat"):
+        steady(d)
+    (d / "y.dat").write_text(" ".join(["0.5"] * 193))
+    with pytest.raises(InputError):
+        steady(d)
+
+
+@pytest.mark.slow
+def test_cmlair_final_grid_imported_reproduces_cmlair(tmp_path):
+    # spec 2.1 step 3: on CML Air's own final x.dat / y.dat (ioldgrid 1, iadpt 0) the
+    # solver alone is compared: expected < 0.1 % in FH and pitch
+    fh, pitch, roll, mn, _ = read_result(TFC3 / "cmlair" / "result.dat")
+    st = steady(_old_grid_case(tmp_path))
+    assert not st.grid["adaptive"]
+    assert st.fh_tec_m * 1e9 == pytest.approx(fh, rel=1e-3)
+    assert st.pitch_rad * 1e6 == pytest.approx(pitch, rel=1e-3)
+    assert abs(st.roll_rad * 1e6 - roll) < 0.1

@@ -181,6 +181,32 @@ def bearing_velocities(x, y, yl, xl, ra, rpm, skew_deg):
     return bx, by
 
 
+def _old_grid(run, geom, nx=None, ny=None):
+    """``ioldgrid = 1`` (``InitialGridGen``): x.dat / y.dat beside run.dat as the initial
+    grid (normalised coordinates; CML Air's nx, ny rounded to 16k+1 values are read).
+
+    Decision (recorded): the grid must start at 0, end at 1 (x) and W/L (y) within 1e-6
+    and increase strictly; CML Air reads whatever is there.
+    """
+    from ..geometry.cmlair import cmlair_grid_size
+    from ..io.grid_files import read_grid_files
+    d = Path(run.path).parent if run.path else Path(".")
+    nx = cmlair_grid_size(run.nx if nx is None else nx)
+    ny = cmlair_grid_size(run.ny if ny is None else ny)
+    if not ((d / "x.dat").is_file() and (d / "y.dat").is_file()):
+        raise InputError(run.path or "run.dat", None, "ioldgrid = 1 needs x.dat and y.dat "
+                         f"in {d}", "ioldg")
+    x, y = read_grid_files(d, nx, ny)
+    for name, c, end in (("x.dat", x, 1.0), ("y.dat", y, geom.yl)):
+        if abs(c[0]) > 1e-6 or abs(c[-1] - end) > 1e-6 or not np.all(np.diff(c) > 0.0):
+            raise InputError(d / name, None, f"the grid must increase strictly from 0 to "
+                             f"{end:.6g} (normalised by the slider length)", name[0])
+    x = x.copy()
+    y = y.copy()
+    x[0], x[-1], y[0], y[-1] = 0.0, 1.0, 0.0, geom.yl
+    return x, y
+
+
 def _idisc_checked(run) -> int:
     """CML Air's scheme code as read (0 upwind, 1 hybrid, 3 central, else power law;
     spec item 6: the codes are CML Air's, not the dynamic code's)."""
@@ -206,6 +232,8 @@ def cmlair_problem(rail, run, *, x=None, y=None, nx=None, ny=None, uniform=False
     hm = cmlair_height_scale(run.hm)
     geom = prepare_geometry(rail, hm=hm, options=CMLAIR_OPTIONS, user_geometry=user_geometry)
     xl, yl = geom.xl, geom.yl
+    if x is None and run.ioldgrid == 1 and not uniform:
+        x, y = _old_grid(run, geom, nx, ny)
     if x is None:
         nx = cmlair_grid_size(run.nx if nx is None else nx)
         ny = cmlair_grid_size(run.ny if ny is None else ny)
