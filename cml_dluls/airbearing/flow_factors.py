@@ -106,8 +106,38 @@ def fk_full_qn(pn, d0, fa, fb):
 
 
 @njit(cache=True, error_model="numpy")
+def _qn_asymptotic(pn, t1, t2, t3, t4):
+    """iqpo 3 (and the table's upper branch): pn + t1 + t2/pn − t3/pn² − t4/pn³."""
+    r1 = t2 / pn
+    s1 = t3 / (pn * pn)
+    u1 = t4 / (pn * pn * pn)
+    return pn + t1 + r1 - s1 - u1
+
+
+@njit(cache=True, error_model="numpy")
+def _qn_table(pn, t1, t2, t3, t4, d0, zdat, qndat):
+    """iqpo 5: linear interpolation in the FK table, asymptotic / log branches outside."""
+    z0 = d0 * pn
+    # dint: truncation toward zero; the legacy index is 1-based
+    loc = int(200.0 * np.log10(abs(z0)) + 401.0)
+    if loc >= FK_TABLE_SIZE:
+        return _qn_asymptotic(pn, t1, t2, t3, t4)
+    if loc < 1:
+        return -pn * 6.0 / SQRT_PI * np.log(z0) / z0
+    z1 = zdat[loc - 1]
+    qn1 = qndat[loc - 1]
+    z2 = zdat[loc]
+    qn2 = qndat[loc]
+    return (qn2 - qn1) * (z0 - z1) / (z2 - z1) + qn1
+
+
+@njit(cache=True, error_model="numpy")
 def flow_qn(pn, iqpo, t1, t2, t3, t4, d0, fa, fb, zdat, qndat):
-    """``qn = Q*pn`` of ``reynolds.f: flow`` for one face argument ``pn`` (§6.3)."""
+    """``qn = Q*pn`` of ``reynolds.f: flow`` for one face argument ``pn`` (§6.3).
+
+    Scalar form; hot loops use :func:`flow_qn_batch` (same arithmetic), because this
+    function, with the full FK series inlined, is too large to be inlined in turn.
+    """
     if iqpo == 0:
         return pn
     elif iqpo == 1:
@@ -116,28 +146,39 @@ def flow_qn(pn, iqpo, t1, t2, t3, t4, d0, fa, fb, zdat, qndat):
         r1 = t2 / pn
         return pn + t1 + r1
     elif iqpo == 3:
-        r1 = t2 / pn
-        s1 = t3 / (pn * pn)
-        u1 = t4 / (pn * pn * pn)
-        return pn + t1 + r1 - s1 - u1
+        return _qn_asymptotic(pn, t1, t2, t3, t4)
     elif iqpo == 4:
         return fk_full_qn(pn, d0, fa, fb)
     else:
-        z0 = d0 * pn
-        # dint: truncation toward zero; the legacy index is 1-based
-        loc = int(200.0 * np.log10(abs(z0)) + 401.0)
-        if loc >= FK_TABLE_SIZE:
-            r1 = t2 / pn
-            s1 = t3 / (pn * pn)
-            u1 = t4 / (pn * pn * pn)
-            return pn + t1 + r1 - s1 - u1
-        if loc < 1:
-            return -pn * 6.0 / SQRT_PI * np.log(z0) / z0
-        z1 = zdat[loc - 1]
-        qn1 = qndat[loc - 1]
-        z2 = zdat[loc]
-        qn2 = qndat[loc]
-        return (qn2 - qn1) * (z0 - z1) / (z2 - z1) + qn1
+        return _qn_table(pn, t1, t2, t3, t4, d0, zdat, qndat)
+
+
+@njit(cache=True, error_model="numpy")
+def flow_qn_batch(pn, n, iqpo, t1, t2, t3, t4, d0, fa, fb, zdat, qndat):
+    """In place ``pn[k] <- flow_qn(pn[k])`` for ``k < n`` (one loop per model).
+
+    Bit-for-bit the scalar :func:`flow_qn`; dispatching on ``iqpo`` once per batch keeps
+    every loop body small (the scalar dispatcher called per face costs ~4x more).
+    """
+    if iqpo == 0:
+        return
+    elif iqpo == 1:
+        for k in range(n):
+            pn[k] = pn[k] + t1
+    elif iqpo == 2:
+        for k in range(n):
+            v = pn[k]
+            r1 = t2 / v
+            pn[k] = v + t1 + r1
+    elif iqpo == 3:
+        for k in range(n):
+            pn[k] = _qn_asymptotic(pn[k], t1, t2, t3, t4)
+    elif iqpo == 4:
+        for k in range(n):
+            pn[k] = fk_full_qn(pn[k], d0, fa, fb)
+    else:
+        for k in range(n):
+            pn[k] = _qn_table(pn[k], t1, t2, t3, t4, d0, zdat, qndat)
 
 
 @njit(cache=True, error_model="numpy")
@@ -223,6 +264,36 @@ class FlowModel:
 
 
 @njit(cache=True, error_model="numpy")
+def _dqn_asymptotic(pn, t2, t3, t4):
+    return 1.0 - t2 / (pn * pn) + 2.0 * t3 / (pn * pn * pn) + 3.0 * t4 / (pn * pn * pn * pn)
+
+
+@njit(cache=True, error_model="numpy")
+def _qn_table_deriv(pn, t1, t2, t3, t4, d0, zdat, qndat):
+    z0 = d0 * pn
+    loc = int(200.0 * np.log10(abs(z0)) + 401.0)
+    if loc >= FK_TABLE_SIZE:
+        q = pn + t1 + t2 / pn - t3 / (pn * pn) - t4 / (pn * pn * pn)
+        return q, _dqn_asymptotic(pn, t2, t3, t4)
+    if loc < 1:
+        q = -pn * 6.0 / SQRT_PI * np.log(z0) / z0
+        return q, -6.0 / (SQRT_PI * d0) / pn
+    z1 = zdat[loc - 1]
+    qn1 = qndat[loc - 1]
+    z2 = zdat[loc]
+    qn2 = qndat[loc]
+    slope = (qn2 - qn1) / (z2 - z1)
+    return slope * (z0 - z1) + qn1, slope * d0
+
+
+@njit(cache=True, error_model="numpy")
+def _fk_full_deriv(pn, d0, fa, fb):
+    q = fk_full_qn(pn, d0, fa, fb)
+    h = 1.0e-6 * abs(pn)
+    return q, (fk_full_qn(pn + h, d0, fa, fb) - fk_full_qn(pn - h, d0, fa, fb)) / (2.0 * h)
+
+
+@njit(cache=True, error_model="numpy")
 def flow_qn_deriv(pn, iqpo, t1, t2, t3, t4, d0, fa, fb, zdat, qndat):
     """(qn, d qn/d pn) of :func:`flow_qn`; analytic except iqpo 4 (central difference)."""
     if iqpo == 0:
@@ -232,24 +303,36 @@ def flow_qn_deriv(pn, iqpo, t1, t2, t3, t4, d0, fa, fb, zdat, qndat):
     elif iqpo == 2:
         return pn + t1 + t2 / pn, 1.0 - t2 / (pn * pn)
     elif iqpo == 3:
-        q = flow_qn(pn, iqpo, t1, t2, t3, t4, d0, fa, fb, zdat, qndat)
-        return q, 1.0 - t2 / (pn * pn) + 2.0 * t3 / (pn * pn * pn) + 3.0 * t4 / (pn * pn * pn * pn)
+        return _qn_asymptotic(pn, t1, t2, t3, t4), _dqn_asymptotic(pn, t2, t3, t4)
     elif iqpo == 4:
-        q = fk_full_qn(pn, d0, fa, fb)
-        h = 1.0e-6 * abs(pn)
-        return q, (fk_full_qn(pn + h, d0, fa, fb) - fk_full_qn(pn - h, d0, fa, fb)) / (2.0 * h)
+        return _fk_full_deriv(pn, d0, fa, fb)
     else:
-        z0 = d0 * pn
-        loc = int(200.0 * np.log10(abs(z0)) + 401.0)
-        if loc >= FK_TABLE_SIZE:
-            q = pn + t1 + t2 / pn - t3 / (pn * pn) - t4 / (pn * pn * pn)
-            return q, 1.0 - t2 / (pn * pn) + 2.0 * t3 / (pn * pn * pn) + 3.0 * t4 / (pn * pn * pn * pn)
-        if loc < 1:
-            q = -pn * 6.0 / SQRT_PI * np.log(z0) / z0
-            return q, -6.0 / (SQRT_PI * d0) / pn
-        z1 = zdat[loc - 1]
-        qn1 = qndat[loc - 1]
-        z2 = zdat[loc]
-        qn2 = qndat[loc]
-        slope = (qn2 - qn1) / (z2 - z1)
-        return slope * (z0 - z1) + qn1, slope * d0
+        return _qn_table_deriv(pn, t1, t2, t3, t4, d0, zdat, qndat)
+
+
+@njit(cache=True, error_model="numpy")
+def flow_qn_deriv_batch(pn, dq, n, iqpo, t1, t2, t3, t4, d0, fa, fb, zdat, qndat):
+    """In place ``pn[k], dq[k] <- flow_qn_deriv(pn[k])`` for ``k < n`` (one loop per model)."""
+    if iqpo == 0:
+        for k in range(n):
+            dq[k] = 1.0
+    elif iqpo == 1:
+        for k in range(n):
+            pn[k] = pn[k] + t1
+            dq[k] = 1.0
+    elif iqpo == 2:
+        for k in range(n):
+            v = pn[k]
+            pn[k] = v + t1 + t2 / v
+            dq[k] = 1.0 - t2 / (v * v)
+    elif iqpo == 3:
+        for k in range(n):
+            v = pn[k]
+            pn[k] = _qn_asymptotic(v, t1, t2, t3, t4)
+            dq[k] = _dqn_asymptotic(v, t2, t3, t4)
+    elif iqpo == 4:
+        for k in range(n):
+            pn[k], dq[k] = _fk_full_deriv(pn[k], d0, fa, fb)
+    else:
+        for k in range(n):
+            pn[k], dq[k] = _qn_table_deriv(pn[k], t1, t2, t3, t4, d0, zdat, qndat)

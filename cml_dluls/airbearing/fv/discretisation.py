@@ -23,7 +23,7 @@ from __future__ import annotations
 import numpy as np
 from numba import njit
 
-from ..flow_factors import flow_qn
+from ..flow_factors import flow_qn_batch
 
 #: ``idisc`` codes (legacy numbering, §6.2)
 POWER_LAW, CENTRAL, UPWIND, HYBRID, EXPONENTIAL = 1, 2, 3, 4, 5
@@ -52,86 +52,105 @@ def scheme_da(d, pe, idisc, exp_limit):
 
 
 @njit(cache=True, error_model="numpy")
-def face_da(pf, h, lam_sum, delta, idisc, exp_limit, iqpo, t1, t2, t3, t4, d0, fa, fb,
-            zdat, qndat):
-    """(D·A, F) of one sub-face of height ``h`` at face pressure ``pf``.
+def face_coefficients(p, hlo, hhi, phi, lam, coord, along, idisc, exp_limit, flow, buf,
+                      cup, cdn, fbar):
+    """Per-face coefficients of the x faces (``along == 0``) or the y faces (``along == 1``).
 
-    D = Q(P_f h)·P_f h·h²/δ, F = h·(Λ_a + Λ_b)/2, Pe = F/D.
+    The face between nodes (i−1, j) and (i, j) (x) or (i, j−1) and (i, j) (y) is stored
+    at (i, j).  Each face is evaluated once and serves both nodes: the legacy evaluates
+    it from each side, with the same operands in commuted order (P_a + P_b, Λ_a + Λ_b),
+    so the values are bit-for-bit those of the per-node evaluation.  For one two-height
+    face (§6.2), with D = Q(P_f h)·P_f h·h²/δ, F = h·(Λ_a + Λ_b)/2:
+
+    * ``cup`` = φ(D⁻A⁻ + max(F⁻, 0)) + (1 − φ)(D⁺A⁺ + max(F⁺, 0)) (coefficient of the
+      west/south neighbour, per unit face length),
+    * ``cdn`` the same with max(−F, 0) (east/north neighbour),
+    * ``fbar`` = φF⁻ + (1 − φ)F⁺;
+
+    when φ is exactly 1 the max-height sub-face is not evaluated.  ``buf`` (≥ 2·nx·ny)
+    holds the flow-factor arguments P_f·h, evaluated in one :func:`flow_qn_batch`.
     """
-    qn = flow_qn(pf * h, iqpo, t1, t2, t3, t4, d0, fa, fb, zdat, qndat)
-    d = qn * h * h / delta
-    f = h * lam_sum / 2.0
-    return scheme_da(d, f / d, idisc, exp_limit), f
-
-
-@njit(cache=True, error_model="numpy")
-def face_coef(pf, hmin, hmax, phi, lam_sum, delta, upstream_low, idisc, exp_limit, flow):
-    """Neighbour coefficient (per unit face length) and mean flux of one two-height face.
-
-    c = φ(D⁻A⁻ + max(±F⁻, 0)) + (1 − φ)(D⁺A⁺ + max(±F⁺, 0)), F̄ = φF⁻ + (1 − φ)F⁺, with
-    ``+F`` for a west/south neighbour (``upstream_low`` true) and ``−F`` for east/north.
-    When φ is exactly 1 the max-height sub-face is not evaluated (§6.2).
-    """
-    iqpo, t1, t2, t3, t4, d0, fa, fb, zdat, qndat = flow
-    da1, f1 = face_da(pf, hmin, lam_sum, delta, idisc, exp_limit, iqpo, t1, t2, t3, t4, d0,
-                      fa, fb, zdat, qndat)
-    da2 = 0.0
-    f2 = 0.0
-    if phi != 1.0:
-        da2, f2 = face_da(pf, hmax, lam_sum, delta, idisc, exp_limit, iqpo, t1, t2, t3, t4,
-                          d0, fa, fb, zdat, qndat)
-    if upstream_low:
-        c = phi * (da1 + max(f1, 0.0)) + (1.0 - phi) * (da2 + max(f2, 0.0))
+    nx, ny = p.shape
+    if along == 0:
+        i0, i1, j0, j1 = 1, nx, 1, ny - 1
     else:
-        c = phi * (da1 + max(-f1, 0.0)) + (1.0 - phi) * (da2 + max(-f2, 0.0))
-    return c, phi * f1 + (1.0 - phi) * f2
-
-
-@njit(cache=True, error_model="numpy")
-def node_faces(i, j, x, y, p, hyd, hyu, eta, hxl, hxr, zta, bx, by, idisc, exp_limit, flow):
-    """a_W, a_E, a_S, a_N, the face fluxes ΔyF̄w, ΔyF̄e, ΔxF̄s, ΔxF̄n, and Δx, Δy of node (i, j)."""
-    dyp = y[j + 1] - y[j]
-    dym = y[j] - y[j - 1]
-    ymyp = (y[j + 1] - y[j - 1]) / 2.0
-    dxp = x[i + 1] - x[i]
-    dxm = x[i] - x[i - 1]
-    xmxp = (x[i + 1] - x[i - 1]) / 2.0
-    pc = p[i, j]
-    cw, fw = face_coef((p[i - 1, j] + pc) / 2.0, hyd[i, j], hyu[i, j], eta[i, j],
-                       bx[i - 1, j] + bx[i, j], dxm, True, idisc, exp_limit, flow)
-    ce, fe = face_coef((p[i + 1, j] + pc) / 2.0, hyd[i + 1, j], hyu[i + 1, j], eta[i + 1, j],
-                       bx[i + 1, j] + bx[i, j], dxp, False, idisc, exp_limit, flow)
-    cs, fs = face_coef((p[i, j - 1] + pc) / 2.0, hxl[i, j], hxr[i, j], zta[i, j],
-                       by[i, j - 1] + by[i, j], dym, True, idisc, exp_limit, flow)
-    cn, fn = face_coef((p[i, j + 1] + pc) / 2.0, hxl[i, j + 1], hxr[i, j + 1], zta[i, j + 1],
-                       by[i, j + 1] + by[i, j], dyp, False, idisc, exp_limit, flow)
-    return ymyp * cw, ymyp * ce, xmxp * cs, xmxp * cn, ymyp * fw, ymyp * fe, xmxp * fs, \
-        xmxp * fn, xmxp, ymyp
+        i0, i1, j0, j1 = 1, nx - 1, 1, ny
+    iqpo, t1, t2, t3, t4, d0, fa, fb, zdat, qndat = flow
+    m = 0
+    for j in range(j0, j1):
+        for i in range(i0, i1):
+            if along == 0:
+                pa = p[i - 1, j]
+            else:
+                pa = p[i, j - 1]
+            pf = (pa + p[i, j]) / 2.0
+            buf[m] = pf * hlo[i, j]
+            m += 1
+            if phi[i, j] != 1.0:
+                buf[m] = pf * hhi[i, j]
+                m += 1
+    flow_qn_batch(buf, m, iqpo, t1, t2, t3, t4, d0, fa, fb, zdat, qndat)
+    m = 0
+    for j in range(j0, j1):
+        for i in range(i0, i1):
+            if along == 0:
+                la = lam[i - 1, j]
+                delta = coord[i] - coord[i - 1]
+            else:
+                la = lam[i, j - 1]
+                delta = coord[j] - coord[j - 1]
+            ls = la + lam[i, j]
+            w = phi[i, j]
+            h1 = hlo[i, j]
+            d = buf[m] * h1 * h1 / delta
+            m += 1
+            f1 = h1 * ls / 2.0
+            da1 = scheme_da(d, f1 / d, idisc, exp_limit)
+            da2 = 0.0
+            f2 = 0.0
+            if w != 1.0:
+                h2 = hhi[i, j]
+                d = buf[m] * h2 * h2 / delta
+                m += 1
+                f2 = h2 * ls / 2.0
+                da2 = scheme_da(d, f2 / d, idisc, exp_limit)
+            cup[i, j] = w * (da1 + max(f1, 0.0)) + (1.0 - w) * (da2 + max(f2, 0.0))
+            cdn[i, j] = w * (da1 + max(-f1, 0.0)) + (1.0 - w) * (da2 + max(-f2, 0.0))
+            fbar[i, j] = w * f1 + (1.0 - w) * f2
 
 
 @njit(cache=True, error_model="numpy")
 def coefficients(x, y, p, hyd, hyu, eta, hxl, hxr, zta, bx, by, idisc, exp_limit,
                  flow, transient, sq, h_new, h_old, p_old,
-                 aw, ae, as_, an, ap, b):
+                 aw, ae, as_, an, ap, b, work):
     """Fill the interior coefficient arrays (positive Patankar form) in place.
 
     ``flow`` is :meth:`FlowModel.params`; ``transient`` switches the squeeze term on with
     ``sq = (σ, Δt, ω0)``: c = ΔxΔy·σ/Δt/ω0 (in that order of operations), a_P += c·H_new,
     b = c·H_old·P_old; otherwise b = 0.  a_P is summed in the legacy order
-    a_W + a_E + a_S + a_N − ΔyF̄w + ΔyF̄e − ΔxF̄s + ΔxF̄n.
+    a_W + a_E + a_S + a_N − ΔyF̄w + ΔyF̄e − ΔxF̄s + ΔxF̄n.  ``work`` is
+    :meth:`Coefficients.face_work` (face coefficients, see :func:`face_coefficients`).
     """
     nx = x.size
     ny = y.size
+    buf, cupx, cdnx, fbx, cupy, cdny, fby = work
+    face_coefficients(p, hyd, hyu, eta, bx, x, 0, idisc, exp_limit, flow, buf, cupx, cdnx, fbx)
+    face_coefficients(p, hxl, hxr, zta, by, y, 1, idisc, exp_limit, flow, buf, cupy, cdny, fby)
     for j in range(1, ny - 1):
+        ymyp = (y[j + 1] - y[j - 1]) / 2.0
         for i in range(1, nx - 1):
-            cw, ce, cs, cn, fw, fe, fs, fn, xmxp, ymyp = node_faces(
-                i, j, x, y, p, hyd, hyu, eta, hxl, hxr, zta, bx, by, idisc, exp_limit, flow)
+            xmxp = (x[i + 1] - x[i - 1]) / 2.0
+            cw = ymyp * cupx[i, j]
+            ce = ymyp * cdnx[i + 1, j]
+            cs = xmxp * cupy[i, j]
+            cn = xmxp * cdny[i, j + 1]
             k, l = i - 1, j - 1
             aw[k, l] = cw
             ae[k, l] = ce
             as_[k, l] = cs
             an[k, l] = cn
-            apv = cw + ce + cs + cn - fw + fe - fs + fn
+            apv = (cw + ce + cs + cn - ymyp * fbx[i, j] + ymyp * fbx[i + 1, j]
+                   - xmxp * fby[i, j] + xmxp * fby[i, j + 1])
             if transient:
                 amult = xmxp * ymyp * sq[0] / sq[1] / sq[2]
                 b[k, l] = amult * h_old[i, j] * p_old[i, j]
@@ -174,7 +193,7 @@ def residual_norm(aw, ae, as_, an, ap, b, u):
 class Coefficients:
     """Interior coefficient arrays (positive Patankar form), each ``(nx-2, ny-2)``."""
 
-    __slots__ = ("aw", "ae", "as_", "an", "ap", "b")
+    __slots__ = ("aw", "ae", "as_", "an", "ap", "b", "work")
 
     def __init__(self, nx: int, ny: int):
         shape = (nx - 2, ny - 2)
@@ -184,6 +203,16 @@ class Coefficients:
         self.an = np.empty(shape)
         self.ap = np.empty(shape)
         self.b = np.empty(shape)
+        self.work = face_work(nx, ny)
+
+    def face_work(self):
+        """Work arrays of :func:`coefficients`: flow buffer and the six face arrays."""
+        return self.work
 
     def arrays(self):
         return self.aw, self.ae, self.as_, self.an, self.ap, self.b
+
+
+def face_work(nx: int, ny: int) -> tuple:
+    """Flow-argument buffer (2·nx·ny) and cup, cdn, F̄ of the x and of the y faces (nx, ny)."""
+    return (np.empty(2 * nx * ny),) + tuple(np.zeros((nx, ny)) for _ in range(6))

@@ -149,8 +149,9 @@ class ReynoldsSolver:
                   bx, by, s.scheme, s.exp_limit, flow, transient, sq, clr.h, h_old,
                   p_old)
         if solver == "legacy":
+            c = self._ws.coeffs
             ak, nre, inner = reyneq_legacy(*common, float(s.akmax), self._ws.legacy_levels(),
-                                           *self._ws.coeffs.arrays())
+                                           *c.arrays(), c.face_work())
             return ReynoldsResult(p, float(ak), int(nre), int(inner), "legacy")
         stats = self._ws.newton_solver().solve(*common, s.akmax * s.newton_tol_factor)
         return ReynoldsResult(p, stats.residual, stats.iterations, stats.picard_steps, "newton")
@@ -191,7 +192,7 @@ class ReynoldsSolver:
         coefficients(self.x, self.y, p, clr.hyd, clr.hyu, clr.eta, clr.hxl, clr.hxr, clr.zta,
                      np.ascontiguousarray(bx, float), np.ascontiguousarray(by, float),
                      s.scheme, s.exp_limit, s.flow.params(), transient, sq, clr.h,
-                     h_old, p_old, *c.arrays())
+                     h_old, p_old, *c.arrays(), c.face_work())
         return float(residual_norm(*c.arrays(), p))
 
     def coefficient_arrays(self, clr: Clearance, bx, by, p, h_old=None, p_old=None, dt=None,
@@ -207,7 +208,7 @@ class ReynoldsSolver:
         coefficients(self.x, self.y, p, clr.hyd, clr.hyu, clr.eta, clr.hxl, clr.hxr, clr.zta,
                      np.ascontiguousarray(bx, float), np.ascontiguousarray(by, float),
                      s.scheme, s.exp_limit, s.flow.params(), transient, sq, clr.h,
-                     h_old, p_old, *c.arrays())
+                     h_old, p_old, *c.arrays(), c.face_work())
         return c
 
 

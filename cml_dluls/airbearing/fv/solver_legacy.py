@@ -274,8 +274,10 @@ def make_levels(nx: int, ny: int):
 @njit(cache=True, error_model="numpy")
 def reyneq_legacy(x, y, p, hyd, hyu, eta, hxl, hxr, zta, bx, by, idisc, exp_limit, flow,
                   transient, sq, h_new, h_old, p_old, akmax, levels,
-                  aw, ae, as_, an, ap, b):
+                  aw, ae, as_, an, ap, b, work):
     """The legacy ``reyneq`` iteration on ``p`` (in place).
+
+    ``work``: face work arrays of :func:`~.discretisation.coefficients`.
 
     Returns (R, number of coefficient evaluations, number of inner passes).
     """
@@ -284,7 +286,7 @@ def reyneq_legacy(x, y, p, hyd, hyu, eta, hxl, hxr, zta, bx, by, idisc, exp_limi
     while True:
         nreyneq += 1
         coefficients(x, y, p, hyd, hyu, eta, hxl, hxr, zta, bx, by, idisc, exp_limit, flow,
-                     transient, sq, h_new, h_old, p_old, aw, ae, as_, an, ap, b)
+                     transient, sq, h_new, h_old, p_old, aw, ae, as_, an, ap, b, work)
         ak = residual_norm(aw, ae, as_, an, ap, b, p)
         if nreyneq > 1 and (ak < akmax or nreyneq > NITMAX):
             return ak, nreyneq, total_inner

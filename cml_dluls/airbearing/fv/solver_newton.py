@@ -28,8 +28,8 @@ import scipy.sparse as sp
 from numba import njit
 from scipy.sparse.linalg import splu
 
-from ..flow_factors import flow_qn_deriv
-from .discretisation import node_faces
+from ..flow_factors import flow_qn_deriv_batch
+from .discretisation import Coefficients, coefficients
 
 MAX_NEWTON = 60
 MAX_BACKTRACK = 8
@@ -105,47 +105,60 @@ def _scheme_g(d, f, idisc, exp_limit):
 
 
 @njit(cache=True, error_model="numpy")
-def _sub_face(pf, h, lam_sum, delta, idisc, exp_limit, flow):
-    iqpo, t1, t2, t3, t4, d0, fa, fb, zdat, qndat = flow
-    qn, dq = flow_qn_deriv(pf * h, iqpo, t1, t2, t3, t4, d0, fa, fb, zdat, qndat)
-    d = qn * h * h / delta
-    f = h * lam_sum / 2.0
-    g, dg = _scheme_g(d, f, idisc, exp_limit)
-    return g, dg * dq * h * h * h / delta, f
-
-
-@njit(cache=True, error_model="numpy")
-def _faces(p, hlo, hhi, phi, lam, coord, along, idisc, exp_limit, flow,
+def _faces(p, hlo, hhi, phi, lam, coord, along, idisc, exp_limit, flow, buf, dbuf,
            g_out, dg_out, fp_out, fm_out, f_out):
     """Face quantities once per face (x faces if ``along == 0``, else y faces).
 
     G = φG⁻ + (1 − φ)G⁺, dG/dP_f, max(F, 0) and max(−F, 0) means, mean flux F̄; the
     face between nodes (i−1, j) and (i, j) is stored at (i, j) (x) / (i, j−1), (i, j) (y).
+    The flow factors and their derivatives are evaluated in one batch (``buf``, ``dbuf``
+    ≥ 2·nx·ny, :func:`flow_qn_deriv_batch`).
     """
     nx, ny = p.shape
     if along == 0:
         i0, i1, j0, j1 = 1, nx, 1, ny - 1
     else:
         i0, i1, j0, j1 = 1, nx - 1, 1, ny
+    iqpo, t1, t2, t3, t4, d0, fa, fb, zdat, qndat = flow
+    m = 0
     for j in range(j0, j1):
         for i in range(i0, i1):
             if along == 0:
                 pa = p[i - 1, j]
+            else:
+                pa = p[i, j - 1]
+            pf = (pa + p[i, j]) / 2.0
+            buf[m] = pf * hlo[i, j]
+            m += 1
+            if phi[i, j] != 1.0:
+                buf[m] = pf * hhi[i, j]
+                m += 1
+    flow_qn_deriv_batch(buf, dbuf, m, iqpo, t1, t2, t3, t4, d0, fa, fb, zdat, qndat)
+    m = 0
+    for j in range(j0, j1):
+        for i in range(i0, i1):
+            if along == 0:
                 la = lam[i - 1, j]
                 delta = coord[i] - coord[i - 1]
             else:
-                pa = p[i, j - 1]
                 la = lam[i, j - 1]
                 delta = coord[j] - coord[j - 1]
-            pf = (pa + p[i, j]) / 2.0
             ls = la + lam[i, j]
             w = phi[i, j]
-            g1, dg1, f1 = _sub_face(pf, hlo[i, j], ls, delta, idisc, exp_limit, flow)
+            h = hlo[i, j]
+            g1, dg = _scheme_g(buf[m] * h * h / delta, h * ls / 2.0, idisc, exp_limit)
+            dg1 = dg * dbuf[m] * h * h * h / delta
+            f1 = h * ls / 2.0
+            m += 1
             g2 = 0.0
             dg2 = 0.0
             f2 = 0.0
             if w != 1.0:
-                g2, dg2, f2 = _sub_face(pf, hhi[i, j], ls, delta, idisc, exp_limit, flow)
+                h = hhi[i, j]
+                g2, dg = _scheme_g(buf[m] * h * h / delta, h * ls / 2.0, idisc, exp_limit)
+                dg2 = dg * dbuf[m] * h * h * h / delta
+                f2 = h * ls / 2.0
+                m += 1
             g_out[i, j] = w * g1 + (1.0 - w) * g2
             dg_out[i, j] = w * dg1 + (1.0 - w) * dg2
             fp_out[i, j] = w * max(f1, 0.0) + (1.0 - w) * max(f2, 0.0)
@@ -158,14 +171,15 @@ def assemble(x, y, p, hyd, hyu, eta, hxl, hxr, zta, bx, by, idisc, exp_limit, fl
              transient, sq, h_new, h_old, p_old, slots, data, res, want_jac, work):
     """Residual R (and Jacobian values into ``data`` if ``want_jac``); returns legacy norm.
 
-    ``work`` holds 10 (nx, ny) arrays for the face quantities.
+    ``work`` (:func:`newton_work`) holds the flow buffers and 10 (nx, ny) arrays for the
+    face quantities.
     """
     nx = x.size
     ny = y.size
     mx = nx - 2
-    gx, dgx, fpx, fmx, fx, gy, dgy, fpy, fmy, fy = work
-    _faces(p, hyd, hyu, eta, bx, x, 0, idisc, exp_limit, flow, gx, dgx, fpx, fmx, fx)
-    _faces(p, hxl, hxr, zta, by, y, 1, idisc, exp_limit, flow, gy, dgy, fpy, fmy, fy)
+    buf, dbuf, gx, dgx, fpx, fmx, fx, gy, dgy, fpy, fmy, fy = work
+    _faces(p, hyd, hyu, eta, bx, x, 0, idisc, exp_limit, flow, buf, dbuf, gx, dgx, fpx, fmx, fx)
+    _faces(p, hxl, hxr, zta, by, y, 1, idisc, exp_limit, flow, buf, dbuf, gy, dgy, fpy, fmy, fy)
     akd = 0.0
     akn = 0.0
     for j in range(1, ny - 1):
@@ -209,41 +223,45 @@ def assemble(x, y, p, hyd, hyu, eta, hxl, hxr, zta, bx, by, idisc, exp_limit, fl
 
 @njit(cache=True, error_model="numpy")
 def assemble_picard(x, y, p, hyd, hyu, eta, hxl, hxr, zta, bx, by, idisc, exp_limit, flow,
-                    transient, sq, h_new, h_old, p_old, slots, data, rhs):
-    """Lagged-coefficient matrix A(P) and right-hand side (b plus boundary terms)."""
-    nx = x.size
-    ny = y.size
-    mx = nx - 2
-    my = ny - 2
-    for j in range(1, ny - 1):
-        for i in range(1, nx - 1):
-            cw, ce, cs, cn, fw, fe, fs, fn, xmxp, ymyp = node_faces(
-                i, j, x, y, p, hyd, hyu, eta, hxl, hxr, zta, bx, by, idisc, exp_limit, flow)
-            ap = cw + ce + cs + cn - fw + fe - fs + fn
-            bb = 0.0
-            if transient:
-                amult = xmxp * ymyp * sq[0] / sq[1] / sq[2]
-                bb = amult * h_old[i, j] * p_old[i, j]
-                ap = ap + amult * h_new[i, j]
-            row = (i - 1) + (j - 1) * mx
-            if i == 1:
-                bb += cw * p[i - 1, j]
+                    transient, sq, h_new, h_old, p_old, slots, data, rhs,
+                    aw, ae, as_, an, ap, b, cwork):
+    """Lagged-coefficient matrix A(P) and right-hand side (b plus boundary terms).
+
+    ``aw .. b``, ``cwork``: coefficient and face work arrays (:class:`Coefficients`).
+    """
+    coefficients(x, y, p, hyd, hyu, eta, hxl, hxr, zta, bx, by, idisc, exp_limit, flow,
+                 transient, sq, h_new, h_old, p_old, aw, ae, as_, an, ap, b, cwork)
+    mx, my = ap.shape
+    for l in range(my):
+        for k in range(mx):
+            i = k + 1
+            j = l + 1
+            row = k + l * mx
+            bb = b[k, l]
+            if k == 0:
+                bb += aw[k, l] * p[i - 1, j]
             else:
-                data[slots[row, 0]] = -cw
-            if i == mx:
-                bb += ce * p[i + 1, j]
+                data[slots[row, 0]] = -aw[k, l]
+            if k == mx - 1:
+                bb += ae[k, l] * p[i + 1, j]
             else:
-                data[slots[row, 1]] = -ce
-            if j == 1:
-                bb += cs * p[i, j - 1]
+                data[slots[row, 1]] = -ae[k, l]
+            if l == 0:
+                bb += as_[k, l] * p[i, j - 1]
             else:
-                data[slots[row, 2]] = -cs
-            if j == my:
-                bb += cn * p[i, j + 1]
+                data[slots[row, 2]] = -as_[k, l]
+            if l == my - 1:
+                bb += an[k, l] * p[i, j + 1]
             else:
-                data[slots[row, 3]] = -cn
-            data[slots[row, 4]] = ap
+                data[slots[row, 3]] = -an[k, l]
+            data[slots[row, 4]] = ap[k, l]
             rhs[row] = bb
+
+
+def newton_work(nx: int, ny: int) -> tuple:
+    """Work arrays of :func:`assemble`: two flow buffers (2·nx·ny) and 10 face arrays."""
+    return (np.empty(2 * nx * ny), np.empty(2 * nx * ny)) + tuple(np.zeros((nx, ny))
+                                                                   for _ in range(10))
 
 
 class NewtonSolver:
@@ -262,7 +280,8 @@ class NewtonSolver:
         self.indices, self.indptr, self.slots = _pattern(self.mx, self.my)
         self.data = np.zeros(self.indices.size)
         self.res = np.zeros(self.mx * self.my)
-        self.work = tuple(np.zeros((nx, ny)) for _ in range(10))
+        self.work = newton_work(nx, ny)
+        self.coeffs = Coefficients(nx, ny)
         #: LU factors of the last Jacobian, reused (chord step) by the next call
         self.lu = None
 
@@ -300,7 +319,7 @@ class NewtonSolver:
                 force_picard = False
                 picard += 1
                 rhs = np.empty(mx * my)
-                assemble_picard(*args, data_new, rhs)
+                assemble_picard(*args, data_new, rhs, *self.coeffs.arrays(), self.coeffs.face_work())
                 sol = splu(self._matrix(data_new), permc_spec="MMD_AT_PLUS_A").solve(rhs)
                 s2 = sol.reshape(my, mx).T
                 p[1:-1, 1:-1] = np.where(s2 > 0.0, s2, 0.05)
@@ -335,7 +354,7 @@ class NewtonSolver:
                 # Picard step: exact solve of the lagged linear system
                 picard += 1
                 rhs = np.empty(mx * my)
-                assemble_picard(*args, data_new, rhs)
+                assemble_picard(*args, data_new, rhs, *self.coeffs.arrays(), self.coeffs.face_work())
                 sol = splu(self._matrix(data_new), permc_spec="MMD_AT_PLUS_A").solve(rhs)
                 s2 = sol.reshape(my, mx).T
                 trial[1:-1, 1:-1] = np.where(s2 > 0.0, s2, 0.05)
