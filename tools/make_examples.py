@@ -113,21 +113,42 @@ def ramp_profile(z_start_mm: float, rise_mm_per_rad: float, start_rad: float):
             RampPoint(theta=start_rad + 0.02, z=round(top, 6)), RampPoint(theta=1.0, z=round(top, 6))]
 
 
+#: simulated times of the load / unload examples (s): a fraction of a millisecond, so that
+#: each runs in a few minutes (the ramps are steeper than a drive's, see the READMEs)
+LOAD_TF = 0.4e-3
+UNLOAD_TF = 0.4e-3
+#: their time step (s): 0.2 us, still 600 steps per slider transit (0.85 mm at 6.8 m/s)
+LUL_DT = 2.0e-7
+#: pitch static angle of the load/unload examples (rad), see example1
+LUL_PITCH_STATIC = 6.0e-3
+
+
 def example_decks(hga_values):
     """The four example decks: 1 load at 8 rad/s, 2 unload at 4 rad/s, 3/4 shocks."""
     decks = {}
-    # example1: loading -- the tab starts on the ramp, the actuator turns inwards
-    d = base_deck(hga_values, tf=1.5e-3)
+    # example1: loading -- the tab starts on the ramp, the actuator turns inwards at 8 rad/s.
+    # The hga model is built flat: with the tab held at ztab0 + 0.104 mm the slider just
+    # touches the disk, and the gram load builds up as the tab goes down from there to ztab0
+    # (where it leaves the ramp; the ramp bottoms out 30 um lower).  Start: tab at ztab0 +
+    # 0.11 mm (-dact = 2.8 mrad on a 50 mm/rad ramp), the slider about 4 um above the disk.  The pitch static
+    # angle is raised to 6 mrad so that the slider meets the disk nose-up (about 2 mrad)
+    # instead of leading edge first (with the hga's 2.5 mrad it comes down 1.2 mrad nose-down).
+    d = base_deck(hga_values, tf=LOAD_TF, dt=LUL_DT)
     d.luls.luls_opt = 1
-    d.actuator.iact, d.actuator.vact, d.actuator.dact = 1, 8.0, -2.0e-3
-    d.ramp.points = ramp_profile(-0.05, 100.0, 0.0)
-    d.initial.hm, d.initial.hp = 2.0e-6, 2.0e-3
+    d.actuator.iact, d.actuator.vact, d.actuator.dact = 1, 8.0, -2.8e-3
+    d.ramp.points = ramp_profile(-0.03, 50.0, 0.0)
+    d.initial.hm, d.initial.hp = 4.0e-6, 2.0e-3
+    d.suspension.cp00 = LUL_PITCH_STATIC
     decks["example1"] = d
-    # example2: unloading -- flying, the actuator turns outwards onto the ramp
-    d = base_deck(hga_values, tf=1.5e-3)
+    # example2: unloading -- flying, the actuator turns outwards at 4 rad/s onto the ramp:
+    # the ramp is 5 um below the flying tab up to -dact = 0.2 mrad, then rises by 100 mm/rad
+    # (0.4 m/s of lift at the tab); the tab meets it after about 60 us, the slider leaves the
+    # disk when the tab is about 0.1 mm up.
+    d = base_deck(hga_values, tf=UNLOAD_TF, dt=LUL_DT)
     d.luls.luls_opt = 2
     d.actuator.iact, d.actuator.vact = 1, -4.0
     d.ramp.points = ramp_profile(-0.005, 100.0, 2.0e-4)
+    d.suspension.cp00 = LUL_PITCH_STATIC
     decks["example2"] = d
     # example3: 125 G, 0.2 ms half-sine operational shock with the built-in disk
     d = base_deck(hga_values, tf=1.0e-3)
