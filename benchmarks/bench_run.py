@@ -57,7 +57,9 @@ def main(argv=None) -> int:
     print(f"steps per second {n / loop:.2f}  ({1e3 * loop / n:.1f} ms per step; legacy "
           f"{1e3 * LEGACY_S_PER_STEP:.1f} ms per step, speed-up {LEGACY_S_PER_STEP * n / loop:.2f}x)")
     print(f"CPU time of the loop {stats['cpu']:.2f} s ({1e3 * stats['cpu'] / n:.1f} ms per step; "
-          f"the wall time includes waiting for a shared CPU)")
+          f"the wall time includes waiting for a shared CPU); speed-up on CPU time "
+          f"{LEGACY_S_PER_STEP * n / max(stats['cpu'], 1e-9):.2f}x (the legacy wall time was "
+          f"taken with one job per core)")
     for k in ("air_bearing", "suspension", "contact", "io"):
         print(f"  {k:12s} {100.0 * stats[k] / loop:5.1f} %")
     other = loop - sum(stats[k] for k in ("air_bearing", "suspension", "contact", "io"))
