@@ -111,8 +111,19 @@ def solve_attitude_newton(bearing: FEBearing, target: LoadTarget, start: Attitud
                           max_iter: int = 40) -> InverseResult:
     """Method 1: Newton/Broyden over forward solves (see module docstring)."""
     th = _theta(start)
-    sol = bearing.solve(start, p_guess)
-    nsolve = 1
+    # a start whose forward solve fails (crash, or a film too thin for the mesh) is
+    # raised by 0.2 h_m until it solves, as CML Air's ``fullmult`` does for a crash
+    nsolve = 0
+    for _ in range(50):
+        att0 = Attitude(*th)
+        if not bearing.clearance(att0).crash:
+            sol = bearing.solve(att0, p_guess)
+            nsolve += 1
+            if sol.stats.converged:
+                break
+        th[0] += 0.2
+    else:
+        raise NumericalError("FE inverse: no starting attitude with a converged film")
     g = target.balance(bearing, bearing.load_vector(sol.p), th)
     err = target.error(bearing, g)
     B = target.balance_matrix()

@@ -52,6 +52,8 @@ GAUSS_B = np.array([[2 / 3, 1 / 6, 1 / 6], [1 / 6, 2 / 3, 1 / 6], [1 / 6, 1 / 6,
 GAUSS_B_INV = np.linalg.inv(GAUSS_B)
 #: lower bound of the Newton iterates (projected steps)
 P_FLOOR = 1.0e-2
+#: Newton gives up when ‖R‖ has not halved over this many iterations
+STALL_WINDOW = 8
 
 
 @njit(cache=True, error_model="numpy")
@@ -275,6 +277,7 @@ class FEReynolds:
         it = 0
         solves = 0
         converged = False
+        hist = []
         while it < max_iter:
             it += 1
             d = -self._solve_linear(J[f][:, f], r)
@@ -298,6 +301,9 @@ class FEReynolds:
             if np.abs(Rn[f]).max() < tol * scale or step < 1e-13 or (alpha == 1.0 and step < 1e-10):
                 converged = True
                 break
+            hist.append(norm)
+            if len(hist) > STALL_WINDOW and norm > 0.5 * hist[-1 - STALL_WINDOW]:
+                break          # stalled (e.g. pinned at P_FLOOR): report not converged
             R, J = self.assemble(P, clr, sq, old_q, extra=extra)
             r = R[f]
         rfin = self.assemble(P, clr, sq, old_q, jac=False, extra=extra)[0][f]
