@@ -151,16 +151,61 @@ def example_decks(hga_values):
     d.suspension.cp00 = LUL_PITCH_STATIC
     decks["example2"] = d
     # example3: 125 G, 0.2 ms half-sine operational shock with the built-in disk
-    d = base_deck(hga_values, tf=1.0e-3)
-    d.shock.shk_mod, d.shock.T_st, d.shock.T_sh, d.shock.acc_amp = 1, 50e-6, 0.2e-3, 125.0
-    d.disk51.idmod = 1
+    d = shock_deck(hga_values, tf=SHOCK_TF)
+    d.shock.shk_mod, d.shock.T_st, d.shock.T_sh, d.shock.acc_amp = 1, SHOCK_START, 0.2e-3, 125.0
     decks["example3"] = d
-    # example4: 400 G, 1 ms half-sine shock
-    d = base_deck(hga_values, tf=1.5e-3)
-    d.shock.shk_mod, d.shock.T_st, d.shock.T_sh, d.shock.acc_amp = 1, 50e-6, 1.0e-3, 400.0
-    d.disk51.idmod = 1
+    # example4: 10 G sinusoidal vibration at 2 kHz (shmod 3: period 2 T_sh = 0.5 ms)
+    d = shock_deck(hga_values, tf=VIBRATION_TF)
+    d.shock.shk_mod, d.shock.T_st, d.shock.T_sh, d.shock.acc_amp = 3, SHOCK_START, 0.25e-3, 10.0
     decks["example4"] = d
     return decks
+
+
+# ------------------------------------------------------------- shock examples (3, 4)
+#: simulated times of the shock / vibration examples (s), and their coarse step: 1 us
+#: (the disk's umbrella mode, 3.02 kHz, has 330 steps per period), so that each example
+#: runs in a few minutes on 2 cores
+SHOCK_TF = 0.7e-3
+VIBRATION_TF = 1.0e-3
+SHOCK_DT = 1.0e-6
+#: the shock / vibration starts after the 0.1 ms in which the start-up transient (the
+#: slider settling from the deck's attitude onto the suspension's) has died out
+SHOCK_START = 0.1e-3
+
+
+def cd_r2_slider() -> Rail:
+    """The shock examples' slider "CD-R2": CD-F1's outline (0.85 x 0.70 x 0.23 mm, crown,
+    camber, base recess 1.5 um) with two 0.15 mm side rails, each with a 0.1 mm
+    leading-edge step of 0.18 um: a positive-pressure bearing.
+
+    Decision: CD-F1's closed sub-ambient pocket pulls it onto the disk at a 1-inch drive's
+    6.8 m/s (net air force -10 mN at 12 nm, none positive between 5 and 60 nm), so it has
+    no flying state to shock.  CD-R2 flies at 59 nm, 58 urad pitch on the hga suspension
+    at r = 12 mm, 5400 rpm (``cml-dluls steady example3``).
+    """
+    s = cd_f1_slider()
+    step = 0.18 * UM
+    s.rails = [_box(0.000, 0.100, 0.030, 0.180, step), _box(0.000, 0.100, 0.520, 0.670, step),
+               _box(0.100, 0.850, 0.030, 0.180, 0.0), _box(0.100, 0.850, 0.520, 0.670, 0.0)]
+    # points of interest on the rails: trailing and leading ends of both rails
+    s.poi_x = [0.830 * MM, 0.830 * MM, 0.120 * MM, 0.120 * MM]
+    s.poi_y = [0.105 * MM, 0.595 * MM, 0.105 * MM, 0.595 * MM]
+    return s
+
+
+def shock_deck(hga_values: dict, *, tf: float) -> "Deck":
+    """Deck of the shock examples: CD-R2 flying at its steady attitude, the built-in
+    Table 6.1 disk (idmod = 1 without disk files), an impact model for the case of contact
+    (silicon-like slider on a glass disk: E = 110 GPa, yield 8 GPa), dt = 1 us."""
+    d = base_deck(hga_values, tf=tf, dt=SHOCK_DT)
+    d.initial.hm, d.initial.hp = 59e-9, 58e-6
+    d.contact.eyoung, d.contact.ydst = 1.1e11, 8.0e9
+    d.disk51.idmod = 1
+    return d
+
+
+#: the slider written into each example directory (default: CD-F1)
+SLIDERS = {"example3": cd_r2_slider, "example4": cd_r2_slider}
 
 
 def main(names):
@@ -174,7 +219,7 @@ def main(names):
     for name in names:
         d = ROOT / name
         d.mkdir(exist_ok=True)
-        write_rail(cd_f1_slider(), d / "rail.dat")
+        write_rail(SLIDERS.get(name, cd_f1_slider)(), d / "rail.dat")
         write_suspension(d, model.reduced, names="v51")
         write_dynamics_def(decks[name], d / "dynamics.def")
         print(f"wrote {name}: rail.dat, mass.txt, stiffness.txt, coords.txt, dynamics.def")
