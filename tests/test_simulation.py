@@ -240,3 +240,26 @@ def test_dimple_opens_and_closes_under_a_strong_shock(tmp_path, profile):
     status = ce.column(2)
     assert np.array_equal(status.astype(bool), closed)
     assert np.all(ce.column(4) >= 0.0)
+
+
+# ---------------------------------------------------------------- short versions of the slow set
+@pytest.mark.parametrize("profile,ref", [("legacy", "expected-legacy"),
+                                         ("oracle-corrected", "expected-corrected")])
+def test_shock_halfsine_short(tmp_path, profile, ref):
+    """Acceptance 2 (short): shock-halfsine until its first event (4e-7 s), rtol 5e-3."""
+    run(ORACLE / "shock-halfsine", profile=profile, tf=4.0e-7, out=tmp_path)
+    assert_matches(tmp_path, ORACLE / "shock-halfsine" / ref, 5e-3, until=4e-7)
+
+
+def test_steady_98_short(tmp_path):
+    """Acceptance 1 (short): the 98 x 98 case until its first event (4e-7 s)."""
+    run(ORACLE / "steady-98", profile="oracle-corrected", tf=4.0e-7, out=tmp_path)
+    assert_matches(tmp_path, ORACLE / "steady-98" / "expected-corrected", 1e-3, until=4e-7)
+
+
+def test_legacy_case_shock_short(tmp_path):
+    """Acceptance 3 (short): the unpatched public build's disk-less shock case, 10 steps."""
+    from conftest import LEGACY_CASES
+    run(LEGACY_CASES / "shock", profile="legacy", tf=5.0e-7, out=tmp_path)
+    assert_matches(tmp_path, LEGACY_CASES / "shock" / "expected-legacy", 1e-3, until=5e-7,
+                   files=("fhhist.dat", "slider.dat"))
