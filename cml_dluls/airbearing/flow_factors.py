@@ -282,8 +282,9 @@ def _qn_table_deriv(pn, t1, t2, t3, t4, d0, zdat, qndat):
     qn1 = qndat[loc - 1]
     z2 = zdat[loc]
     qn2 = qndat[loc]
-    slope = (qn2 - qn1) / (z2 - z1)
-    return slope * (z0 - z1) + qn1, slope * d0
+    # the value in flow_qn's order of operations (the residual with or without the
+    # Jacobian is then the same to the last bit)
+    return (qn2 - qn1) * (z0 - z1) / (z2 - z1) + qn1, (qn2 - qn1) / (z2 - z1) * d0
 
 
 @njit(cache=True, error_model="numpy")

@@ -28,12 +28,16 @@ import scipy.sparse as sp
 from numba import njit
 from scipy.sparse.linalg import splu
 
-from ..flow_factors import flow_qn_deriv_batch
+from ..flow_factors import flow_qn_batch, flow_qn_deriv_batch
 from .discretisation import Coefficients, coefficients
 
 MAX_NEWTON = 60
 MAX_BACKTRACK = 8
 POSITIVITY_FRACTION = 0.2
+#: keep the factors after a fresh Newton step that reduced the residual by this ratio
+FRESH_RATIO = 0.1
+#: keep them after a chord step that reduced the residual by this ratio
+CHORD_RATIO = 1.0 / 3.0
 
 
 @dataclass
@@ -105,14 +109,15 @@ def _scheme_g(d, f, idisc, exp_limit):
 
 
 @njit(cache=True, error_model="numpy")
-def _faces(p, hlo, hhi, phi, lam, coord, along, idisc, exp_limit, flow, buf, dbuf,
+def _faces(p, hlo, hhi, phi, lam, coord, along, idisc, exp_limit, flow, want_jac, buf, dbuf,
            g_out, dg_out, fp_out, fm_out, f_out):
     """Face quantities once per face (x faces if ``along == 0``, else y faces).
 
     G = φG⁻ + (1 − φ)G⁺, dG/dP_f, max(F, 0) and max(−F, 0) means, mean flux F̄; the
     face between nodes (i−1, j) and (i, j) is stored at (i, j) (x) / (i, j−1), (i, j) (y).
     The flow factors and their derivatives are evaluated in one batch (``buf``, ``dbuf``
-    ≥ 2·nx·ny, :func:`flow_qn_deriv_batch`).
+    ≥ 2·nx·ny, :func:`flow_qn_deriv_batch`); without ``want_jac`` the derivatives are
+    not evaluated (``dg_out`` is left untouched).
     """
     nx, ny = p.shape
     if along == 0:
@@ -133,7 +138,10 @@ def _faces(p, hlo, hhi, phi, lam, coord, along, idisc, exp_limit, flow, buf, dbu
             if phi[i, j] != 1.0:
                 buf[m] = pf * hhi[i, j]
                 m += 1
-    flow_qn_deriv_batch(buf, dbuf, m, iqpo, t1, t2, t3, t4, d0, fa, fb, zdat, qndat)
+    if want_jac:
+        flow_qn_deriv_batch(buf, dbuf, m, iqpo, t1, t2, t3, t4, d0, fa, fb, zdat, qndat)
+    else:
+        flow_qn_batch(buf, m, iqpo, t1, t2, t3, t4, d0, fa, fb, zdat, qndat)
     m = 0
     for j in range(j0, j1):
         for i in range(i0, i1):
@@ -147,8 +155,10 @@ def _faces(p, hlo, hhi, phi, lam, coord, along, idisc, exp_limit, flow, buf, dbu
             w = phi[i, j]
             h = hlo[i, j]
             g1, dg = _scheme_g(buf[m] * h * h / delta, h * ls / 2.0, idisc, exp_limit)
-            dg1 = dg * dbuf[m] * h * h * h / delta
             f1 = h * ls / 2.0
+            dg1 = 0.0
+            if want_jac:
+                dg1 = dg * dbuf[m] * h * h * h / delta
             m += 1
             g2 = 0.0
             dg2 = 0.0
@@ -156,11 +166,13 @@ def _faces(p, hlo, hhi, phi, lam, coord, along, idisc, exp_limit, flow, buf, dbu
             if w != 1.0:
                 h = hhi[i, j]
                 g2, dg = _scheme_g(buf[m] * h * h / delta, h * ls / 2.0, idisc, exp_limit)
-                dg2 = dg * dbuf[m] * h * h * h / delta
                 f2 = h * ls / 2.0
+                if want_jac:
+                    dg2 = dg * dbuf[m] * h * h * h / delta
                 m += 1
             g_out[i, j] = w * g1 + (1.0 - w) * g2
-            dg_out[i, j] = w * dg1 + (1.0 - w) * dg2
+            if want_jac:
+                dg_out[i, j] = w * dg1 + (1.0 - w) * dg2
             fp_out[i, j] = w * max(f1, 0.0) + (1.0 - w) * max(f2, 0.0)
             fm_out[i, j] = w * max(-f1, 0.0) + (1.0 - w) * max(-f2, 0.0)
             f_out[i, j] = w * f1 + (1.0 - w) * f2
@@ -178,8 +190,10 @@ def assemble(x, y, p, hyd, hyu, eta, hxl, hxr, zta, bx, by, idisc, exp_limit, fl
     ny = y.size
     mx = nx - 2
     buf, dbuf, gx, dgx, fpx, fmx, fx, gy, dgy, fpy, fmy, fy = work
-    _faces(p, hyd, hyu, eta, bx, x, 0, idisc, exp_limit, flow, buf, dbuf, gx, dgx, fpx, fmx, fx)
-    _faces(p, hxl, hxr, zta, by, y, 1, idisc, exp_limit, flow, buf, dbuf, gy, dgy, fpy, fmy, fy)
+    _faces(p, hyd, hyu, eta, bx, x, 0, idisc, exp_limit, flow, want_jac, buf, dbuf,
+           gx, dgx, fpx, fmx, fx)
+    _faces(p, hxl, hxr, zta, by, y, 1, idisc, exp_limit, flow, want_jac, buf, dbuf,
+           gy, dgy, fpy, fmy, fy)
     akd = 0.0
     akn = 0.0
     for j in range(1, ny - 1):
@@ -267,11 +281,14 @@ def newton_work(nx: int, ny: int) -> tuple:
 class NewtonSolver:
     """Reusable Newton solver for one grid size (keeps the sparsity pattern and work arrays).
 
-    Each iteration factorises the Jacobian (SuperLU, minimum-degree ordering of AᵀA+A)
-    unless the previous step converged fast (residual reduced ≥ 10×): then the factors
-    are reused for a chord step, and refreshed if that step reduces the residual < 3×.
-    A new call starts with the factors of the previous call (warm start from a nearby
-    attitude or time level).
+    Modified (chord) Newton: the LU factors of a Jacobian (SuperLU, minimum-degree ordering
+    of AᵀA+A) are kept across iterations, calls, coupling passes and time steps, and
+    refreshed only when the contraction stalls: after a fresh factorisation the factors
+    are kept if the step reduced the residual ≥ 10×; a chord step with them must reduce it
+    ≥ 3× (``CHORD_RATIO``), else the next iteration refactorises.  A chord step needs only
+    the residual at the trial point (no Jacobian values); the Jacobian is assembled at the
+    current iterate when a factorisation is due.  A new call starts with the factors of
+    the previous call (warm start from a nearby attitude or time level).
     """
 
     def __init__(self, nx: int, ny: int):
@@ -279,16 +296,35 @@ class NewtonSolver:
         self.mx, self.my = nx - 2, ny - 2
         self.indices, self.indptr, self.slots = _pattern(self.mx, self.my)
         self.data = np.zeros(self.indices.size)
+        self.data_picard = np.zeros(self.indices.size)
         self.res = np.zeros(self.mx * self.my)
+        self.res_new = np.zeros(self.mx * self.my)
         self.work = newton_work(nx, ny)
         self.coeffs = Coefficients(nx, ny)
         #: LU factors of the last Jacobian, reused (chord step) by the next call
         self.lu = None
+        #: number of factorisations so far (benchmark statistics)
+        self.factorisations = 0
 
     def _matrix(self, data=None):
         n = self.mx * self.my
         return sp.csc_matrix((self.data if data is None else data, self.indices, self.indptr),
                              shape=(n, n))
+
+    def _factor(self, data):
+        self.factorisations += 1
+        return splu(self._matrix(data), permc_spec="MMD_AT_PLUS_A")
+
+    def _picard(self, args, target):
+        """Exact solve of the lagged linear system A(P)·P' = b into ``target`` interior
+        (values ≤ 0 set to 0.05, as the legacy clip)."""
+        mx, my = self.mx, self.my
+        rhs = np.empty(mx * my)
+        c = self.coeffs
+        assemble_picard(*args, self.data_picard, rhs, *c.arrays(), c.face_work())
+        sol = self._factor(self.data_picard).solve(rhs)
+        s2 = sol.reshape(my, mx).T
+        target[1:-1, 1:-1] = np.where(s2 > 0.0, s2, 0.05)
 
     def solve(self, x, y, p, hyd, hyu, eta, hxl, hxr, zta, bx, by, idisc, exp_limit, flow,
               transient, sq, h_new, h_old, p_old, tol, max_iter=MAX_NEWTON):
@@ -299,15 +335,14 @@ class NewtonSolver:
         trial = p.copy()
         targs = (x, y, trial) + args[3:]
         work = self.work
-        ak = assemble(*args, self.data, self.res, True, work)
-        picard = 0
-        it = 0
+        lu = self.lu
         # warm start: try the factors of the previous call first (a chord step); a step
         # that does not reduce the residual refactorises
-        lu = self.lu
         chord = lu is not None
-        res_new = np.empty_like(self.res)
-        data_new = np.empty_like(self.data)
+        have_jac = not chord
+        ak = assemble(*args, self.data, self.res, have_jac, work)
+        picard = 0
+        it = 0
         # from the ambient start (P = 1) Newton's first step overshoots; a Picard step
         # (exact solve with the lagged coefficients) gives a good first iterate
         force_picard = bool(np.all(p[1:-1, 1:-1] == 1.0))
@@ -318,15 +353,16 @@ class NewtonSolver:
             if force_picard:
                 force_picard = False
                 picard += 1
-                rhs = np.empty(mx * my)
-                assemble_picard(*args, data_new, rhs, *self.coeffs.arrays(), self.coeffs.face_work())
-                sol = splu(self._matrix(data_new), permc_spec="MMD_AT_PLUS_A").solve(rhs)
-                s2 = sol.reshape(my, mx).T
-                p[1:-1, 1:-1] = np.where(s2 > 0.0, s2, 0.05)
+                self._picard(args, p)
                 ak = assemble(*args, self.data, self.res, True, work)
+                have_jac = True
                 continue
-            if lu is None or not chord:
-                lu = splu(self._matrix(), permc_spec="MMD_AT_PLUS_A")
+            fresh = not chord
+            if fresh:
+                if not have_jac:
+                    ak = assemble(*args, self.data, self.res, True, work)
+                    have_jac = True
+                lu = self._factor(self.data)
             delta = -lu.solve(self.res)
             d2 = delta.reshape(my, mx).T
             interior = p[1:-1, 1:-1]
@@ -339,7 +375,7 @@ class NewtonSolver:
             accepted = False
             for _ in range(MAX_BACKTRACK):
                 trial[1:-1, 1:-1] = interior + lam * d2
-                ak_new = assemble(*targs, data_new, res_new, True, work)
+                ak_new = assemble(*targs, self.data_picard, self.res_new, False, work)
                 if ak_new < ak or ak_new < tol:
                     accepted = True
                     break
@@ -353,18 +389,14 @@ class NewtonSolver:
             if not accepted:
                 # Picard step: exact solve of the lagged linear system
                 picard += 1
-                rhs = np.empty(mx * my)
-                assemble_picard(*args, data_new, rhs, *self.coeffs.arrays(), self.coeffs.face_work())
-                sol = splu(self._matrix(data_new), permc_spec="MMD_AT_PLUS_A").solve(rhs)
-                s2 = sol.reshape(my, mx).T
-                trial[1:-1, 1:-1] = np.where(s2 > 0.0, s2, 0.05)
-                ak_new = assemble(*targs, data_new, res_new, True, work)
+                self._picard(args, trial)
+                ak_new = assemble(*targs, self.data_picard, self.res_new, False, work)
             self.lu = lu
             ratio = ak_new / ak if ak > 0 else 0.0
-            chord = accepted and lam == 1.0 and ((not chord and ratio < 0.1)
-                                                 or (chord and ratio < 1.0 / 3.0))
+            chord = accepted and lam == 1.0 and ((fresh and ratio < FRESH_RATIO)
+                                                 or (not fresh and ratio < CHORD_RATIO))
             p[1:-1, 1:-1] = trial[1:-1, 1:-1]
-            self.data, data_new = data_new, self.data
-            self.res, res_new = res_new, self.res
+            self.res, self.res_new = self.res_new, self.res
+            have_jac = False
             ak = ak_new
         return NewtonStats(it, ak, picard)
