@@ -115,12 +115,21 @@ def ramp_profile(z_start_mm: float, rise_mm_per_rad: float, start_rad: float):
 
 #: simulated times of the load / unload examples (s): a fraction of a millisecond, so that
 #: each runs in a few minutes (the ramps are steeper than a drive's, see the READMEs)
-LOAD_TF = 0.4e-3
-UNLOAD_TF = 0.4e-3
+LOAD_TF = 0.6e-3
+UNLOAD_TF = 0.45e-3
 #: their time step (s): 0.2 us, still 600 steps per slider transit (0.85 mm at 6.8 m/s)
 LUL_DT = 2.0e-7
-#: pitch static angle of the load/unload examples (rad), see example1
-LUL_PITCH_STATIC = 6.0e-3
+#: pitch static angle of the load example (rad), see example1
+LOAD_PITCH_STATIC = 6.0e-3
+
+
+def lul_deck(hga_values: dict, *, tf: float) -> "Deck":
+    """Deck of the load/unload examples: CD-R2 (CD-F1 has no flying state at 6.8 m/s, see
+    :func:`cd_r2_slider`), an impact model for the case of contact (E = 110 GPa, yield
+    8 GPa, as the shock examples), dt = 0.2 us."""
+    d = base_deck(hga_values, tf=tf, dt=LUL_DT)
+    d.contact.eyoung, d.contact.ydst = 1.1e11, 8.0e9
+    return d
 
 
 def example_decks(hga_values):
@@ -130,25 +139,27 @@ def example_decks(hga_values):
     # The hga model is built flat: with the tab held at ztab0 + 0.104 mm the slider just
     # touches the disk, and the gram load builds up as the tab goes down from there to ztab0
     # (where it leaves the ramp; the ramp bottoms out 30 um lower).  Start: tab at ztab0 +
-    # 0.11 mm (-dact = 2.8 mrad on a 50 mm/rad ramp), the slider about 4 um above the disk.  The pitch static
-    # angle is raised to 6 mrad so that the slider meets the disk nose-up (about 2 mrad)
-    # instead of leading edge first (with the hga's 2.5 mrad it comes down 1.2 mrad nose-down).
-    d = base_deck(hga_values, tf=LOAD_TF, dt=LUL_DT)
+    # 0.11 mm (-dact = 2.8 mrad on a 50 mm/rad ramp, 0.4 m/s at the tab), the slider about
+    # 3.4 um above the disk.  The pitch static angle is raised to 6 mrad so that the slider
+    # meets the disk nose-up (about 2 mrad) instead of leading edge first (with the hga's
+    # 2.5 mrad it comes down 1.2 mrad nose-down).
+    d = lul_deck(hga_values, tf=LOAD_TF)
     d.luls.luls_opt = 1
     d.actuator.iact, d.actuator.vact, d.actuator.dact = 1, 8.0, -2.8e-3
     d.ramp.points = ramp_profile(-0.03, 50.0, 0.0)
     d.initial.hm, d.initial.hp = 4.0e-6, 2.0e-3
-    d.suspension.cp00 = LUL_PITCH_STATIC
+    d.suspension.cp00 = LOAD_PITCH_STATIC
     decks["example1"] = d
-    # example2: unloading -- flying, the actuator turns outwards at 4 rad/s onto the ramp:
-    # the ramp is 5 um below the flying tab up to -dact = 0.2 mrad, then rises by 100 mm/rad
-    # (0.4 m/s of lift at the tab); the tab meets it after about 60 us, the slider leaves the
-    # disk when the tab is about 0.1 mm up.
-    d = base_deck(hga_values, tf=UNLOAD_TF, dt=LUL_DT)
+    # example2: unloading -- flying at CD-R2's steady attitude (as the shock examples), the
+    # actuator turns outwards at 4 rad/s onto the ramp: the ramp is 5 um below the flying
+    # tab up to -dact = 0.2 mrad, then rises by 100 mm/rad (0.4 m/s of lift at the tab); the
+    # tab meets it after about 60 us, the slider leaves the disk when the tab is about
+    # 0.1 mm up.
+    d = lul_deck(hga_values, tf=UNLOAD_TF)
     d.luls.luls_opt = 2
     d.actuator.iact, d.actuator.vact = 1, -4.0
     d.ramp.points = ramp_profile(-0.005, 100.0, 2.0e-4)
-    d.suspension.cp00 = LUL_PITCH_STATIC
+    d.initial.hm, d.initial.hp = 59e-9, 58e-6
     decks["example2"] = d
     # example3: 125 G, 0.2 ms half-sine operational shock with the built-in disk
     d = shock_deck(hga_values, tf=SHOCK_TF)
@@ -205,7 +216,8 @@ def shock_deck(hga_values: dict, *, tf: float) -> "Deck":
 
 
 #: the slider written into each example directory (default: CD-F1)
-SLIDERS = {"example3": cd_r2_slider, "example4": cd_r2_slider}
+SLIDERS = {"example1": cd_r2_slider, "example2": cd_r2_slider, "example3": cd_r2_slider,
+           "example4": cd_r2_slider}
 
 
 def main(names):
