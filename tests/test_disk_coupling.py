@@ -214,3 +214,51 @@ def test_shock_row_v51_units():
     assert g == pytest.approx(125.0)
     assert z == pytest.approx(2e-6)          # mm
     assert (roll, pitch) == (-4e-6, 3e-6)
+
+
+# ---------------------------------------------------------------- the shock examples
+def _example_copy(name, tmp_path):
+    import shutil
+    from pathlib import Path
+    src = Path(__file__).resolve().parents[1] / name
+    for f in ("dynamics.def", "rail.dat", "mass.txt", "stiffness.txt", "coords.txt"):
+        shutil.copy(src / f, tmp_path / f)
+    return tmp_path
+
+
+def test_example3_writes_the_v51_shock_files(tmp_path):
+    """A few steps of example3 (v5.1 deck, built-in disk): the v5.1 layouts are written."""
+    from cml_dluls.simulation import run
+    d = _example_copy("example3", tmp_path)
+    run(d, tf=2e-6)
+    sh = read_table(d / "shock.dat")
+    att = read_table(d / "attitude.dat")
+    lul = read_table(d / "lultab.dat")
+    atd = read_table(d / "disk_atd.dat")
+    assert sh.shape[1] == 5 and att.shape[1] == 19 and lul.shape[1] == 6
+    # t = 0 and the coarse steps up to the first t > tf (the legacy loop's stop rule)
+    assert len(sh) == len(atd) == 4
+    # attitude.dat: the t = 0 row, then every coarse step and fine sub-step (slider.dat's rows)
+    assert len(att) == len(read_table(d / "slider.dat")) + 1
+    # shock.dat is disk_atd.dat in G and mm
+    assert np.allclose(sh[:, 2], atd[:, 2] * 1e3, atol=1e-18)
+    assert np.allclose(sh[:, 1], atd[:, 1] / 9.81, atol=1e-12)
+
+
+@pytest.mark.slow
+def test_example3_shock_excites_the_disk_and_the_slider_follows(tmp_path):
+    from cml_dluls.simulation import run
+    d = _example_copy("example3", tmp_path)
+    run(d)
+    sh = read_table(d / "shock.dat")
+    fh = read_table(d / "fhhist.dat")
+    sl = read_table(d / "slider.dat")
+    assert sh[:, 1].max() == pytest.approx(125.0, rel=1e-3)
+    after = sh[:, 0] > 0.3e-3                               # after the pulse: ringing
+    amp = np.ptp(sh[after, 2]) / 2 * 1e-3
+    assert 2e-6 < amp < 2e-5
+    # the slider rides on the disk: its z displacement (mm) follows the disk's to 5 %
+    n = min(len(sl), len(sh))
+    zs = np.interp(sh[:, 0], sl[:, 0], sl[:, 4])
+    assert np.max(np.abs(zs[after] - sh[after, 2])) < 0.05 * np.max(np.abs(sh[after, 2]))
+    assert n > 0 and np.all(fh[:, 5] > 5e-9)                # no contact
