@@ -262,3 +262,21 @@ def test_example3_shock_excites_the_disk_and_the_slider_follows(tmp_path):
     zs = np.interp(sh[:, 0], sl[:, 0], sl[:, 4])
     assert np.max(np.abs(zs[after] - sh[after, 2])) < 0.05 * np.max(np.abs(sh[after, 2]))
     assert n > 0 and np.all(fh[:, 5] > 5e-9)                # no contact
+
+
+def test_w_disk_dat_holds_every_disk_dof(tmp_path):
+    """data_opt_disk = 1: w_disk.dat gets t and the 4 DOFs of every disk node per row
+    (legacy-outputs.md 1.16); before the shock starts they are all zero."""
+    import shutil
+    from cml_dluls.simulation import run
+    for f in ("rail.dat", "susp_K.dat", "susp_M.dat", "susp_cords.dat"):
+        shutil.copy(ORACLE / "shock-disk" / f, tmp_path / f)
+    text = (ORACLE / "shock-disk" / "dynluls.def").read_text()
+    assert "disk_opt data_opt_disk\n1  0\n" in text
+    (tmp_path / "dynluls.def").write_text(text.replace("disk_opt data_opt_disk\n1  0\n",
+                                                       "disk_opt data_opt_disk\n1  1\n"))
+    run(tmp_path, profile="legacy", tf=2e-7)
+    w = read_table(tmp_path / "w_disk.dat")
+    atd = read_table(tmp_path / "disk_atd.dat")
+    assert w.shape == (len(atd), 1 + 4 * 5 * 16)
+    assert np.allclose(w[:, 0], atd[:, 0]) and np.all(w[:, 1:] == 0.0)

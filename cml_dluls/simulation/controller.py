@@ -153,6 +153,9 @@ class OutputWriter:
             self.out["disk_atd"].write(st.t, -st.acc_val, d.w, d.slope_x, d.slope_y, d.ramp)
         if "shock" in self.out:
             self.out["shock"].write(*shock_row(st.t, st.acc_val, d, self.m.profile))
+        if "w_disk" in self.out and self.m.disk is not None:
+            # legacy-outputs.md 1.16: t, then every disk DOF (4 per node, SI)
+            self.out["w_disk"].write(st.t, *self.m.disk.plate.w)
         self.io_time += time.perf_counter() - t0
 
 
@@ -231,7 +234,8 @@ def run_model(model: Model, out_dir: Path, *, quiet: bool = True, max_steps: Opt
     if m.write_mesh:
         write_grid_files(out_dir, m.grid.x, m.grid.y)
     write_topog(out_dir / "topog.dat", -m.hm * m.hxy)
-    outputs = OutputSet(out_dir, OutputOptions.from_deck(m.deck))
+    n_disk = int(getattr(getattr(m.disk, "plate", None), "ndof", 0) or 0)
+    outputs = OutputSet(out_dir, OutputOptions.from_deck(m.deck, n_disk_dofs=n_disk))
     writer = OutputWriter(m, outputs)
     stepper = Stepper(m, writer)
     progress = Progress(m, not quiet, progress_stream)

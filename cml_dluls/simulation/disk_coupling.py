@@ -230,6 +230,9 @@ def build_disk_coupling(case, deck, profile: NumericsProfile, *, xact: float, le
     if int(deck.support.supp_opt) != 0:
         from ..errors import NotImplementedYet
         raise NotImplementedYet("the spindle / housing / base disk support (supp_opt 1-3)")
+    if int(deck.ramp.ramp_opt) != 0:
+        from ..errors import NotImplementedYet
+        raise NotImplementedYet("the disk-ramp limiter contact (ramp_opt 1, 2) of the disk model")
     params: DiskParams = disk_params_from_deck(deck)
     plate = DiskModel(params, profile)
     return DiskCoupling(plate, profile, xact=xact, len_c2c=len_c2c, base_ang=base_ang,
