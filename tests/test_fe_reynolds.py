@@ -98,3 +98,13 @@ def test_load_stiffness_from_three_solves_matches_finite_differences():
         lm = b.load_vector(b.solve(Attitude(*(base - d)), s.p, tol=1e-13).p)
         assert np.allclose(k[:, j], (lp - lm) / (2 * e), rtol=2e-4,
                            atol=1e-6 * np.abs(k).max())
+
+
+def test_gmres_and_direct_solvers_agree():
+    m = M.rectangle_mesh(YL, 0.05)
+    sd = FEBearing(m, None, COND, FK, linear_solver="direct").solve(ATT)
+    sg = FEBearing(m, None, COND, FK, linear_solver="gmres").solve(ATT)
+    assert sg.stats.converged
+    assert np.abs(sd.p - sg.p).max() < 1e-9
+    with pytest.raises(ValueError):
+        FEBearing(m, None, COND, FK, linear_solver="cg")

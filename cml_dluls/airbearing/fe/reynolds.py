@@ -26,7 +26,9 @@ element is the gradient of the linear fit of the three Gauss-point heights.
 
 Newton's method with the exact Jacobian (flow-factor and τ derivatives included) and a
 backtracking line search on ‖R‖₂; linear solves by SuperLU (COLAMD ordering) or by
-ILU-preconditioned GMRES on the reverse-Cuthill–McKee ordered matrix (``linear_solver``).
+ILU-preconditioned GMRES on the reverse-Cuthill–McKee ordered matrix (``linear_solver``;
+the preconditioner is SuperLU's incomplete LU with drop tolerance 1e-5 and fill ≤ 3, in
+the role of the dissertation's ILU(0); benchmarks/bench_fe_solvers.py measures both).
 
 Decisions (recorded for the report): streamline velocity b = ΛH and the coth-upwinding
 as above (the dissertation's formula was not available; this is the standard SUPG choice
