@@ -3,7 +3,8 @@
 * :mod:`.setup` -- pre-processing (grid, air bearing, suspension, t = 0 state);
 * :mod:`.state` -- the time-varying state (dataclasses);
 * :mod:`.stepper` -- one coarse step with the coupling iteration, fine stepping;
-* :mod:`.controller` -- the loop, output schedules, progress, interruption.
+* :mod:`.controller` -- the loop, output schedules, progress, interruption;
+* :mod:`.disk_coupling` -- the disk in the loop (issue 6); :mod:`.v51_rows` -- v5.1 rows.
 
 ``run(path, profile="corrected", tf=None) -> Results`` is the Python API of
 ``../shared/spec/cli.md``.
@@ -18,7 +19,8 @@ def run(path=".", profile="corrected", tf=None, **kwargs):
     :class:`~cml_dluls.profiles.NumericsProfile`; ``tf`` overrides the final time (s);
     keyword options: ``out`` (output directory, default ``path``), ``air_bearing``
     (``"fv"``), ``quiet`` (default True), ``solver`` (Reynolds solver ``"legacy"`` /
-    ``"newton"``), ``max_steps``.
+    ``"newton"``), ``max_steps``, ``disk_reaction`` (corrected profile: the slider's
+    reaction loads the FE disk, see :mod:`.disk_coupling`; default False = one-way).
     """
     from .controller import run_case
     return run_case(path, profile=profile, tf=tf, **kwargs)
