@@ -90,6 +90,13 @@ def fe_attitudes(max_nodes, flow, cond, geom, criterion="flux_jump"):
     return out
 
 
+def first_within(rows, ref, tol):
+    for r in rows:
+        if abs(r[1] / ref[0] - 1) * 100 < tol and abs(r[2] / ref[1] - 1) * 100 < tol:
+            return r[0]
+    return None
+
+
 def table(name, rows, ref):
     print(f"\n{name}: error against the FV reference (finest grid: FH {ref[0]:.4f} nm, "
           f"pitch {ref[1]:.3f} urad)")
@@ -116,6 +123,9 @@ def main():
     ref = fv[-1][1:3]
     n_fv = table("FV (uniform grids)", fv[:-1], ref)
     n_fe = table("FE (flux-jump adaptive meshes)", fe, ref)
+    for tol in (1.5, 1.0):
+        print(f"nodes needed for {tol} %: FV {first_within(fv[:-1], ref, tol)}, "
+              f"FE {first_within(fe, ref, tol)}")
     print(f"\nnodes needed for 2 %: FV {n_fv}, FE {n_fe} -> "
           f"{'PASS' if n_fe is not None and (n_fv is None or n_fe < n_fv) else 'FAIL'}"
           " (FE within 2 % with fewer nodes than the FV grid)")
