@@ -14,9 +14,9 @@ from cml_dluls.io.disk_files import read_disk_files
 from cml_dluls.io.suspension_files import coords_text, matrix_text
 from cml_dluls.io.tables import read_table
 from cml_dluls.profiles import CORRECTED, LEGACY
-from cml_dluls.simulation.disk_coupling import (DiskCoupling, DiskReading, build_disk_coupling,
+from cml_dluls.simulation.disk_coupling import (DiskReading, build_disk_coupling,
                                                 disk_is_modelled, shock_row)
-from cml_dluls.structure.disk import DiskModel, disk_params_from_deck
+from cml_dluls.structure.disk import DiskModel
 from cml_dluls.structure.disk_axisymmetric import axisymmetric_plate
 from cml_dluls.structure.from_deck import base_angle_rad, shock_params_from_deck
 from cml_dluls.structure.shock import (PI_SINGLE, actuator_centre_distance,
@@ -124,7 +124,7 @@ def test_slider_reaction_pushes_the_disk_away_from_the_slider():
 
 # ---------------------------------------------------------------- v5.1 route
 def _v51_deck(tmp_path, with_files):
-    from cml_dluls.io.deck import Deck, DiskStation
+    from cml_dluls.io.deck import DiskStation
     from cml_dluls.io.deck51 import read_dynamics_def, write_dynamics_def
     import shutil
     from pathlib import Path
