@@ -38,6 +38,10 @@ POSITIVITY_FRACTION = 0.2
 FRESH_RATIO = 0.1
 #: keep them after a chord step that reduced the residual by this ratio
 CHORD_RATIO = 1.0 / 3.0
+#: positivity-limited Newton steps: try the step with only the offending nodes clipped
+PROJECTED_STEP = True
+#: Anderson acceleration of the chord steps: number of previous steps mixed (0 = off)
+ANDERSON_DEPTH = 4
 
 
 @dataclass
@@ -272,6 +276,38 @@ def assemble_picard(x, y, p, hyd, hyu, eta, hxl, hxr, zta, bx, by, idisc, exp_li
             rhs[row] = bb
 
 
+@njit(cache=True)
+def _gram(df, f, m):
+    """Normal equations of min ‖f − ΔF·γ‖₂ over the ``m`` rows of ``df`` (serial dots:
+    threaded BLAS dots are pathological on the shared machine)."""
+    g = np.empty((m, m))
+    r = np.empty(m)
+    n = f.size
+    for a in range(m):
+        for b in range(a, m):
+            acc = 0.0
+            for k in range(n):
+                acc += df[a, k] * df[b, k]
+            g[a, b] = acc
+            g[b, a] = acc
+        acc = 0.0
+        for k in range(n):
+            acc += df[a, k] * f[k]
+        r[a] = acc
+    return g, r
+
+
+@njit(cache=True)
+def _anderson_step(f, dp, df, gamma, m, out):
+    """Anderson (type II) step f − Σ γ_a (ΔP_a + ΔF_a) into ``out``."""
+    n = f.size
+    for k in range(n):
+        v = f[k]
+        for a in range(m):
+            v -= gamma[a] * (dp[a, k] + df[a, k])
+        out[k] = v
+
+
 def newton_work(nx: int, ny: int) -> tuple:
     """Work arrays of :func:`assemble`: two flow buffers (2·nx·ny) and 10 face arrays."""
     return (np.empty(2 * nx * ny), np.empty(2 * nx * ny)) + tuple(np.zeros((nx, ny))
@@ -346,6 +382,11 @@ class NewtonSolver:
         # from the ambient start (P = 1) Newton's first step overshoots; a Picard step
         # (exact solve with the lagged coefficients) gives a good first iterate
         force_picard = bool(np.all(p[1:-1, 1:-1] == 1.0))
+        n = mx * my
+        hist_p = np.empty((ANDERSON_DEPTH, n))
+        hist_f = np.empty((ANDERSON_DEPTH, n))
+        n_hist = 0
+        f_prev = pv_prev = None
         while it < max_iter:
             if (ak < tol and it > 0) or not np.isfinite(ak):
                 break
@@ -364,24 +405,63 @@ class NewtonSolver:
                     have_jac = True
                 lu = self._factor(self.data)
             delta = -lu.solve(self.res)
-            d2 = delta.reshape(my, mx).T
             interior = p[1:-1, 1:-1]
-            # positivity: keep every P above a fraction of its current value
-            lam = 1.0
-            neg = interior + d2 < POSITIVITY_FRACTION * interior
-            if neg.any():
-                lam = min(1.0, float(np.min(((POSITIVITY_FRACTION - 1.0) * interior[neg])
-                                            / d2[neg])))
+            step = delta
+            if fresh:
+                n_hist = 0
+                f_prev = None
+            elif ANDERSON_DEPTH > 0:
+                # Anderson mixing of the chord iterates of this call (same factors)
+                pv = interior.T.ravel()
+                if f_prev is not None:
+                    slot = n_hist % ANDERSON_DEPTH
+                    hist_p[slot] = pv - pv_prev
+                    hist_f[slot] = delta - f_prev
+                    n_hist += 1
+                pv_prev, f_prev = pv, delta
+                m = min(n_hist, ANDERSON_DEPTH)
+                if m > 0:
+                    g, r = _gram(hist_f, delta, m)
+                    g[np.diag_indices(m)] *= 1.0 + 1.0e-10
+                    try:
+                        gamma = np.linalg.solve(g, r)
+                    except np.linalg.LinAlgError:
+                        gamma = None
+                    if gamma is not None and np.all(np.isfinite(gamma)):
+                        step = np.empty_like(delta)
+                        _anderson_step(delta, hist_p, hist_f, gamma, m, step)
             accepted = False
-            for _ in range(MAX_BACKTRACK):
-                trial[1:-1, 1:-1] = interior + lam * d2
-                ak_new = assemble(*targs, self.data_picard, self.res_new, False, work)
-                if ak_new < ak or ak_new < tol:
-                    accepted = True
+            lam = 1.0
+            while True:
+                d2 = step.reshape(my, mx).T
+                # positivity: keep every P above a fraction of its current value
+                lam = 1.0
+                neg = interior + d2 < POSITIVITY_FRACTION * interior
+                if neg.any():
+                    lam = min(1.0, float(np.min(((POSITIVITY_FRACTION - 1.0) * interior[neg])
+                                                / d2[neg])))
+                if lam < 1.0 and step is delta and PROJECTED_STEP:
+                    # a few nodes would lose more than 80 %: clip those nodes only
+                    # (projected step) instead of shortening the whole step
+                    trial[1:-1, 1:-1] = np.maximum(interior + d2, POSITIVITY_FRACTION * interior)
+                    ak_new = assemble(*targs, self.data_picard, self.res_new, False, work)
+                    if ak_new < ak or ak_new < tol:
+                        accepted = True
+                        lam = 1.0 if ak_new < 0.5 * ak else lam
+                        break
+                if step is delta or lam == 1.0:
+                    for _ in range(MAX_BACKTRACK):
+                        trial[1:-1, 1:-1] = interior + lam * d2
+                        ak_new = assemble(*targs, self.data_picard, self.res_new, False, work)
+                        if ak_new < ak or ak_new < tol:
+                            accepted = True
+                            break
+                        if chord:
+                            break
+                        lam *= 0.5
+                if accepted or step is delta:
                     break
-                if chord:
-                    break
-                lam *= 0.5
+                step = delta           # the accelerated step failed: plain chord step
             if not accepted and chord:
                 chord = False          # stale factors: refactorise and retry this iteration
                 it -= 1
