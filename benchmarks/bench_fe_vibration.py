@@ -10,7 +10,8 @@ others are held at the steady state (single-mode responses); the steady attitude
 from the FE inverse problem on the same mesh.  Time step: 1/40 of the linearised period;
 the response frequency is the mean spacing of upward zero crossings over ~3 periods,
 compared with the imaginary part of the linearised slider eigenvalue (section 5.3.10:
-stiffness, squeeze damping and film dynamics, eigenvalues by shift-invert Arnoldi).
+stiffness, squeeze damping and film dynamics, eigenvalues by shift-invert Arnoldi around
+0.5..3 times the quasi-static estimate; the slider mode is the least damped one found).
 """
 from __future__ import annotations
 
@@ -67,8 +68,13 @@ def main():
         sl = RigidSlider(mass=m, ip=ip, ir=ir, xg=0.5, f0=F0, xc=XC, kp=k, kr=k, psa=psa,
                          rsa=rsa, pitch_torque=TP, dofs=dofs)
         t = time.perf_counter()
-        modes, w_qs, _ = linear_modes(b, sl, r.solution, cond.omega)
-        lam = modes[0]
+        # eigenvalues around 0.5..3 x the quasi-static estimate; the slider mode is the
+        # least damped one (the others are the film's own modes, zeta ~ 0.4, a ladder
+        # that the quasi-static estimate may fall into: the pitch case)
+        _, w_qs, _ = linear_modes(b, sl, r.solution, cond.omega)
+        _, _, found = linear_modes(b, sl, r.solution, cond.omega, k=6,
+                                   shifts=w_qs[0] * np.array([0.5, 0.75, 1.5, 2.0, 3.0]))
+        lam = found[np.argmin(-found.real / np.abs(found))]
         f_lin = lam.imag / (2 * np.pi)
         zeta = -lam.real / abs(lam)
         dt = 1.0 / f_lin / 40.0

@@ -19,8 +19,11 @@ algorithmic stiffness of the air-bearing step (three extra solves, section 5.3.1
 
 Linearised model (:func:`linear_modes`): the FE air bearing linearised about the steady
 state, (σ/ω0)·M_P·δṖ + J·δP + R_θ·δθ + D_θ·δθ̇ = 0, coupled to M·δθ̈ = A·L_P·δP + S·δθ;
-the complex eigenvalues nearest to the quasi-static estimate are found by shift-invert
-Arnoldi on the (N + 6)-dimensional first-order system.
+the complex eigenvalues nearest to the quasi-static estimate (and to extra ``shifts``)
+are found by shift-invert Arnoldi on the (N + 6)-dimensional first-order system.  Besides
+the lightly damped slider modes the film has its own ladder of modes (ζ ≈ 0.4 on TFC3);
+when the quasi-static estimate falls among them (TFC3 pitch) the slider mode is the least
+damped eigenvalue of a scan (benchmarks/bench_fe_vibration.py).
 """
 from __future__ import annotations
 
@@ -159,12 +162,13 @@ def simulate(b: FEBearing, s: RigidSlider, start: FESolution, theta0: np.ndarray
     return Trajectory(np.array(ts), np.array(ths), np.array(fs), its)
 
 
-def linear_modes(b: FEBearing, s: RigidSlider, sol: FESolution, omega0: float, k: int = 4):
+def linear_modes(b: FEBearing, s: RigidSlider, sol: FESolution, omega0: float, k: int = 4,
+                 shifts=()):
     """Eigenvalues λ (1/s) of the linearised air-bearing/slider system nearest to the
     quasi-static estimates i·ω (ω² the eigenvalues of M⁻¹K_static).
 
     Returns (slider modes, one per estimate, ω estimates (rad/s), all eigenvalues found
-    with Im λ > 0)."""
+    with Im λ > 0); ``shifts`` extra frequencies (rad/s) to search around."""
     c = b.conditions
     solver = b.solver
     f = solver.free
@@ -203,7 +207,7 @@ def linear_modes(b: FEBearing, s: RigidSlider, sol: FESolution, omega0: float, k
     Kst = -(A @ b.load_stiffness(sol) + sm)[np.ix_(mask, mask)]
     w2 = np.linalg.eigvals(np.linalg.solve(M, Kst))
     out = []
-    for w in np.sqrt(np.abs(w2.real)):
+    for w in list(np.sqrt(np.abs(w2.real))) + list(shifts):
         shift = 1j * w
         lu = spla.splu((Amat - shift * Bmat).astype(complex).tocsc())
         op = spla.LinearOperator(Amat.shape, matvec=lambda x: lu.solve(Bmat @ x),
