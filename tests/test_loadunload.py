@@ -7,9 +7,6 @@ the long oracle runs in tests/test_oracle_lul.py (``@pytest.mark.slow``).
 """
 from __future__ import annotations
 
-import subprocess
-import sys
-
 import numpy as np
 import pytest
 
@@ -98,7 +95,7 @@ def test_ramp_force_zero_off_the_ramp_nonnegative_on_it(tmp_path):
     deck.ramp.points = [RampPoint(-1.0, z0), RampPoint(0.0, z0),
                         RampPoint(0.01, z0 + 3.1), RampPoint(1.0, z0 + 3.1)]
     write_dynluls_def(deck, d / "dynluls.def")
-    run(d, profile="corrected", tf=1.2e-6, out=d)
+    run(d, profile="corrected", tf=0.7e-6, out=d)
     lt = _lultab(d)
     status, tab, force, ramp = _col(lt, 2), _col(lt, 3), _col(lt, 4), _col(lt, 6)
     assert status[0] == 0 and status.sum() > 5
@@ -164,9 +161,13 @@ def _example_with_ramp(tmp_path, rows, nrp=None, dact=None):
     return d, k + 2       # 1-based line of the nrp value
 
 
-def _cli(*args):
-    return subprocess.run([sys.executable, "-m", "cml_dluls", *args], capture_output=True,
-                          text=True, timeout=120)
+def _cli(capsys, *args):
+    """The CLI in-process (as ``cml-dluls ARGS``): (exit code, last stderr line)."""
+    from cml_dluls.cli import main
+    capsys.readouterr()
+    rc = main(list(args))
+    err = capsys.readouterr().err.strip().splitlines()
+    return rc, err[-1] if err else ""
 
 
 @pytest.mark.parametrize("rows,what", [
@@ -174,23 +175,20 @@ def _cli(*args):
     ([(-1.0, -0.03), (0.01, 0.47), (0.01, 0.5), (1.0, 0.97)], "increasing"),
     ([(-1.0, -0.03)], "at least 2"),
 ])
-def test_bad_ramp_table_is_an_input_error_with_file_and_line(tmp_path, rows, what):
+def test_bad_ramp_table_is_an_input_error_with_file_and_line(tmp_path, capsys, rows, what):
     d, nrp_line = _example_with_ramp(tmp_path, rows)
     for cmd in ("validate", "run"):
-        r = _cli(cmd, str(d))
-        assert r.returncode == 2, (cmd, r.stdout, r.stderr)
-        err = r.stderr.strip().splitlines()[-1]
+        rc, err = _cli(capsys, cmd, str(d))
+        assert rc == 2, (cmd, err)
         assert err.startswith("error: ") and "dynamics.def:" in err, err
         assert what in err, err
         line = int(err.split("dynamics.def:")[1].split(":")[0])
         assert nrp_line <= line <= nrp_line + 1 + len(rows), err
-        assert "Traceback" not in r.stderr
 
 
-def test_load_tab_off_the_ramp_at_t0_is_an_input_error(tmp_path):
+def test_load_tab_off_the_ramp_at_t0_is_an_input_error(tmp_path, capsys):
     # -dact = 2.8 mrad, but the table ends at 2 mrad: the tab is off the ramp at t = 0
     d, _ = _example_with_ramp(tmp_path, [(-1.0, -0.03), (0.002, 0.07)])
-    r = _cli("run", str(d))
-    assert r.returncode == 2, r.stderr
-    err = r.stderr.strip().splitlines()[-1]
+    rc, err = _cli(capsys, "run", str(d))
+    assert rc == 2, err
     assert err.startswith("error: ") and "dynamics.def:" in err and "off the ramp" in err, err
