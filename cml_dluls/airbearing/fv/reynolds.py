@@ -24,7 +24,7 @@ import numpy as np
 from ...profiles import CORRECTED, NumericsProfile
 from ..flow_factors import FlowModel
 from .discretisation import Coefficients, coefficients, residual_norm
-from .solver_legacy import make_levels, reyneq_legacy
+from .solver_legacy import make_levels, reyneq_legacy, sweep_work
 from .solver_newton import NewtonSolver
 
 SOLVERS = ("newton", "legacy")
@@ -113,6 +113,7 @@ class _Workspace:
     def legacy_levels(self):
         if not self.levels:
             self.levels = make_levels(self.nx, self.ny)
+            self.sweep_work = sweep_work(self.nx, self.ny)
         return self.levels
 
     def newton_solver(self):
@@ -151,7 +152,7 @@ class ReynoldsSolver:
         if solver == "legacy":
             c = self._ws.coeffs
             ak, nre, inner = reyneq_legacy(*common, float(s.akmax), self._ws.legacy_levels(),
-                                           *c.arrays(), c.face_work())
+                                           *c.arrays(), c.face_work(), self._ws.sweep_work)
             return ReynoldsResult(p, float(ak), int(nre), int(inner), "legacy")
         stats = self._ws.newton_solver().solve(*common, s.akmax * s.newton_tol_factor)
         return ReynoldsResult(p, stats.residual, stats.iterations, stats.picard_steps, "newton")

@@ -32,10 +32,11 @@ SWEEPS_UP = (16, 16, 2)
 
 
 @njit(cache=True, error_model="numpy")
-def tridag(a, b, c, d, n):
-    """Thomas algorithm without pivoting (``math_utility.f: tridag``); solution in ``d``."""
-    beta = np.empty(n)
-    gamma = np.empty(n)
+def tridag(a, b, c, d, n, beta, gamma):
+    """Thomas algorithm without pivoting (``math_utility.f: tridag``); solution in ``d``.
+
+    ``beta``, ``gamma``: work vectors of length ≥ n.
+    """
     beta[0] = b[0]
     gamma[0] = d[0] / beta[0]
     for i in range(1, n):
@@ -46,22 +47,36 @@ def tridag(a, b, c, d, n):
         d[i] = gamma[i] - c[i] * d[i + 1] / beta[i]
 
 
+def sweep_work(nx: int, ny: int) -> np.ndarray:
+    """Work vectors of :func:`adi_sweep` (10 rows of length max(nx, ny))."""
+    return np.zeros((10, max(nx, ny)))
+
+
 @njit(cache=True, error_model="numpy")
-def adi_sweep(aw, ae, as_, an, ap, b, u, clip, fine):
+def adi_sweep(aw, ae, as_, an, ap, b, u, clip, fine, sw):
     """One ADI sweep on a level (x lines, x block correction, y lines, y block correction).
 
     ``u`` has shape ``(mx+2, my+2)`` with boundary values; with ``clip`` every value < 0
     is set to 0.05 after the final y block correction.  ``fine`` selects the level-0
     arithmetic (right-hand side b + neighbour terms, boundary links added) against the
     coarse-level one (neighbour terms + b, zero boundary corrections), so that every
-    sum is formed in the legacy order.
+    sum is formed in the legacy order.  ``sw``: :func:`sweep_work`.
+
+    The block-correction sums of all columns (rows) are accumulated side by side, each
+    still over its own nodes in the legacy order: the same values, without one long
+    chain of dependent additions.
     """
     mx, my = ap.shape
-    n = max(mx, my)
-    ta = np.empty(n)
-    tb = np.empty(n)
-    tc = np.empty(n)
-    td = np.empty(n)
+    ta = sw[0]
+    tb = sw[1]
+    tc = sw[2]
+    td = sw[3]
+    beta = sw[4]
+    gamma = sw[5]
+    sa = sw[6]
+    sb = sw[7]
+    sc = sw[8]
+    sd = sw[9]
     # x-line Gauss-Seidel, rows ascending
     for l in range(my):
         j = l + 1
@@ -79,34 +94,37 @@ def adi_sweep(aw, ae, as_, an, ap, b, u, clip, fine):
             td[mx - 1] = td[mx - 1] + ae[mx - 1, l] * u[mx + 1, j]
         ta[0] = 0.0
         tc[mx - 1] = 0.0
-        tridag(ta, tb, tc, td, mx)
+        tridag(ta, tb, tc, td, mx, beta, gamma)
         for k in range(mx):
             u[k + 1, j] = td[k]
     # x block correction: one correction per column
     for k in range(mx):
-        i = k + 1
-        sa = 0.0
-        sb = 0.0
-        sc = 0.0
-        sd = 0.0
-        for l in range(my):
-            j = l + 1
-            sa = sa - aw[k, l]
-            sb = sb + ap[k, l]
+        sa[k] = 0.0
+        sb[k] = 0.0
+        sc[k] = 0.0
+        sd[k] = 0.0
+    for l in range(my):
+        j = l + 1
+        for k in range(mx):
+            i = k + 1
+            sa[k] = sa[k] - aw[k, l]
+            v = sb[k] + ap[k, l]
             if l != 0:
-                sb = sb - as_[k, l]
+                v = v - as_[k, l]
             if l != my - 1:
-                sb = sb - an[k, l]
-            sc = sc - ae[k, l]
-            sd = (sd + b[k, l] + aw[k, l] * u[i - 1, j] + ae[k, l] * u[i + 1, j]
-                  + as_[k, l] * u[i, j - 1] + an[k, l] * u[i, j + 1] - ap[k, l] * u[i, j])
-        ta[k] = sa
-        tb[k] = sb
-        tc[k] = sc
-        td[k] = sd
+                v = v - an[k, l]
+            sb[k] = v
+            sc[k] = sc[k] - ae[k, l]
+            sd[k] = (sd[k] + b[k, l] + aw[k, l] * u[i - 1, j] + ae[k, l] * u[i + 1, j]
+                     + as_[k, l] * u[i, j - 1] + an[k, l] * u[i, j + 1] - ap[k, l] * u[i, j])
+    for k in range(mx):
+        ta[k] = sa[k]
+        tb[k] = sb[k]
+        tc[k] = sc[k]
+        td[k] = sd[k]
     ta[0] = 0.0
     tc[mx - 1] = 0.0
-    tridag(ta, tb, tc, td, mx)
+    tridag(ta, tb, tc, td, mx, beta, gamma)
     for k in range(mx):
         for l in range(my):
             u[k + 1, l + 1] += td[k]
@@ -127,34 +145,37 @@ def adi_sweep(aw, ae, as_, an, ap, b, u, clip, fine):
             td[my - 1] = td[my - 1] + an[k, my - 1] * u[i, my + 1]
         ta[0] = 0.0
         tc[my - 1] = 0.0
-        tridag(ta, tb, tc, td, my)
+        tridag(ta, tb, tc, td, my, beta, gamma)
         for l in range(my):
             u[i, l + 1] = td[l]
     # y block correction: one correction per row
     for l in range(my):
-        j = l + 1
-        sa = 0.0
-        sb = 0.0
-        sc = 0.0
-        sd = 0.0
-        for k in range(mx):
-            i = k + 1
-            sa = sa - as_[k, l]
-            sb = sb + ap[k, l]
+        sa[l] = 0.0
+        sb[l] = 0.0
+        sc[l] = 0.0
+        sd[l] = 0.0
+    for k in range(mx):
+        i = k + 1
+        for l in range(my):
+            j = l + 1
+            sa[l] = sa[l] - as_[k, l]
+            v = sb[l] + ap[k, l]
             if k != 0:
-                sb = sb - aw[k, l]
+                v = v - aw[k, l]
             if k != mx - 1:
-                sb = sb - ae[k, l]
-            sc = sc - an[k, l]
-            sd = (sd + b[k, l] + aw[k, l] * u[i - 1, j] + ae[k, l] * u[i + 1, j]
-                  + as_[k, l] * u[i, j - 1] + an[k, l] * u[i, j + 1] - ap[k, l] * u[i, j])
-        ta[l] = sa
-        tb[l] = sb
-        tc[l] = sc
-        td[l] = sd
+                v = v - ae[k, l]
+            sb[l] = v
+            sc[l] = sc[l] - an[k, l]
+            sd[l] = (sd[l] + b[k, l] + aw[k, l] * u[i - 1, j] + ae[k, l] * u[i + 1, j]
+                     + as_[k, l] * u[i, j - 1] + an[k, l] * u[i, j + 1] - ap[k, l] * u[i, j])
+    for l in range(my):
+        ta[l] = sa[l]
+        tb[l] = sb[l]
+        tc[l] = sc[l]
+        td[l] = sd[l]
     ta[0] = 0.0
     tc[my - 1] = 0.0
-    tridag(ta, tb, tc, td, my)
+    tridag(ta, tb, tc, td, my, beta, gamma)
     for l in range(my):
         for k in range(mx):
             v = u[k + 1, l + 1] + td[l]
@@ -215,7 +236,7 @@ def prolong_add(uc, u):
 
 
 @njit(cache=True, error_model="numpy")
-def v_cycle(aw, ae, as_, an, ap, b, p, levels):
+def v_cycle(aw, ae, as_, an, ap, b, p, levels, sw):
     """One additive-correction V-cycle followed by the fine sweep with the 0.05 clip.
 
     ``levels`` is a tuple of per-level work arrays (aw, ae, as, an, ap, b, du) for the 4
@@ -226,34 +247,34 @@ def v_cycle(aw, ae, as_, an, ap, b, p, levels):
     restrict(aw, ae, as_, an, ap, b, p, l1[0], l1[1], l1[2], l1[3], l1[4], l1[5])
     l1[6][:, :] = 0.0
     for _ in range(SWEEPS_DOWN):
-        adi_sweep(l1[0], l1[1], l1[2], l1[3], l1[4], l1[5], l1[6], False, False)
+        adi_sweep(l1[0], l1[1], l1[2], l1[3], l1[4], l1[5], l1[6], False, False, sw)
     restrict(l1[0], l1[1], l1[2], l1[3], l1[4], l1[5], l1[6],
              l2[0], l2[1], l2[2], l2[3], l2[4], l2[5])
     l2[6][:, :] = 0.0
     for _ in range(SWEEPS_DOWN):
-        adi_sweep(l2[0], l2[1], l2[2], l2[3], l2[4], l2[5], l2[6], False, False)
+        adi_sweep(l2[0], l2[1], l2[2], l2[3], l2[4], l2[5], l2[6], False, False, sw)
     restrict(l2[0], l2[1], l2[2], l2[3], l2[4], l2[5], l2[6],
              l3[0], l3[1], l3[2], l3[3], l3[4], l3[5])
     l3[6][:, :] = 0.0
     for _ in range(SWEEPS_DOWN):
-        adi_sweep(l3[0], l3[1], l3[2], l3[3], l3[4], l3[5], l3[6], False, False)
+        adi_sweep(l3[0], l3[1], l3[2], l3[3], l3[4], l3[5], l3[6], False, False, sw)
     restrict(l3[0], l3[1], l3[2], l3[3], l3[4], l3[5], l3[6],
              l4[0], l4[1], l4[2], l4[3], l4[4], l4[5])
     l4[6][:, :] = 0.0
     for _ in range(SWEEPS_DOWN):
-        adi_sweep(l4[0], l4[1], l4[2], l4[3], l4[4], l4[5], l4[6], False, False)
+        adi_sweep(l4[0], l4[1], l4[2], l4[3], l4[4], l4[5], l4[6], False, False, sw)
     # back up: 16 sweeps on level 3, 16 on level 2, 2 on level 1
     prolong_add(l4[6], l3[6])
     for _ in range(SWEEPS_UP[0]):
-        adi_sweep(l3[0], l3[1], l3[2], l3[3], l3[4], l3[5], l3[6], False, False)
+        adi_sweep(l3[0], l3[1], l3[2], l3[3], l3[4], l3[5], l3[6], False, False, sw)
     prolong_add(l3[6], l2[6])
     for _ in range(SWEEPS_UP[1]):
-        adi_sweep(l2[0], l2[1], l2[2], l2[3], l2[4], l2[5], l2[6], False, False)
+        adi_sweep(l2[0], l2[1], l2[2], l2[3], l2[4], l2[5], l2[6], False, False, sw)
     prolong_add(l2[6], l1[6])
     for _ in range(SWEEPS_UP[2]):
-        adi_sweep(l1[0], l1[1], l1[2], l1[3], l1[4], l1[5], l1[6], False, False)
+        adi_sweep(l1[0], l1[1], l1[2], l1[3], l1[4], l1[5], l1[6], False, False, sw)
     prolong_add(l1[6], p)
-    adi_sweep(aw, ae, as_, an, ap, b, p, True, True)
+    adi_sweep(aw, ae, as_, an, ap, b, p, True, True, sw)
 
 
 def make_levels(nx: int, ny: int):
@@ -274,10 +295,11 @@ def make_levels(nx: int, ny: int):
 @njit(cache=True, error_model="numpy")
 def reyneq_legacy(x, y, p, hyd, hyu, eta, hxl, hxr, zta, bx, by, idisc, exp_limit, flow,
                   transient, sq, h_new, h_old, p_old, akmax, levels,
-                  aw, ae, as_, an, ap, b, work):
+                  aw, ae, as_, an, ap, b, work, sw):
     """The legacy ``reyneq`` iteration on ``p`` (in place).
 
-    ``work``: face work arrays of :func:`~.discretisation.coefficients`.
+    ``work``: face work arrays of :func:`~.discretisation.coefficients`; ``sw``:
+    :func:`sweep_work`.
 
     Returns (R, number of coefficient evaluations, number of inner passes).
     """
@@ -295,13 +317,13 @@ def reyneq_legacy(x, y, p, hyd, hyu, eta, hxl, hxr, zta, bx, by, idisc, exp_limi
         while True:
             kint += 1
             total_inner += 1
-            adi_sweep(aw, ae, as_, an, ap, b, p, False, True)
+            adi_sweep(aw, ae, as_, an, ap, b, p, False, True, sw)
             rak = residual_norm(aw, ae, as_, an, ap, b, p)
             ratio = rak / rakpre
             rakpre = rak
             if ratio <= 0.5:
                 continue
-            v_cycle(aw, ae, as_, an, ap, b, p, levels)
+            v_cycle(aw, ae, as_, an, ap, b, p, levels, sw)
             rak = residual_norm(aw, ae, as_, an, ap, b, p)
             rakpre = rak
             if rak > akmax and kint < NITMAX:
