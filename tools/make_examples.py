@@ -150,7 +150,7 @@ def example_decks(hga_values):
     d.initial.hm, d.initial.hp = 4.0e-6, 2.0e-3
     d.suspension.cp00 = LOAD_PITCH_STATIC
     decks["example1"] = d
-    # example2: unloading -- flying at CD-R2's steady attitude (as the shock examples), the
+    # example2: unloading -- flying at CD-R2's steady attitude, the
     # actuator turns outwards at 4 rad/s onto the ramp: the ramp is 5 um below the flying
     # tab up to -dact = 0.2 mrad, then rises by 100 mm/rad (0.4 m/s of lift at the tab); the
     # tab meets it after about 60 us, the slider leaves the disk when the tab is about
@@ -159,7 +159,9 @@ def example_decks(hga_values):
     d.luls.luls_opt = 2
     d.actuator.iact, d.actuator.vact = 1, -4.0
     d.ramp.points = ramp_profile(-0.005, 100.0, 2.0e-4)
-    d.initial.hm, d.initial.hp = 59e-9, 58e-6
+    # start: CD-R2's steady attitude rounded (58 nm, 60 urad); the steady solve of this deck
+    # adapts its grid at this attitude and converges from it (`cml-dluls steady example2`)
+    d.initial.hm, d.initial.hp = 58e-9, 60e-6
     decks["example2"] = d
     # example3: 125 G, 0.2 ms half-sine operational shock with the built-in disk
     d = shock_deck(hga_values, tf=SHOCK_TF)
