@@ -15,6 +15,10 @@ Rules (cli.md, the ``compare`` row):
   compared rows (a = result, b = reference);
 * a column that is identically zero in the reference (over the compared
   rows) is judged by its absolute deviation ``max|a - b|`` against ``atol``;
+  decision: so is a column whose reference never exceeds ``atol`` in magnitude
+  (a closed dimple's spacing in cestatii.dat is round-off of order 1e-15 mm:
+  its relative deviation is meaningless, and "zero within atol" is what the
+  user asked atol to mean);
 * ``until``: only rows with reference time t <= until are compared;
 * the last line printed is ``max relative deviation X in FILE column N``.
 
@@ -176,11 +180,12 @@ def join_on_time(t_result: np.ndarray, t_reference: np.ndarray, tol: float
     return ia[first], ib[first]
 
 
-def column_deviation(a: np.ndarray, b: np.ndarray) -> tuple[str, float]:
+def column_deviation(a: np.ndarray, b: np.ndarray, atol: float = 0.0) -> tuple[str, float]:
     """(kind, deviation) of a result column ``a`` against a reference column ``b``.
 
     kind "relative": max|a-b| / max|b|; kind "absolute": the reference is
-    identically zero, deviation max|a-b|.  NaN matches NaN; a non-finite
+    zero within ``atol`` (max|b| <= atol; identically zero for atol = 0),
+    deviation max|a-b|.  NaN matches NaN; a non-finite
     value on one side only (or different infinities) gives ``inf``.
     """
     a = np.asarray(a, dtype=float)
@@ -191,10 +196,11 @@ def column_deviation(a: np.ndarray, b: np.ndarray) -> tuple[str, float]:
     mismatch = (fa != fb) | (~fa & ~fb & ~((np.isnan(a) & np.isnan(b)) | (a == b)))
     scale = float(np.max(np.abs(b[both]))) if both.any() else 0.0
     diff = float(np.max(np.abs(a[both] - b[both]))) if both.any() else 0.0
-    kind = "relative" if scale > 0 else "absolute"
+    relative = scale > atol and scale > 0
+    kind = "relative" if relative else "absolute"
     if mismatch.any():
         return kind, math.inf
-    return kind, (diff / scale if scale > 0 else diff)
+    return kind, (diff / scale if relative else diff)
 
 
 def compare_tables(name: str, result: np.ndarray, reference: np.ndarray, rtol: float,
@@ -241,7 +247,7 @@ def compare_tables(name: str, result: np.ndarray, reference: np.ndarray, rtol: f
         fc.matched = A.shape[0]
         first_col = 0
     for j in range(first_col, ncol):
-        kind, dev = column_deviation(A[:, j], B[:, j])
+        kind, dev = column_deviation(A[:, j], B[:, j], atol)
         cname = column_names[j] if column_names is not None and j < len(column_names) else ""
         fc.columns.append(ColumnDeviation(name, j + 1, cname, kind, dev,
                                           rtol if kind == "relative" else atol, A.shape[0]))

@@ -120,6 +120,10 @@ def test_nan_and_zero_columns():
     assert column_deviation(np.array([1.0, nan]), np.array([1.0, 2.0]))[1] == math.inf
     assert column_deviation(np.array([0.0, 1e-13]), np.array([0.0, -0.0])) == ("absolute", 1e-13)
     assert column_deviation(np.array([1.0, 2.5]), np.array([1.0, 2.0])) == ("relative", 0.25)
+    # a reference column of pure round-off (|b| <= atol) is judged absolutely
+    kind, dev = column_deviation(np.array([3e-15, 1e-16]), np.array([1e-15, 2e-15]), atol=1e-12)
+    assert kind == "absolute" and dev == pytest.approx(2e-15, rel=1e-12)
+    assert column_deviation(np.array([3e-15]), np.array([1e-15]))[0] == "relative"
     t = np.array([0.0, 1e-7])
     ref = np.column_stack([t, [0.0, 0.0]])
     assert compare_tables("imf.dat", np.column_stack([t, [0.0, 1e-13]]), ref, 1e-6, 1e-12).ok

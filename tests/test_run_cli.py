@@ -85,3 +85,19 @@ def test_sigint_flushes_outputs_and_exits_130(tmp_path):
     for stem in ("hpoint", "hfloor", "wload", "cpressures", "contact", "impact", "imf", "electro"):
         assert rows[stem][-1, 0] == t_last, stem
     assert t_last > 0.0
+
+
+def test_disk_reaction_flag_is_refused_with_the_legacy_profile(tmp_path):
+    """--disk-reaction reaches the loop: the legacy disk is one-way coupled, so it is an input error."""
+    import shutil
+    import subprocess
+    import sys
+
+    from conftest import ORACLE
+    src = ORACLE / "shock-disk"
+    for f in ("dynluls.def", "rail.dat", "susp_K.dat", "susp_M.dat", "susp_cords.dat"):
+        shutil.copy2(src / f, tmp_path / f)
+    r = subprocess.run([sys.executable, "-m", "cml_dluls", "run", str(tmp_path), "--profile", "legacy",
+                        "--disk-reaction", "--tf", "1e-7", "--quiet"], capture_output=True, text=True)
+    assert r.returncode == 2
+    assert "disk_reaction" in r.stderr and "Traceback" not in r.stderr

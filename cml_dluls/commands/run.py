@@ -23,12 +23,16 @@ def add_arguments(parser):
     parser.add_argument("--solver", choices=("legacy", "newton"), default=None,
                         help="Reynolds solver of the time loop (default: the legacy iteration "
                              "for legacy and oracle-corrected, newton for corrected)")
+    parser.add_argument("--disk-reaction", action="store_true", dest="disk_reaction",
+                        help="apply the slider's air-bearing and contact reaction to the FE disk "
+                             "(corrected profile only; default: one-way coupling as the legacy)")
 
 
 def run(args) -> int:
     from ..simulation.controller import run_case
     res = run_case(args.dir, profile=args.profile, tf=args.tf, out=args.out,
-                   air_bearing=args.air_bearing, quiet=args.quiet, solver=args.solver)
+                   air_bearing=args.air_bearing, quiet=args.quiet, solver=args.solver,
+                   disk_reaction=args.disk_reaction)
     st = res.stats
     if not args.quiet:
         print(f"done: {st['steps']} steps to t = {st['t']:.9g} s ({st['fine_intervals']} "
