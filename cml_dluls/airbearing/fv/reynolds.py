@@ -24,7 +24,7 @@ import numpy as np
 from ...profiles import CORRECTED, NumericsProfile
 from ..flow_factors import FlowModel
 from .discretisation import Coefficients, coefficients, residual_norm
-from .solver_legacy import make_levels, reyneq_legacy, sweep_work
+from .solver_legacy import make_levels, reyneq_legacy, sweep_factor_arrays, sweep_work
 from .solver_newton import NewtonSolver
 
 SOLVERS = ("newton", "legacy")
@@ -114,6 +114,7 @@ class _Workspace:
         if not self.levels:
             self.levels = make_levels(self.nx, self.ny)
             self.sweep_work = sweep_work(self.nx, self.ny)
+            self.fine_factors = sweep_factor_arrays(self.nx, self.ny)
         return self.levels
 
     def newton_solver(self):
@@ -152,7 +153,8 @@ class ReynoldsSolver:
         if solver == "legacy":
             c = self._ws.coeffs
             ak, nre, inner = reyneq_legacy(*common, float(s.akmax), self._ws.legacy_levels(),
-                                           *c.arrays(), c.face_work(), self._ws.sweep_work)
+                                           *c.arrays(), c.face_work(), self._ws.sweep_work,
+                                           *self._ws.fine_factors)
             return ReynoldsResult(p, float(ak), int(nre), int(inner), "legacy")
         stats = self._ws.newton_solver().solve(*common, s.akmax * s.newton_tol_factor)
         return ReynoldsResult(p, stats.residual, stats.iterations, stats.picard_steps, "newton")

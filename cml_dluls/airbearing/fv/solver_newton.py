@@ -11,7 +11,8 @@ nodal pressures across a face and a_P = Σa_nb + ΔF (+ squeeze):
 where a_nb' = d a_nb/dP_f (derivative of the flow factor, analytic except the full FK
 series, times that of the scheme function D·A(|F|/D); both piecewise smooth).  Face
 quantities are computed once per face.
-Each step solves J·δ = −R with SuperLU (``scipy.sparse.linalg.splu``); a backtracking
+Each step solves J·δ = −R with SuperLU (``scipy.sparse.linalg.splu``), whose factors are
+reused as long as they contract (chord steps, :class:`NewtonSolver`); a backtracking
 line search keeps P positive and the legacy residual norm decreasing.  Convergence is
 measured with the legacy norm (Σ|R| / Σ|a_P P|) against ``tol``.
 
@@ -325,6 +326,14 @@ class NewtonSolver:
     the residual at the trial point (no Jacobian values); the Jacobian is assembled at the
     current iterate when a factorisation is due.  A new call starts with the factors of
     the previous call (warm start from a nearby attitude or time level).
+
+    Within a call the chord iterates are Anderson-mixed (depth ``ANDERSON_DEPTH``: the
+    step minimises the linearised preconditioned residual over the last few steps; an
+    accelerated step that would break positivity or raise the residual falls back to the
+    plain chord step).  A Newton step that would take some P below 20 % of its value first
+    tries clipping only those nodes (``PROJECTED_STEP``) before the whole step is
+    shortened.  None of this changes the discrete equations or the stopping test
+    (legacy residual norm < ``tol``), only the path to the root.
     """
 
     def __init__(self, nx: int, ny: int):
