@@ -159,3 +159,17 @@ def test_impact_force_grows_with_interference(profile):
         assert r.n_contact > 0 and r.force > 0
         forces.append(r.force)
     assert forces[1] == pytest.approx(2 * forces[0], rel=1e-6)   # linear elasticity
+
+
+def test_impact_with_zero_modulus_is_an_input_error_naming_the_deck_line():
+    from cml_dluls.errors import InputError
+    model = BulkImpactModel(youngs_modulus=0.0, poisson=0.3, profile=CORRECTED,
+                            source=("dynamics.def", 41))
+    x = np.linspace(0, 1, 34)
+    y = np.linspace(0, 0.8, 34)
+    h = np.full((34, 34), 5.0)
+    assert model(x=x, y=y, h=h, hm=1e-8, xl=1e-3, yl=0.8, xg=0.5, yg=0.0).force == 0.0  # no contact: fine
+    h[26:, 10:24] = -0.1
+    with pytest.raises(InputError) as err:
+        model(x=x, y=y, h=h, hm=1e-8, xl=1e-3, yl=0.8, xg=0.5, yg=0.0)
+    assert "dynamics.def:41" in str(err.value) and err.value.field == "eyoung"

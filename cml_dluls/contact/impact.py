@@ -27,6 +27,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
+from ..errors import InputError
 from ..profiles import NumericsProfile
 
 NRED = 10          #: coarse grid points per direction
@@ -165,6 +166,8 @@ class BulkImpactModel:
     youngs_modulus: float     #: eycrash (Pa)
     poisson: float            #: f_nu
     profile: NumericsProfile
+    #: (file, line) of the deck's elastic-modulus field, for the error message when it is 0
+    source: tuple = (None, None)
     _compliance: np.ndarray = field(default=None, repr=False)
 
     def __post_init__(self):
@@ -204,6 +207,13 @@ class BulkImpactModel:
         res = ImpactResult()
         if not nodes:
             return res
+        if not self.youngs_modulus > 0.0:
+            # a deck may leave the modulus at 0 as long as the slider never touches the
+            # disk; the legacy divides by it (inf/NaN forces), the port says what to set
+            raise InputError(self.source[0], self.source[1],
+                             "the slider penetrates the disk (bulk interference) but the impact "
+                             f"elastic modulus is {self.youngs_modulus}; set it (Pa) in the contact "
+                             "menu", field="eyoung")
         legacy = self.profile.impact_model_defects
         index = -np.ones((NRED, NRED), dtype=int)
         for k, (i, j) in enumerate(nodes):

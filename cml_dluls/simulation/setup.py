@@ -264,7 +264,8 @@ def build_model(case, profile: NumericsProfile, *, air_bearing: str = "fv",
                         for z in c.zones),
             youngs_modulus=float(c.eyoung), friction=float(c.frcoe),
             yield_coefficient=1.282 + 1.158 * float(c.pratio), yield_strength=float(c.ydst))
-    impact = BulkImpactModel(float(c.eyoung), float(c.pratio), profile)
+    impact = BulkImpactModel(float(c.eyoung), float(c.pratio), profile,
+                             source=(getattr(deck.source, "path", None), deck.line_of("contact.eyoung")))
 
     rail = case.rail
     poi_x = np.asarray(rail.poi_x[:4], float) / xl
