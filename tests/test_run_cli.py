@@ -101,3 +101,28 @@ def test_disk_reaction_flag_is_refused_with_the_legacy_profile(tmp_path):
                         "--disk-reaction", "--tf", "1e-7", "--quiet"], capture_output=True, text=True)
     assert r.returncode == 2
     assert "disk_reaction" in r.stderr and "Traceback" not in r.stderr
+
+
+def test_fe_air_bearing_runs_in_the_time_loop(tmp_path):
+    """--air-bearing fe: the SUPG film drives the loop; early attitude close to the FV oracle."""
+    import shutil
+    import subprocess
+    import sys
+
+    import numpy as np
+
+    from conftest import ORACLE
+    from cml_dluls.io.tables import read_table
+    src = ORACLE / "flying"
+    for f in ("dynluls.def", "rail.dat", "susp_K.dat", "susp_M.dat", "susp_cords.dat"):
+        shutil.copy2(src / f, tmp_path / f)
+    r = subprocess.run([sys.executable, "-m", "cml_dluls", "run", str(tmp_path), "--air-bearing", "fe",
+                        "--tf", "2e-7", "--quiet"], capture_output=True, text=True)
+    assert r.returncode == 0, r.stderr
+    got = read_table(tmp_path / "fhhist.dat")
+    ref = read_table(src / "expected-corrected" / "fhhist.dat")
+    n = got.shape[0]
+    assert n >= 3 and np.allclose(got[:, 0], ref[:n, 0])
+    # fly height and pitch of the first rows within 2 % of the FV reference
+    assert np.allclose(got[:, 1], ref[:n, 1], rtol=2e-2)
+    assert np.allclose(got[:, 2], ref[:n, 2], rtol=2e-2)

@@ -137,12 +137,6 @@ def test_cli_run_corrected_default(tmp_path, capsys):
     assert np.allclose(fh, ref["fhhist"]["fh"], rtol=1e-2)
 
 
-def test_cli_fe_air_bearing_not_implemented(tmp_path, capsys):
-    rc = main(["run", str(ORACLE / "flying"), "--air-bearing", "fe", "--out", str(tmp_path)])
-    assert rc == 2
-    assert "not implemented yet" in capsys.readouterr().err
-
-
 def test_cli_missing_directory_is_input_error(tmp_path, capsys):
     rc = main(["run", str(tmp_path / "nope"), "--quiet"])
     assert rc == 2

@@ -164,8 +164,6 @@ def build_model(case, profile: NumericsProfile, *, air_bearing: str = "fv",
     if air_bearing not in AIR_BEARINGS:
         raise InputError(None, None, f"unknown air bearing {air_bearing!r} (fv, fe)",
                          field="--air-bearing")
-    if air_bearing == "fe":
-        raise NotImplementedYet("the FE air bearing (--air-bearing fe) is not implemented yet")
     deck = case.deck
     _check_supported(deck)
     pr = deck.problem
@@ -229,6 +227,12 @@ def build_model(case, profile: NumericsProfile, *, air_bearing: str = "fv",
 
     # ---- the air bearing of the time loop and the steady state at t = 0
     bearing = bearing_on(grid, _reynolds_settings(deck, profile, mfp, solver))
+    fv_bearing = bearing
+    if air_bearing == "fe":
+        # the SUPG finite-element film on a conforming mesh; the FV grid stays for the
+        # clearance, contact and output quantities (cml_dluls.airbearing.fe.air_bearing)
+        from ..airbearing.fe.air_bearing import FEAirBearing
+        bearing = FEAirBearing(fv_bearing, geom)
     if deck.grid.iadapt == 1:
         # grid.f adaptive: steady solve on the adapted grid at the input attitude, from the
         # interpolated pressure
@@ -242,7 +246,10 @@ def build_model(case, profile: NumericsProfile, *, air_bearing: str = "fv",
         raise InputError(case.deck_path, deck.line_of("initial.hm"),
                          "the initial attitude puts the slider into the disk (crash at t = 0)",
                          field="hm")
-    pre_bearing = bearing_on(grid, pre_settings) if solver != PREPROCESS_SOLVER else bearing
+    if air_bearing == "fe":
+        pre_bearing = bearing
+    else:
+        pre_bearing = bearing_on(grid, pre_settings) if solver != PREPROCESS_SOLVER else bearing
     if omega != 0.0:
         st0 = pre_bearing.solve_steady(att0, guess, clearance=clr0)
         p_steady, res0 = st0.p, st0.residual
@@ -281,7 +288,7 @@ def build_model(case, profile: NumericsProfile, *, air_bearing: str = "fv",
     return Model(case=case, deck=deck, profile=profile, air_bearing=air_bearing, xl=xl, yl=yl,
                  xg=xg, yg=yg, zg=zg, dt=float(pr.dt), tf=t_final,
                  dtfac=int(deck.suspension.i_dtfac), emax=float(deck.solution.emax), grid=grid,
-                 geom=geom, hxy=bearing.hxy, faces=bearing.faces, bearing=bearing,
+                 geom=geom, hxy=fv_bearing.hxy, faces=fv_bearing.faces, bearing=bearing,
                  conditions=conditions, susp=susp, init=init, actuator=act, actuator0=act0,
                  shock=shock, shock_dir=normalised_direction((shock.direction), profile),
                  base_ang=base_ang, len_c2c=len_c2c, asperity=asperity, impact=impact,
