@@ -52,6 +52,31 @@ def scheme_da(d, pe, idisc, exp_limit):
 
 
 @njit(cache=True, error_model="numpy")
+def face_flow_arguments(p, hlo, hhi, phi, i0, i1, j0, j1, along, buf):
+    """Flow-factor arguments P_f h of every face in [i0, i1) x [j0, j1), in face order.
+
+    P_f is the arithmetic mean of the two node pressures; the max-height sub-face is
+    left out when its fraction phi is exactly 1.  Returns the count written to ``buf``.
+    Shared by the coefficient evaluation and the Newton assembly, so both evaluate the
+    flow factors at the same arguments in the same order.
+    """
+    m = 0
+    for j in range(j0, j1):
+        for i in range(i0, i1):
+            if along == 0:
+                pa = p[i - 1, j]
+            else:
+                pa = p[i, j - 1]
+            pf = (pa + p[i, j]) / 2.0
+            buf[m] = pf * hlo[i, j]
+            m += 1
+            if phi[i, j] != 1.0:
+                buf[m] = pf * hhi[i, j]
+                m += 1
+    return m
+
+
+@njit(cache=True, error_model="numpy")
 def face_coefficients(p, hlo, hhi, phi, lam, coord, along, idisc, exp_limit, flow, buf,
                       cup, cdn, fbar):
     """Per-face coefficients of the x faces (``along == 0``) or the y faces (``along == 1``).
@@ -76,19 +101,7 @@ def face_coefficients(p, hlo, hhi, phi, lam, coord, along, idisc, exp_limit, flo
     else:
         i0, i1, j0, j1 = 1, nx - 1, 1, ny
     iqpo, t1, t2, t3, t4, d0, fa, fb, zdat, qndat = flow
-    m = 0
-    for j in range(j0, j1):
-        for i in range(i0, i1):
-            if along == 0:
-                pa = p[i - 1, j]
-            else:
-                pa = p[i, j - 1]
-            pf = (pa + p[i, j]) / 2.0
-            buf[m] = pf * hlo[i, j]
-            m += 1
-            if phi[i, j] != 1.0:
-                buf[m] = pf * hhi[i, j]
-                m += 1
+    m = face_flow_arguments(p, hlo, hhi, phi, i0, i1, j0, j1, along, buf)
     flow_qn_batch(buf, m, iqpo, t1, t2, t3, t4, d0, fa, fb, zdat, qndat)
     m = 0
     for j in range(j0, j1):

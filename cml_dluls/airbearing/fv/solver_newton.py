@@ -30,7 +30,7 @@ from numba import njit
 from scipy.sparse.linalg import splu
 
 from ..flow_factors import flow_qn_batch, flow_qn_deriv_batch
-from .discretisation import Coefficients, coefficients
+from .discretisation import Coefficients, coefficients, face_flow_arguments
 
 MAX_NEWTON = 60
 MAX_BACKTRACK = 8
@@ -130,19 +130,7 @@ def _faces(p, hlo, hhi, phi, lam, coord, along, idisc, exp_limit, flow, want_jac
     else:
         i0, i1, j0, j1 = 1, nx - 1, 1, ny
     iqpo, t1, t2, t3, t4, d0, fa, fb, zdat, qndat = flow
-    m = 0
-    for j in range(j0, j1):
-        for i in range(i0, i1):
-            if along == 0:
-                pa = p[i - 1, j]
-            else:
-                pa = p[i, j - 1]
-            pf = (pa + p[i, j]) / 2.0
-            buf[m] = pf * hlo[i, j]
-            m += 1
-            if phi[i, j] != 1.0:
-                buf[m] = pf * hhi[i, j]
-                m += 1
+    m = face_flow_arguments(p, hlo, hhi, phi, i0, i1, j0, j1, along, buf)
     if want_jac:
         flow_qn_deriv_batch(buf, dbuf, m, iqpo, t1, t2, t3, t4, d0, fa, fb, zdat, qndat)
     else:
