@@ -181,9 +181,7 @@ class BulkImpactModel:
         y = np.asarray(y, dtype=float)
         dxr = (x[-1] - x[0]) / (NRED - 1)
         dyr = (y[-1] - y[0]) / (NRED - 1)
-        xr = x[0] + dxr * 1e-6 + dxr * np.arange(NRED)
-        yr = y[0] + dyr * 1e-6 + dyr * np.arange(NRED)
-        # legacy builds these by repeated addition
+        # the legacy builds the coarse coordinates by repeated addition
         xr = np.cumsum(np.concatenate([[x[0] + dxr * 1e-6], np.full(NRED - 1, dxr)]))
         yr = np.cumsum(np.concatenate([[y[0] + dyr * 1e-6], np.full(NRED - 1, dyr)]))
         xr[-1] -= 2 * dxr * 1e-6
@@ -257,7 +255,6 @@ class BulkImpactModel:
                             if 0 <= a < NRED and 0 <= b < NRED and index[a, b] >= 0:
                                 C[row, index[a, b]] += coef[m] * const
         disp = np.array([hred[i, j] for (i, j) in nodes])
-        active = list(range(nc))
         if legacy:
             # active set on the persistent storage, shifted in place as the legacy does;
             # the pressures of a pass are not shifted, so the entry moved into a removed
@@ -281,9 +278,9 @@ class BulkImpactModel:
             p = p[:nc]
             kept = bmap[:nc]
         else:
-            Cw = C
+            active = list(range(nc))
             while True:
-                p = np.linalg.solve(Cw[np.ix_(active, active)], disp[active])
+                p = np.linalg.solve(C[np.ix_(active, active)], disp[active])
                 neg = p < 0.0
                 if not neg.any():
                     break
