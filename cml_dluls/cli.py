@@ -1,4 +1,4 @@
-"""The ``cml-dluls`` command line (contract: ``../shared/spec/cli.md``).
+"""The ``cml-dluls`` command line (contract: ``docs/cli.md``).
 
 Each command lives in its own module under :mod:`cml_dluls.commands` with two
 functions, ``add_arguments(parser)`` and ``run(args) -> int``.  This module

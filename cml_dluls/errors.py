@@ -50,4 +50,4 @@ class NumericalError(Exception):
 
 
 class NotImplementedYet(Exception):
-    """A command or option whose capability has not landed yet (CLI exit 2)."""
+    """A command or option that the port does not implement (CLI exit 2)."""

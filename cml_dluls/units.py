@@ -2,8 +2,8 @@
 
 Every conversion the legacy reader (initws in init.f, init_susp in
 suspension.f) applies on input is ONE small function or constant here, named
-after what it converts (``../shared/spec/legacy-inputs.md`` sections 1, 3
-and 10.3-10.4).  The deck (:class:`cml_dluls.io.deck.Deck`) keeps the file
+after what it converts (``docs/file-formats.md`` §2 and §5; the sign flips and
+unit changes on input are listed with each field there).  The deck (:class:`cml_dluls.io.deck.Deck`) keeps the file
 units; physics code calls these functions.  Each function is written with the
 same floating-point operations, in the same order, as the legacy code
 (``x*twopi/360`` is not ``x*(pi/180)``), so the ``legacy`` profile gets the

@@ -20,13 +20,15 @@ DOCS = REPO / "docs"
 PACKAGES = ("cml_dluls", "mfiles_py")
 
 HEADING = re.compile(r"^#{1,6}\s+(\d+(?:\.\d+)*)\.?\s")
-CITATION = re.compile(r"docs/([A-Za-z0-9_-]+)\.md\s*§\s*(\d+(?:\.\d+)*)")
-SWITCH_CITATION = re.compile(r"docs/numerics\.md,?\s+switch\s+`([A-Za-z0-9_]+)`")
+#: ``docs/numerics.md §8.4`` (also with the file name in single or double backticks)
+CITATION = re.compile(r"docs/([A-Za-z0-9_-]+)\.md`{0,2}\s*§\s*(\d+(?:\.\d+)*)")
+#: ``docs/numerics.md, switch `name` `` (single or double backticks)
+SWITCH_CITATION = re.compile(r"docs/numerics\.md`{0,2},?\s+switch\s+`{1,2}([A-Za-z0-9_]+)`")
 #: the specification files of the regression data (``../shared/spec``), which the package
-#: must not cite (tests may)
-SPEC_FILES = ("legacy-numerics.md", "cmlair-vs-lulshock.md", "legacy-inputs.md",
-              "legacy-outputs.md", "rail-dat.md", "dynamics-def-v51.md", "ansys-substructure.md",
-              "fe-refinement.md", "PATCHES.md", "shared/spec")
+#: must not cite (tests may), with or without their ``.md``
+SPEC_CITATION = re.compile(r"(legacy-numerics|cmlair-vs-lulshock|legacy-inputs|legacy-outputs|"
+                           r"rail-dat|dynamics-def-v51|ansys-substructure|fe-refinement)\b"
+                           r"|PATCHES\.md|shared/spec")
 
 
 def section_numbers(doc: Path) -> set[str]:
@@ -106,9 +108,8 @@ def test_package_does_not_cite_the_specification_files():
     found = []
     for path in source_files():
         for k, line in enumerate(path.read_text(encoding="utf-8").splitlines(), start=1):
-            for spec in SPEC_FILES:
-                if spec in line:
-                    found.append(f"{path.relative_to(REPO)}:{k}: {spec}")
+            for m in SPEC_CITATION.finditer(line):
+                found.append(f"{path.relative_to(REPO)}:{k}: {m.group(0)}")
     assert not found, (f"{len(found)} citations of the specification files remain:\n"
                        + "\n".join(found))
 

@@ -7,7 +7,7 @@ when ``OUT`` is a directory (the deck is then written into it under the
 target's standard name), the target is the other dialect of ``IN``.  The
 fields the target cannot hold are listed (with the input line they came
 from); they are not written, and the target's defaults apply when the result
-is read (``../shared/spec/dynamics-def-v51.md``).  Exit 0 on success, 2 on an
+is read (``docs/file-formats.md`` §3).  Exit 0 on success, 2 on an
 input error.
 """
 from __future__ import annotations

@@ -20,20 +20,20 @@ Contact problem (:func:`solve_contact`): given the rigid interference d_i ≥ 0 
 overlap the surface must accommodate), find the active set A and pressures with
 C_AA p_A = d_A, p_A ≥ 0, and u_i ≤ d_i outside A.  The active-set iteration starts
 from the overlapping elements, removes tensile elements and adds penetrating ones until
-the set stops changing (section 3.3).
+the set stops changing (dissertation section 3.3).
 
-*Radius of effect* (section 3.4): C_ij is dropped beyond a centre distance r_e, which
+*Radius of effect* (dissertation section 3.4): C_ij is dropped beyond a centre distance r_e, which
 makes C_AA sparse (CSR storage, sparse LU).  The truncation under-estimates the
 displacement and hence over-estimates the force; :func:`radius_of_effect_error` gives the
 error as a function of r_e.
 
-*Impact stiffness* (section 3.5): the interference of a slider of attitude
+*Impact stiffness* (dissertation section 3.5): the interference of a slider of attitude
 (z, θ_pitch, θ_roll) is d = d0 − z + θ_p·(x − x_g) − θ_r·(y − y_g) type linear; the
 derivatives of the contact force and moments with respect to the three attitude values
 follow from three extra solves with the factorised C_AA (the active set held fixed):
 ∂p_A/∂q = C_AA⁻¹ ∂d_A/∂q.
 
-Decisions (recorded for the report): constant-pressure rectangles collocated at element
+Decisions: constant-pressure rectangles collocated at element
 centres (the dissertation's analytic element integrals; its triangles are replaced by the
 rectangles of a uniform grid, for which the integral is the same closed form and C is
 translation-invariant); an element is in contact when its centre is.
@@ -191,7 +191,7 @@ class ContactSolution:
 
 def solve_contact(grid: BEMGrid, interference: np.ndarray, max_iter: int = 100,
                   add_penetrating: bool = True) -> ContactSolution:
-    """Active-set solution of C_AA p_A = d_A, p ≥ 0 (section 3.3).
+    """Active-set solution of C_AA p_A = d_A, p ≥ 0 (dissertation section 3.3).
 
     ``interference`` (nx, ny): d = overlap of the undeformed surfaces (> 0 where they
     overlap).  Start with A = {d > 0}; each pass solves on A, removes the elements with
@@ -244,7 +244,7 @@ class ImpactLoads:
 
 
 def impact_loads(grid: BEMGrid, interference: np.ndarray, xg: float, yg: float) -> ImpactLoads:
-    """Contact loads and impact stiffness from three extra solves (section 3.5)."""
+    """Contact loads and impact stiffness from three extra solves (dissertation section 3.5)."""
     sol = solve_contact(grid, interference)
     X, Y = grid.centres
     area = grid.dx * grid.dy
@@ -265,7 +265,7 @@ def impact_loads(grid: BEMGrid, interference: np.ndarray, xg: float, yg: float) 
 
 
 # ---------------------------------------------------------------------------
-# analytic references (acceptance of issue 9, item 1)
+# analytic references (flat punch, Hertz) for checking the element model
 
 def flat_punch_pressure(r, a: float, force: float):
     """Rigid flat punch: p(r) = F / (2π a sqrt(a² − r²)), r < a."""
@@ -297,7 +297,7 @@ def punch_grid(a: float, n_per_radius: int, e_star: float, margin: float = 1.0,
 def radius_of_effect_error(a: float, delta: float, e_star: float, radii_over_a,
                            n_per_radius: int = 12) -> np.ndarray:
     """Relative flat-punch force error (F_re − F_full)/F_full for each r_e/a in ``radii``
-    (section 3.4, Fig. 3.5): the truncated kernel against the full kernel on the same mesh."""
+    (dissertation section 3.4, Fig. 3.5): the truncated kernel against the full kernel on the same mesh."""
     g_full = punch_grid(a, n_per_radius, e_star)
     X, Y = g_full.centres
     d = np.where(np.hypot(X, Y) < a, delta, 0.0)

@@ -1,4 +1,4 @@
-"""Pressure-adaptive air-bearing grid (``legacy-numerics.md`` section 5.4).
+"""Pressure-adaptive air-bearing grid (``docs/numerics.md`` §5.4).
 
 The legacy program re-grids exactly once, at pre-processing, from the steady
 pressure on the initial (sectioned and snapped) grid.  The algorithm, as coded
@@ -10,7 +10,7 @@ in the public Fortran (``grid.f: adaptive, adpt_grid, interp, interp1``):
 2. dynamic range limited to ``difmax``;
 3. resampled linearly onto 1001 uniform points;
 4. smoothed with ``exp(-|xi_k - xi_m| * decay)`` (a plain sum, no quadrature
-   weights: defect 19, kept in both profiles because the scaling of step 6
+   weights, kept in both profiles (``docs/numerics.md`` §16.29) because the scaling of step 6
    removes the constant factor and the dissertation gives no other rule);
 5. (x only) a taper density spike ``C * axt * exp(-|xi - xt| * 100)``;
 6. scaled to ``n - 1`` nodes; cumulative node count;
@@ -21,7 +21,7 @@ in the public Fortran (``grid.f: adaptive, adpt_grid, interp, interp1``):
    of the next steady solve).
 
 All loops are written in the Fortran's order (numba) so that the sums round
-exactly as the legacy ones: the oracle's ``x.dat``/``y.dat`` are compared to
+exactly as the legacy ones: the legacy ``x.dat``/``y.dat`` are reproduced to
 1e-9.  Pressure arrays are indexed ``p[i, j]`` with ``i`` along x (length) and
 ``j`` along y (width), ``shape == (nx, ny)``.
 """
@@ -47,7 +47,7 @@ TAPER_AXT0 = 2.0
 TAPER_AXT_STEP = 4.0
 #: maximum number of counted taper rounds
 TAPER_MAX_ROUNDS = 8
-#: safety cap on *uncounted* taper rounds in the legacy profile (defect 19 can loop forever)
+#: safety cap on *uncounted* taper rounds in the legacy profile (``adaptive_taper_round_quirk`` can loop forever)
 TAPER_MAX_UNCOUNTED = 10000
 
 
@@ -56,7 +56,7 @@ TAPER_MAX_UNCOUNTED = 10000
 # ---------------------------------------------------------------------------
 @njit(cache=True)
 def _gradient_lines(coord, p, ipmax):
-    """Gradient measure per line i of ``p[i, :]`` at ``coord[i]`` (section 5.4 step 1)
+    """Gradient measure per line i of ``p[i, :]`` at ``coord[i]`` (``docs/numerics.md`` §5.4 step 1)
     and its running maximum.
 
     The x lines pass ``p``, the y lines ``p.T`` (a view: the same values, differenced
@@ -193,7 +193,7 @@ def _adpt_axis(xi, dnp, nxp, length, dec, xt, axt, dxt):
 # ---------------------------------------------------------------------------
 def gradient_density(x: np.ndarray, y: np.ndarray, p: np.ndarray, ipmax: int,
                      difmax: float) -> tuple[np.ndarray, np.ndarray]:
-    """Per-line gradient measures ``dnx`` (length nx) and ``dny`` (ny), steps 1-2 of section 5.4."""
+    """Per-line gradient measures ``dnx`` (length nx) and ``dny`` (ny), steps 1-2 of ``docs/numerics.md`` §5.4."""
     x = np.ascontiguousarray(x, dtype=np.float64)
     y = np.ascontiguousarray(y, dtype=np.float64)
     p = np.ascontiguousarray(p, dtype=np.float64)
@@ -243,7 +243,7 @@ def adapt_axis(xi: np.ndarray, density: np.ndarray, n: int, length: float, decay
                xt: float = 0.0, axt: float = 0.0, dxt: float = TAPER_DECAY) -> np.ndarray:
     """``n`` node positions on [0, length] following the sampled ``density`` (``adpt_grid``).
 
-    Steps 4-7 of section 5.4: smoothing with ``exp(-|d| * decay)``, optional
+    Steps 3-5 of ``docs/numerics.md`` §5.4: smoothing with ``exp(-|d| * decay)``, optional
     taper spike ``C * axt * exp(-|xi - xt| * dxt)``, scaling to ``n - 1``,
     inversion of the cumulative node count by the quadratic of each segment.
     """
@@ -268,15 +268,15 @@ class AdaptiveResult:
 def adaptive_grid(x: np.ndarray, y: np.ndarray, p: np.ndarray, *, difmax: float, decay: float,
                   ipmax: int, yl: float, xt: float = 0.0,
                   profile: NumericsProfile = CORRECTED) -> AdaptiveResult:
-    """One adaptive re-grid from the steady pressure ``p`` on (x, y) (section 5.4).
+    """One adaptive re-grid from the steady pressure ``p`` on (x, y) (``docs/numerics.md`` §5.4).
 
     ``xt`` is the normalised taper length (``rail.dat`` xt / xl); the taper
     loop (step 8) runs when ``xt > 1e-10``.  Grid sizes are unchanged.  The
     returned grid is *not* snapped: the caller applies :func:`~.grid.snap_grid`
-    (section 5.4 step 10); the pressure is interpolated before snapping and not
+    (``docs/numerics.md`` §5.4 step 8); the pressure is interpolated before snapping and not
     re-interpolated after, as in the legacy code.
 
-    Profile switch ``adaptive_taper_round_quirk`` (defect 19): when the taper
+    ``docs/numerics.md``, switch ``adaptive_taper_round_quirk``: when the taper
     index is below ``nx // 12`` the legacy loop does not count the round (it can
     loop for ever; here it raises :class:`NumericalError` after
     ``TAPER_MAX_UNCOUNTED`` such rounds); the corrected profile counts it.

@@ -2,7 +2,7 @@
 
 Used by ``cml-dluls geometry`` (reproduces CML Air's geometry-only run,
 ``isolv = 2``, whose ``geom.dat`` is the reference for the rail.dat interpreter,
-rail-dat.md section 5) and by steady-state checks against CML Air.
+``docs/file-formats.md`` §4.5) and by steady-state checks against CML Air.
 
 * Grid size rule (``init.f90: READRUN``): n <- max(min(int((n+7)/16)*16+1,
   int((1000-2)/16)*16+1), 33), i.e. 16k+1 between 33 and 993.
@@ -10,7 +10,7 @@ rail-dat.md section 5) and by steady-state checks against CML Air.
   one section and ratio 1 this is the uniform grid, built by cumulative addition of
   the spacing (so the nodes carry the round-off of that sum, as CML Air's do).
 * Node sampling (``misc.f90: getHeight``): boundary nodes are evaluated at points
-  moved 1e-8 (normalised) inside the slider (rail-dat.md 4.7).
+  moved 1e-8 (normalised) inside the slider (``docs/file-formats.md`` §4.4.7).
 """
 from __future__ import annotations
 

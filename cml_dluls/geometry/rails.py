@@ -1,8 +1,7 @@
 """Solver-ready slider geometry from a :class:`~cml_dluls.io.rail.Rail`.
 
-Specification: ``shared/spec/rail-dat.md`` sections 4.1-4.5 and
-``shared/spec/legacy-numerics.md`` section 4.1 (``rail.f: norm_rail``,
-``wall_profile``, ``colinear``).  :func:`prepare_geometry` does what the legacy
+Described in ``docs/file-formats.md`` §4.4 and ``docs/numerics.md`` §4.1 (the
+legacy ``rail.f: norm_rail``, ``wall_profile``, ``colinear``).  :func:`prepare_geometry` does what the legacy
 codes do at load time:
 
 1. normalise lengths by the slider length ``xl`` and heights by the height scale
@@ -42,7 +41,7 @@ __all__ = ["LEGACY_HM", "CMLAIR_MIN_HM", "GeometryOptions", "CMLAIR_OPTIONS", "S
 LEGACY_HM = 1.0e-8
 #: CML Air floors its height scale (run.dat ``hm``) at 5 nm (``READRUN``).
 CMLAIR_MIN_HM = 5.0e-9
-#: The colinear tolerance is the single-precision literal ``1.e-08`` (legacy-numerics 14).
+#: The colinear tolerance is the single-precision literal ``1.e-08`` (``docs/numerics.md`` §14).
 COLINEAR_TOL = float(np.float32(1.0e-8))
 #: ``intersection`` warns below this single-precision literal ``1.e-30``.
 INTERSECTION_TOL = float(np.float32(1.0e-30))
@@ -50,12 +49,12 @@ INTERSECTION_TOL = float(np.float32(1.0e-30))
 
 @dataclass(frozen=True)
 class GeometryOptions:
-    """Load-time choices where the codes differ (rail-dat.md section 6).
+    """Load-time choices where the codes differ (``docs/file-formats.md`` §4.6).
 
     colinear:
         ``"legacy"``: the dynamic code's scan (``rail.f: colinear``): triples starting
         at the third vertex, restart at the fourth after a removal, coordinates and
-        wall indices shifted together (defect [21]);
+        wall indices shifted together (``docs/numerics.md``, switch ``colinear_scan_quirk``);
         ``"cmlair"``: the same scan, but only the coordinates are shifted (CML Air
         ``init.f90: colinear``; the wall indices after a removed vertex are then
         misaligned by one);
@@ -63,7 +62,7 @@ class GeometryOptions:
         the merged edge keeps the wall index of its first part.
     apply_taper:
         apply the leading-edge taper ``r = max(r, ta*xt*(1 - x/xt))`` for x < xt (CML
-        Air does; the dynamic code reads the taper but never applies it, defect [22]).
+        Air does; the dynamic code reads the taper but never applies it: ``docs/numerics.md``, switch ``taper_height_ignored``).
     """
 
     colinear: str = "all"
@@ -71,7 +70,7 @@ class GeometryOptions:
 
     @classmethod
     def from_profile(cls, profile) -> "GeometryOptions":
-        """Options for a :class:`~cml_dluls.profiles.NumericsProfile` (switches [21], [22])."""
+        """Options for a :class:`~cml_dluls.profiles.NumericsProfile` (switches ``colinear_scan_quirk``, ``taper_height_ignored``)."""
         return cls(colinear="legacy" if profile.colinear_scan_quirk else "all",
                    apply_taper=not profile.taper_height_ignored)
 
@@ -124,7 +123,7 @@ class SliderGeometry:
     apply_taper: bool
     poi_x: np.ndarray = field(default_factory=lambda: np.zeros(0))
     poi_y: np.ndarray = field(default_factory=lambda: np.zeros(0))
-    #: CML Air user-defined geometry regions (rail-dat.md 4.6): bounds (nreg, 4) normalised
+    #: CML Air user-defined geometry regions (``docs/file-formats.md`` §4.4.6): bounds (nreg, 4) normalised
     #: x_low, x_up, y_low, y_up; sizes (nreg, 2); tables (nreg, maxnx, maxny) in nm;
     #: udg_scale converts nm to units of hm (single-precision 1e-9 / hm, as CML Air).
     udg_bounds: np.ndarray = field(default_factory=lambda: np.zeros((0, 4)))
@@ -183,7 +182,7 @@ def remove_colinear(x: list[float], y: list[float], wall: list[int], mode: str,
                     del wall[i2 - 1]
                 else:
                     # CML Air shifts only the coordinates: the index list keeps its
-                    # length; the last entry is no longer used.
+                    # length; its last entry is then unused.
                     pass
                 n -= 1
                 j = 3

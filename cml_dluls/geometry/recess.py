@@ -1,8 +1,7 @@
 """Slider recess at points, grid nodes and control-volume faces; attitude added.
 
-Specification: ``shared/spec/rail-dat.md`` section 4 and
-``shared/spec/legacy-numerics.md`` sections 4.1-4.4 (``rail.f: pointrecess``,
-``grid.f: gethx1``, ``gethx``).  Everything works in the legacy's normalised
+Described in ``docs/file-formats.md`` §4.4 and ``docs/numerics.md`` §4.1-4.4 (the
+legacy ``rail.f: pointrecess``, ``grid.f: gethx1``, ``gethx``).  Everything works in the legacy's normalised
 units: coordinates x/L, y/L (grid arrays ``x[nx]``, ``y[ny]`` as in x.dat/y.dat),
 recesses and spacings in units of the geometry's height scale ``geom.hm``
 (multiply by ``geom.hm`` for metres).  Arrays over the grid are indexed
@@ -87,7 +86,7 @@ def _inside_axis_edge(pa, pb, ai, aj, bi, bj):
 def _on_axis_boundary(px, py, xx, yy, n):
     """True if (px, py) is a vertex or lies inside an axis-parallel edge (exact compares).
 
-    Sloped edges are not detected (``PTONPOLYBOUNDARY``, legacy-numerics 4.1 step 2).
+    Sloped edges are not detected (``PTONPOLYBOUNDARY``, ``docs/numerics.md`` §4.1 step 2).
     """
     for i in range(n):
         j = (i + 1) % n
@@ -137,7 +136,7 @@ def _recess_at(xv, yv, npts, xr, yr, wall, kind, hstep, cramp, bbox, walled,
                udg_b, udg_n, udg_t, udg_scale):
     nr = npts.shape[0]
     recess = rebase
-    # 1. rails, last to first; the first containing the point decides (rail-dat 4.1)
+    # 1. rails, last to first; the first containing the point decides (docs/file-formats.md §4.4.1)
     for k in range(nr - 1, -1, -1):
         if yv < bbox[k, 2] or yv > bbox[k, 3] or xv < bbox[k, 0] or xv > bbox[k, 1]:
             continue
@@ -295,7 +294,7 @@ def _recess_points(xs, ys, out, g):
 def point_recess(geom: SliderGeometry, x, y) -> np.ndarray:
     """Recess r(x, y) / hm at points (normalised coordinates x/L, y/L), any shapes.
 
-    The ``pointrecess`` algorithm of rail-dat.md 4.1-4.5: base recess, rails from
+    The ``pointrecess`` algorithm of ``docs/file-formats.md`` §4.4: base recess, rails from
     the last to the first, wall profiles, taper (if ``geom.apply_taper``), crown,
     camber and twist.  ``x`` and ``y`` are broadcast against each other.
     """
@@ -414,7 +413,7 @@ def face_recesses(geom: SliderGeometry, x, y, nav: int = NAV,
 
     ``x[nx]``, ``y[ny]``: grid node coordinates normalised by the slider length.
     Sample points along a face: ``(x[i-1]+x[i])/2 + k*(x[i+1]-x[i-1])/2/(nav-1)``,
-    k = 0..nav-1, computed in exactly this order (legacy-numerics 4.3).
+    k = 0..nav-1, computed in exactly this order (``docs/numerics.md`` §4.3).
     """
     x = np.ascontiguousarray(x, dtype=np.float64)
     y = np.ascontiguousarray(y, dtype=np.float64)
@@ -489,7 +488,7 @@ def add_attitude(node: np.ndarray, faces: FaceRecesses, x, y, yl: float, hmin: f
     """Add the reference-plane spacing z(x, y) = hmin - hx0 (1 - x) + hy (y - yl/2) (``gethx``).
 
     ``hmin`` = spacing of the zero-recess plane at the trailing-edge centre, ``hx0`` =
-    pitch slope, ``hy`` = roll slope (all in units of hm, legacy-numerics 3).  Face
+    pitch slope, ``hy`` = roll slope (all in units of hm, ``docs/numerics.md`` §3).  Face
     values get z at the face mid-point, nodes z at the node.  Entries the legacy
     leaves untouched (faces of boundary CVs) stay 0.
     """

@@ -1,8 +1,9 @@
 """Disk topography and slider roughness: the floor under the air-bearing grid.
 
-``legacy-numerics.md`` sections 3 (disk frame), 4.5 (``grid.f: get_toth``,
-``get_floor``), 12 (time levels) and 16 items 10, 11, 23; ``legacy-inputs.md``
-sections 1.6-1.8, 1.11 and 6 (the deck rows and the profile files).  The
+``docs/numerics.md`` §3 (disk frame), §4.5 (the legacy ``grid.f: get_toth``,
+``get_floor``), §12 (time levels) and the switches ``boundary_nodes_without_floor``,
+``roughness_not_regridded``, ``track_dfinit_unnormalised``; ``docs/file-formats.md``
+§2.6-2.8, §2.11 and §9.2-9.3 (the deck rows and the profile files).  The
 routines of ``roughness.f`` behind them (``fl_an``, ``get_slider``, ``fl_ms``,
 ``wasp``/``aasp``, ``dtopog``) are re-expressed here as vectorised numpy.
 
@@ -18,12 +19,12 @@ slider length ``xl``, heights by ``h_m``.
 * :class:`SliderSurface` -- slider roughness ``hsad`` (waviness types 0-3,
   asperities 0-3) at slider points (``get_slider``); it is subtracted from the gap.
 * :func:`disk_frame` -- the disk-frame point under a slider point for the
-  circumferential travel ``dfx``, radius ``dfy = ra/xl`` and skew (section 3).
+  circumferential travel ``dfx``, radius ``dfy = ra/xl`` and skew (``docs/numerics.md`` §3).
 * :class:`Topography` -- both surfaces on the grid of the run: the node floor
   ``hfloor`` for (t, dfx, ra, skew), the node roughness ``hsad``, and the sampled
   surfaces of ``dtopog`` (xfw/wave3d, xfa/asper3d).
 
-Decisions (recorded in the report):
+Decisions:
 
 * the type-by-type formulas, branch conditions and arithmetic order follow
   ``roughness.f`` in both profiles, including the slider's strict ``< 0`` test for
@@ -34,12 +35,12 @@ Decisions (recorded in the report):
   ``ra`` (``fl_an``: ``yv = Y - ra/xl``) in both profiles (identical unless the
   actuator moves, ``iact = 1``);
 * each type-4 profile file keeps its own number of points (the legacy keeps one
-  global count per kind, ``legacy-inputs.md`` section 11 item 10; equal counts, the
+  global count per kind, ``docs/file-formats.md`` §9.3; equal counts, the
   documented usage, give the legacy numbers);
 * the track-profile offset ``dfinit``: legacy (``profile.track_dfinit_unnormalised``,
-  defect 23) adds the deck value to the nondimensional track coordinate as read;
+  ``docs/numerics.md``, switch ``track_dfinit_unnormalised``) adds the deck value to the nondimensional track coordinate as read;
   corrected divides it by ``xl`` like every other deck length.  ``get_floor``
-  overwriting its x argument (the other half of defect 23) has no observable effect
+  overwriting its x argument (the other half of that legacy defect) has no observable effect
   in the legacy (every caller recomputes the argument before each call); the
   functions here never modify their inputs.
 """
@@ -111,7 +112,7 @@ def zone_coefficients(r1, h1, r2, h2, r3, h3) -> tuple[float, float, float]:
 
 def disk_frame(x, y, *, dfx: float, dfy: float, ske: float, xg: float, yg: float,
                yl: float) -> tuple[np.ndarray, np.ndarray]:
-    """Disk-frame point (X, Y) under slider point(s) (x, y) (section 3, ``get_toth``).
+    """Disk-frame point (X, Y) under slider point(s) (x, y) (``docs/numerics.md`` §3, ``get_toth``).
 
     X = dfx + (xg − x) cos(ske) − (y − yl/2 − yg) sin(ske),
     Y = dfy + (xg − x) sin(ske) + (y − yl/2 − yg) cos(ske); ``x`` and ``y`` broadcast
@@ -406,7 +407,7 @@ class Topography:
     """Disk and slider surfaces on the grid of the time loop.
 
     ``hsad`` is the slider roughness at the grid nodes: legacy
-    (``profile.roughness_not_regridded``, defect 11) the values computed on the grid
+    (``profile.roughness_not_regridded``) the values computed on the grid
     *before* adaptive re-gridding, indexed by node; corrected the roughness at the
     nodes of the final grid.  :meth:`node_floor` caches its last result (the coupling
     iteration evaluates the same time level up to 12 times).
@@ -505,8 +506,8 @@ class Topography:
 def surfaces_from_deck(deck, *, wave_files=None, asperity_files=None, track_file=None,
                        profile: NumericsProfile = CORRECTED, hm: float = 1.0e-8
                        ) -> tuple[DiskSurface, SliderSurface]:
-    """Nondimensional surfaces from the deck rows (file units, ``legacy-inputs.md`` 1.6-1.8,
-    1.11; conversions of ``init.f: initws``) and the files already read by the io layer.
+    """Nondimensional surfaces from the deck rows (file units, ``docs/file-formats.md`` §2.6-2.8,
+    §2.11; conversions of ``init.f: initws``) and the files already read by the io layer.
 
     ``wave_files`` / ``asperity_files``: file index N -> :class:`RadialProfileFile`-like
     object (``r``, ``h`` in m) for the type-4 rows; ``track_file``: the ``wave.def``

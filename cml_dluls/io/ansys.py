@@ -1,9 +1,9 @@
 """ANSYS listings read by ``fileproc``: the substructure printout and NLIST.
 
-Contract: ``../shared/spec/ansys-substructure.md``.  The layout of the matrix
-printout (``SEOPT,,2,1`` diverted with ``/OUTPUT`` into ``SuperNNN.txt``) is not
-documented publicly (section 0, [U]), so :func:`read_super_printout` parses
-*structure*, never columns (section 5):
+Described in ``docs/file-formats.md`` §8.  The layout of the matrix printout
+(``SEOPT,,2,1`` diverted with ``/OUTPUT`` into ``SuperNNN.txt``) is not documented
+publicly (§8.0), so :func:`read_super_printout` parses *structure*, never columns
+(§8.5):
 
 * page headers (a lone ``1`` in column 1, banner, title) and any other line
   that is not fully made of Fortran reals are skipped anywhere, even between
@@ -19,7 +19,7 @@ documented publicly (section 0, [U]), so :func:`read_super_printout` parses
 * a printed master-DOF table (after an upper-case ``MASTER`` heading) is read
   too, as a check and as the labels of unlabelled blocks.
 
-:func:`read_nlist` reads the NLIST node listing by tokens (section 3).  Both
+:func:`read_nlist` reads the NLIST node listing by tokens (``docs/file-formats.md`` §8.3).  Both
 raise :class:`~cml_dluls.errors.InputError` naming the file and line.
 """
 from __future__ import annotations
@@ -30,7 +30,7 @@ from pathlib import Path
 
 from ..errors import InputError
 
-#: ANSYS structural DOF labels and their coords.txt types (section 2.4).
+#: ANSYS structural DOF labels and their coords.txt types (``docs/file-formats.md`` §8.2.4).
 LABEL_TYPES = {"UX": 1, "UY": 2, "UZ": 3, "ROTX": 4, "ROTY": 5, "ROTZ": 6}
 TYPE_LABELS = {v: k for k, v in LABEL_TYPES.items()}
 
@@ -63,7 +63,7 @@ def data_values(line: str) -> list[float] | None:
 
 def listing_lines(path: Path) -> list[str]:
     """Lines of an ANSYS listing: latin-1, CRLF/CR normalised, form feeds and
-    carriage-control ``1`` lines blanked (section 5 step 1)."""
+    carriage-control ``1`` lines blanked (``docs/file-formats.md`` §8.5)."""
     try:
         raw = path.read_bytes()
     except FileNotFoundError:

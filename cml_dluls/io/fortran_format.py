@@ -1,7 +1,7 @@
 """Fortran formatted output, edit descriptor by edit descriptor, as gfortran writes it.
 
 The legacy program writes every output file with a ``FORMAT`` statement
-(``../shared/spec/legacy-outputs.md`` section 0).  Reproducing its files byte
+(``docs/file-formats.md`` §7.0).  Reproducing its files byte
 for byte needs the exact gfortran rendering of:
 
 * ``Ew.d`` and ``Ew.dEe``: ``0.`` followed by ``d`` significant digits, the
@@ -20,7 +20,7 @@ for byte needs the exact gfortran rendering of:
 * ``nX``: n blanks, but only when a later character follows on the same
   record: format processing stops at the first data descriptor without data,
   and blanks produced by ``X`` at the end of a record are not written (no
-  trailing blanks, spec section 0).
+  trailing blanks, ``docs/file-formats.md`` §7.0).
 * repeat counts, nested groups, ``/`` and format reversion (when the items
   outlast the format, a new record starts at the last top-level group, with
   its repeat count): this gives the 1010/1500/300/100-value wrapping of the

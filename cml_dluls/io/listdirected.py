@@ -1,7 +1,7 @@
 """Fortran list-directed input, as the legacy program reads its text files.
 
 The legacy code reads every input with ``READ(unit,*)``.  The rules that matter
-(``../shared/spec/legacy-inputs.md`` section 0) are reproduced here once, for
+(``docs/file-formats.md`` §1) are reproduced here once, for
 every reader:
 
 * a read with an empty list consumes exactly one record (a header line);

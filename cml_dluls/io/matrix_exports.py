@@ -1,6 +1,6 @@
 """Documented matrix exports that ``fileproc --format`` accepts.
 
-``../shared/spec/ansys-substructure.md`` section 6: each export gives matrix
+``docs/file-formats.md`` §8.6: each export gives matrix
 file(s), a DOF map (row -> node, DOF) and node coordinates.  Readers here
 return full square numpy matrices (symmetric storage mirrored) and, where the
 format carries them, the row labels; the DOF map and node tables are read by
@@ -8,12 +8,12 @@ format carries them, the row labels; the DOF map and node tables are read by
 
 * Harwell-Boeing (``HBMAT``; ``scipy.io.hb_write``): our own reader driven by
   the header's Fortran formats, because fields may abut and
-  ``scipy.io.hb_read`` rejects the RHS section ANSYS writes by default (6.1).
+  ``scipy.io.hb_read`` rejects the RHS section ANSYS writes by default (§8.6.1).
 * Matrix Market (APDL Math ``*EXPORT,,MMF`` and others): ``scipy.io.mmread``
-  (6.2).
-* NASTRAN DMIG punch, small, large (``DMIG*``) or free field (6.3).
+  (§8.6.2).
+* NASTRAN DMIG punch, small, large (``DMIG*``) or free field (§8.6.3).
 * Abaqus/CalculiX matrix input: ``row node, row dof, col node, col dof, value``
-  (6.4).
+  (§8.6.4).
 
 Every problem raises :class:`~cml_dluls.errors.InputError` naming the file and line.
 """

@@ -1,7 +1,7 @@
 """``rail.dat``: the slider air-bearing-surface geometry file (CML Air format 4.26).
 
-Specification: ``shared/spec/rail-dat.md`` (sections 1, 3, 6) and
-``shared/spec/legacy-inputs.md`` section 2.  The :class:`Rail` tree holds the
+Described in ``docs/file-formats.md`` §4 (lexical rules §4.1, record layout §4.3,
+the two readers' differences §4.6).  The :class:`Rail` tree holds the
 file's values **in file units** (SI metres, radians, integer codes exactly as
 written); nothing is normalised here.  The geometry layer
 (:mod:`cml_dluls.geometry.rails`) turns a :class:`Rail` into the normalised
@@ -21,7 +21,7 @@ Record layout (one READ per record, list-directed)::
     10 POI x values     (N = number of tokens on the line, N >= 4)
     11 POI y values     (N values)
 
-Strictness (decisions, recorded in the report): the legacy readers silently
+Strictness (decisions): the legacy readers silently
 mis-read a file whose counts do not match the rows that follow (list-directed
 reads spill over lines).  This reader is stricter so that such files are
 rejected with the file, line and field named:
@@ -63,7 +63,7 @@ KNOWN_FORMAT_VERSION = "4.26"
 
 @dataclass
 class RailPolygon:
-    """One rail (a polygon of the air-bearing surface), rail-dat.md section 3, record 5.
+    """One rail (a polygon of the air-bearing surface), ``docs/file-formats.md`` §4.3, record 5.
 
     Attributes (file units):
         x, y: vertex coordinates (m), origin at the inner leading-edge corner; the
@@ -95,7 +95,7 @@ class RailPolygon:
 
 @dataclass
 class WallProfile:
-    """A wall (edge) profile, rail-dat.md record 7.
+    """A wall (edge) profile, ``docs/file-formats.md`` §4.3, record 7.
 
     Attributes:
         distance: normal distance of each profile point from the nominal rail edge
@@ -115,7 +115,7 @@ class WallProfile:
 
 @dataclass
 class Rail:
-    """The whole ``rail.dat`` (rail-dat.md section 3), values in file units.
+    """The whole ``rail.dat`` (``docs/file-formats.md`` §4.3), values in file units.
 
     Attributes:
         title, subtitle: header lines 1 and 2 as written (title starts with "CML").
@@ -300,7 +300,7 @@ def _read(f: ListDirectedFile) -> Rail:
                       f"found {len(tokens)}", line, "poi_x")
     poi_x = [r._convert(t, float, f"poi_x[{i + 1}]", line) for i, t in enumerate(tokens)]
     poi_y, _ = r.list_values(len(poi_x), float, "poi_y", "points-of-interest y line")
-    # nothing after the second POI line is read (rail-dat.md section 1)
+    # nothing after the second POI line is read (``docs/file-formats.md`` §4.1)
     if KNOWN_FORMAT_VERSION not in title.split()[-1:]:
         log.info("%s: title %r does not carry format version %s", f.name, title.strip(),
                  KNOWN_FORMAT_VERSION)
@@ -311,7 +311,7 @@ def _read(f: ListDirectedFile) -> Rail:
 
 
 def read_rail(path: str | Path) -> Rail:
-    """Read ``rail.dat`` (rail-dat.md section 3).  Raises :class:`InputError` on bad input."""
+    """Read ``rail.dat`` (``docs/file-formats.md`` §4.3).  Raises :class:`InputError` on bad input."""
     return _read(ListDirectedFile(path))
 
 
@@ -359,7 +359,7 @@ def write_rail(rail: Rail, path: str | Path) -> None:
 # --------------------------------------------------------------------- Usergeom files
 @dataclass
 class UserGeometry:
-    """One CML Air user-defined geometry file ``UsergeomNN.dat`` (rail-dat.md 4.6).
+    """One CML Air user-defined geometry file ``UsergeomNN.dat`` (``docs/file-formats.md`` §4.4.6).
 
     CML Air only (``UserDefGeom.f90``); the dynamic code has no equivalent.
 

@@ -1,7 +1,6 @@
 """``run.dat``: CML Air (static "quick" solver) operating conditions.
 
-Specification: ``shared/spec/rail-dat.md`` section 7, and the reader it
-describes (CML Air ``init.f90: READRUN``, ``OptionalParams.f90``).  The file is
+Described in ``docs/file-formats.md`` §4.7; the reader follows (CML Air ``init.f90: READRUN``, ``OptionalParams.f90``).  The file is
 positional: header and label lines are skipped by count, and in four places the
 number of values read depends on the number of **words of the label line** above
 them (Runs: ``sort`` if >= 4 words; Load: ``psa rsa usestiff`` and ``skp skr`` if
@@ -10,7 +9,7 @@ them (Runs: ``sort`` if >= 4 words; Load: ``psa rsa usestiff`` and ``skp skr`` i
 values as ``None`` when absent, which is also how :func:`write_run_dat` decides
 which label to write.  Values are in file units (SI; torques in uN*m; load in kg).
 
-Extensions and decisions (recorded in the report):
+Extensions and decisions:
 
 * the flying-td ``SBL_params`` block (3 lines after ``frcoe pratio``, read only by
   the modified quick code of ``cml-berkeley/flying-td``) is recognised by its
@@ -35,7 +34,7 @@ __all__ = ["RunDat", "read_run_dat", "write_run_dat", "format_run_dat"]
 
 @dataclass
 class RunDat:
-    """All values of a CML Air run.dat (rail-dat.md section 7), file units.
+    """All values of a CML Air run.dat (``docs/file-formats.md`` §4.7), file units.
 
     Solution control: ``istiff`` (1 = stiffness matrix), ``isolv`` (0 fixed attitude,
     1 fly-height solution, 2 geometry only, 3 gap extrapolation), ``ioldgrid``,
@@ -378,7 +377,7 @@ def _read(f: ListDirectedFile) -> RunDat:
     d["sbl_params"] = None
     nxt = f.peek()
     if nxt is not None and "SBL_params" in nxt:
-        # flying-td modified quick code only (rail-dat.md section 7)
+        # flying-td modified quick code only (``docs/file-formats.md`` §4.7)
         r.header("'SBL_params' header")
         line = f.line_no
         names = f.skip("SBL_params names").split()

@@ -1,7 +1,7 @@
 """``shock_data.dat``: the user shock profile (``shk_mod = 5``).
 
-Specification: ``shared/spec/legacy-inputs.md`` section 5 and
-``legacy-numerics.md`` defect [13].  Records ``t a`` (s, m/s^2), list-directed,
+Described in ``docs/file-formats.md`` §9.1 and ``docs/numerics.md``, switch
+``user_shock_defects``.  Records ``t a`` (s, m/s^2), list-directed,
 until the end of the file.  Values are returned as written: the simulation
 negates the acceleration and (legacy) applies no factor 9.81.
 

@@ -1,7 +1,7 @@
 """The suspension matrix files: reduced mass, stiffness and DOF coordinates.
 
-Two name sets carry the same content (``../shared/spec/legacy-inputs.md``
-section 3; ``ansys-substructure.md`` section 4):
+Two name sets carry the same content (``docs/file-formats.md`` §5
+and §8.4):
 
 ===========  ===============  ================  ===============
 set          mass             stiffness         coordinates
@@ -68,7 +68,7 @@ class SuspensionMatrices:
 
     ``coords[i]`` is the position (mm) of the node that carries DOF ``i`` and
     ``dof_type[i]`` its type: 1/2/3 translation x/y/z, 4/5/6 rotation about
-    x/y/z, anything else (e.g. 0) no inertia load (legacy-inputs.md section 3).
+    x/y/z, anything else (e.g. 0) no inertia load (``docs/file-formats.md`` §5).
     ``names`` is the file set it came from (``"v51"``, ``"v64"``) or ``None``
     when built in memory; ``files`` the paths read (mass, stiffness, coords).
     """
@@ -280,7 +280,7 @@ def format_real(v: float) -> str:
 
 
 def matrix_text(a: np.ndarray) -> str:
-    """One row per line, values separated by one blank (ansys-substructure.md section 4)."""
+    """One row per line, values separated by one blank (``docs/file-formats.md`` §8.4)."""
     return "".join(" ".join(format_real(v) for v in row) + "\n" for row in np.asarray(a, float))
 
 

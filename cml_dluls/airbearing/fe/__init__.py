@@ -1,4 +1,4 @@
-"""Finite-element air bearing (issue 9; dissertation chapters 4-5).
+"""Finite-element air bearing (dissertation chapters 4-5).
 
 Modules
 -------
@@ -13,43 +13,43 @@ Modules
                     (trapezoidal / backward Euler) and the algorithmic stiffness.
 :mod:`.inverse`     steady attitude: method 1 (Newton over forward solves + Broyden) and
                     method 2 (arrowhead (P, θ) Newton system).
-:mod:`.refine`      the six refinement criteria of section 4.4.4 and the adaptive loop.
+:mod:`.refine`      the six refinement criteria of dissertation section 4.4.4 and the adaptive loop.
 :mod:`.transient`   rigid slider on suspension springs coupled to the FE film, free
-                    vibration and the linearised eigen-model (section 5.4).
+                    vibration and the linearised eigen-model (dissertation section 5.4).
 :mod:`.air_bearing` :class:`FEAirBearing`, the FE solver behind the ``AirBearing``
                     interface of the time loop (FV grid for clearance/contact/outputs).
 :mod:`.steady_fe`   the CML Air steady problem on the FE air bearing (``steady --air-bearing fe``).
 
 The BEM impact model of chapter 3 is :mod:`cml_dluls.contact.bem`.
 
-Status / what remains (for the next session)
---------------------------------------------
-* Wiring: ``run --air-bearing fe`` (``simulation/setup.py`` wraps its FV bearing in
-  :class:`~.air_bearing.FEAirBearing`) and ``steady --air-bearing fe`` for rail.dat +
-  run.dat (``airbearing/steady.py`` calls :func:`~.steady_fe.steady_fe_from_run_dat`)
-  are wired; ``steady --air-bearing fe`` of a dynamics deck is not.
-* The time loop's coupling passes treat the air bearing as a black box; the FE
-  algorithmic stiffness (``FEBearing.load_stiffness`` of a step) is not used there yet.
-* The disk floor (topography) is not in the FE film; the BEM impact model is not yet
-  called by the time loop (``contact/impact.py`` is the legacy model).
-* Refinement (:mod:`.refine`): the six criteria in standard a-posteriori forms (flux
-  jump and residual = the edge and interior halves of the residual estimator, pressure
-  gradient = gradient jump), Dörfler bulk marking (θ 0.5, ≥ 5 %) for all, no marking
-  below H_MIN = 1e-3 L, Triangle re-meshing with area limits, local repair of a mesh
-  whose film pins at P_FLOOR.  Acceptance 3 passes: TFC3 within 2 % of the FV
-  grid-converged answer (1281² rail-snapped grid) with 15 500 / 15 800 FE nodes
-  (dense-edge + clearance / streamwise-clearance refinement) against 31 300 for the best
-  FV grid (177² rail-snapped; CML Air's adaptive grids need 66 000, their pitch lags;
-  flux-jump refinement needs 37 000);
-  benchmarks/bench_fe_tfc3.py.  Acceptance 4 does NOT reproduce Fig. 4.38: on TFC3 the
-  geometric criteria (streamwise clearance, clearance) and the residual are fastest, flux
-  jump fourth, pressure gradient and pressure stall at about 4 % fly-height error, with
-  bulk and with fixed-fraction marking alike (benchmarks/bench_fe_refinement.py,
-  BENCHMARKS.md).  Measured cause: at bearing numbers ~1e5 the pressure error is made at
-  the clearance steps and carried downstream; the pressure-type criteria mark where it
-  shows (76 % of it on the coarse mesh), which removes far less load error than refining
-  the steps.  ``steady_fe.py`` (other helper) still defaults to flux_jump; the
-  benchmarks suggest clearance or streamwise_clearance.
+Scope and limits
+----------------
+* Entry points: ``run --air-bearing fe`` (the model set-up of :mod:`cml_dluls.simulation`
+  wraps its FV bearing in :class:`~.air_bearing.FEAirBearing`) and ``steady --air-bearing
+  fe`` for rail.dat + run.dat (:func:`~.steady_fe.steady_fe_from_run_dat`); ``steady
+  --air-bearing fe`` of a dynamics deck is not supported.
+* The time loop's coupling treats the air bearing as a black box: the FE algorithmic
+  stiffness (``FEBearing.load_stiffness`` of a step) is not used there.
+* The disk floor (topography) is not in the FE film; the time loop's impact force is the
+  model of :mod:`cml_dluls.contact.impact`, not the BEM model.
+* Refinement (:mod:`.refine`): the six criteria in standard a-posteriori forms (flux jump
+  and residual = the edge and interior halves of the residual estimator, pressure gradient
+  = gradient jump), Dörfler bulk marking (θ 0.5, ≥ 5 %) for all, no marking below
+  H_MIN = 1e-3 L, Triangle re-meshing with area limits, local repair of a mesh whose film
+  pins at P_FLOOR.  The default criterion of the steady FE solve is ``clearance``
+  (:func:`~.steady_fe.steady_fe_from_run_dat`).  On TFC3 the FE solve reaches 2 % of the
+  FV grid-converged answer (1281² rail-snapped grid) with 15 500 / 15 800 FE nodes
+  (dense-edge start mesh + clearance / streamwise-clearance refinement) against 31 300 for
+  the best FV grid (177² rail-snapped; CML Air's adaptive grids need 66 000; flux-jump
+  refinement needs 37 000); benchmarks/bench_fe_tfc3.py.  The dissertation's ranking of
+  the criteria (its Fig. 4.38: pressure gradient and flux jump fastest) is not reproduced:
+  on TFC3 the geometric criteria (streamwise clearance, clearance) and the residual are
+  fastest, flux jump fourth, pressure gradient and pressure stall at about 4 % fly-height
+  error, with bulk and with fixed-fraction marking alike (benchmarks/bench_fe_refinement.py,
+  BENCHMARKS.md).  The cause: at bearing numbers ~1e5 the pressure error is made at the
+  clearance steps and carried downstream; the pressure-type criteria mark where it shows
+  (76 % of it on the coarse mesh), which removes far less load error than refining the
+  steps.
 * A mesh too coarse for a thin film can make the SUPG undershoot reach P_FLOOR and the
   Newton iteration stall (reported as not converged); discontinuity capturing would fix it.
 """

@@ -1,6 +1,6 @@
 """Steady inverse problem on an FE mesh: the attitude that carries a given load (ch. 4.4).
 
-Unknown attitude θ = (hmin, hx0, hy) (the FV solver's variables, §3).  The balance is
+Unknown attitude θ = (hmin, hx0, hy) (the FV solver's variables, ``docs/numerics.md`` §3).  The balance is
 the dimensionless load vector of :meth:`FEBearing.load_vector`,
 L(P) = ∫(P − 1)(1, x, y − yl/2) dA, against targets derived from the suspension:
 

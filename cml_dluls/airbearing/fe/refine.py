@@ -42,8 +42,7 @@ the film does not converge on a refined mesh (the SUPG undershoot of a coarse el
 next to newly refined ones pins a node at the Newton floor P_FLOOR), the elements around
 the pinned nodes are refined and the solve repeated (:func:`_solve_with_repair`).
 
-Measured on TFC3 (benchmarks/bench_fe_refinement.py, BENCHMARKS.md "FE air bearing
-(issue 9)"): the geometric criteria (clearance, streamwise clearance) and the residual
+Measured on TFC3 (benchmarks/bench_fe_refinement.py, BENCHMARKS.md, FE air bearing): the geometric criteria (clearance, streamwise clearance) and the residual
 reduce the fly-height/pitch error fastest (their order depends on the marking), flux jump
 is fourth, pressure and pressure gradient stall near 3-4 % in fly height.  The pressure-type criteria mark where the
 pressure error *is* (on the coarse mesh their marked 5 % hold 65-76 % of ∫|P_h − P|,
@@ -52,7 +51,7 @@ steps and walls and carried downstream along the streamlines, so refining where 
 does not remove it.  This differs from the dissertation's Fig. 4.38 (pressure gradient
 and flux jump fastest).
 
-Decision (recorded): the dissertation's exact formulas of the six criteria were not
+Decision: the dissertation's exact formulas of the six criteria were not
 available; the definitions above are the standard forms matching the criteria's names.
 """
 from __future__ import annotations

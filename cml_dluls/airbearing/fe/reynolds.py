@@ -1,6 +1,6 @@
 """SUPG finite-element solution of the generalised Reynolds equation (dissertation ch. 4-5).
 
-Dimensionless equation (the same scaling as the FV solver, legacy-numerics.md §6):
+Dimensionless equation (the same scaling as the FV solver, ``docs/numerics.md`` §6):
 
     σ ∂(PH)/∂T + ∇·(Λ P H) − ∇·(Q P H³ ∇P) = 0,    P = 1 on the slider outline,
 
@@ -30,10 +30,10 @@ ILU-preconditioned GMRES on the reverse-Cuthill–McKee ordered matrix (``linear
 the preconditioner is SuperLU's incomplete LU with drop tolerance 1e-5 and fill ≤ 3, in
 the role of the dissertation's ILU(0); benchmarks/bench_fe_solvers.py measures both).
 
-Decisions (recorded for the report): streamline velocity b = ΛH and the coth-upwinding
+Decisions: streamline velocity b = ΛH and the coth-upwinding
 as above (the dissertation's formula was not available; this is the standard SUPG choice
 for the advective form of the Reynolds equation); P = 1 on the whole slider outline (as
-the FV solver, §6).
+the FV solver, ``docs/numerics.md`` §6.1).
 """
 from __future__ import annotations
 

@@ -1,7 +1,7 @@
 """Transient FE air bearing coupled to a rigid slider on its suspension (ch. 5.3-5.4).
 
 Generalised coordinates are the air-bearing attitude θ = (hmin, hx0, hy) (units of h_m,
-§3).  The rigid slider of mass m and pitch/roll inertias Ip, Ir (about the pivot
+``docs/numerics.md`` §3).  The rigid slider of mass m and pitch/roll inertias Ip, Ir (about the pivot
 (xg, yl/2)) has the physical coordinates z = h_m(hmin − hx0(1 − xg)) (spacing at the
 pivot), pitch α = −hx0·h_m/L and IDEMA roll β = −hy·h_m/L, so its mass matrix in θ is
 M = Tᵀ diag(m, Ip, Ir) T with T = ∂(z, α, β)/∂θ.  Generalised forces from virtual work:
@@ -15,7 +15,7 @@ Q = 0 is exactly the :class:`~.inverse.LoadTarget` balance with the same springs
 Time integration (:func:`simulate`): the air bearing by the trapezoidal rule
 (:meth:`FEBearing.step`), the slider by the trapezoidal (average-acceleration Newmark)
 rule; each step is a Newton iteration on θ^{n+1} whose Jacobian 4M/Δt² − ∂Q/∂θ uses the
-algorithmic stiffness of the air-bearing step (three extra solves, section 5.3.11).
+algorithmic stiffness of the air-bearing step (three extra solves, dissertation section 5.3.11).
 
 Linearised model (:func:`linear_modes`): the FE air bearing linearised about the steady
 state, (σ/ω0)·M_P·δṖ + J·δP + R_θ·δθ + D_θ·δθ̇ = 0, coupled to M·δθ̈ = A·L_P·δP + S·δθ;
