@@ -159,7 +159,7 @@ def _need(deck: Deck, d: Path, name: str, path_in_deck: str, why: str) -> Path:
 
 def required_files(deck: Deck, d: Path) -> dict[str, Path]:
     """The option-dependent input files (legacy-inputs.md section 8), checked for presence."""
-    from .io.deck64 import file_index
+    from .io.deck import file_index
     files: dict[str, Path] = {}
     if deck.grid.ioldgrid == 1:
         for n in ("x.dat", "y.dat"):

@@ -139,7 +139,7 @@ def test_actuator_induced_velocity_reference_vs_current_skew():
 def test_actuator_log_matches_legacy_unload_case_row0():
     """legacy-cases/unload actuator.dat t = 0: ra, vact*xact, ske(deg), skeeft(deg), rpm."""
     from conftest import LEGACY_CASES
-    from cml_dluls.io.deck64 import read_dynluls_def
+    from cml_dluls.io.deck import read_dynluls_def
     from cml_dluls.io.tables import read_table
     from cml_dluls.structure.from_deck import actuator_params_from_deck
     case = LEGACY_CASES / "unload"
@@ -308,7 +308,7 @@ def test_legacy_unload_actuator_and_ramp_histories():
     semantics: t accumulated by t += dt, the solve uses dact of t_n, the
     geometry (ra, skew) is updated after the actuator row is written."""
     from conftest import LEGACY_CASES
-    from cml_dluls.io.deck64 import read_dynluls_def
+    from cml_dluls.io.deck import read_dynluls_def
     from cml_dluls.io.suspension_files import read_suspension
     from cml_dluls.io.tables import read_table
     from cml_dluls.structure.from_deck import actuator_params_from_deck, suspension_params_from_deck
@@ -352,7 +352,7 @@ def test_legacy_unload_case_ramp_and_contact_events_reproduced():
     cestatii.dat at every step (tab meets the ramp at 97.3 us, bounces, dimple opens at
     111.35 us, ramp releases, limiter chatter at 262 us) and the z-chain values."""
     from conftest import LEGACY_CASES
-    from cml_dluls.io.deck64 import read_dynluls_def
+    from cml_dluls.io.deck import read_dynluls_def
     from cml_dluls.io.suspension_files import read_suspension
     from cml_dluls.io.tables import read_table
     from cml_dluls.structure.from_deck import (actuator_params_from_deck, initial_attitude_from_deck,

@@ -14,10 +14,10 @@ import pytest
 from cml_dluls import units
 from cml_dluls.case import read_case
 from cml_dluls.errors import InputError
-from cml_dluls.io.deck import GAP_FROM_COORDS, describe_fields, find_deck, read_deck
-from cml_dluls.io.deck51 import (format_dynamics_def, held_view, parse_dynamics_def, read_dynamics_def,
-                                 fields_lost_in_51, fields_lost_in_64)
-from cml_dluls.io.deck64 import format_dynluls_def, parse_dynluls_def, read_dynluls_def
+from cml_dluls.io.deck import (GAP_FROM_COORDS, describe_fields, fields_lost_in_51, fields_lost_in_64,
+                               find_deck, format_dynamics_def, format_dynluls_def, held_view,
+                               parse_dynamics_def, parse_dynluls_def, read_deck, read_dynamics_def,
+                               read_dynluls_def)
 
 from conftest import LEGACY_CASES, ORACLE
 

@@ -14,8 +14,7 @@ from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
 from cml_dluls.errors import InputError
-from cml_dluls.io.deck51 import format_dynamics_def, parse_dynamics_def
-from cml_dluls.io.deck64 import format_dynluls_def, parse_dynluls_def
+from cml_dluls.io.deck import format_dynamics_def, format_dynluls_def, parse_dynamics_def, parse_dynluls_def
 
 from conftest import ORACLE
 from test_decks import _rich_deck_lines

@@ -108,7 +108,7 @@ def test_disk_response_read_in_the_right_frame(profile):
 def _oracle_disk_history(profile, case="shock-disk"):
     """Run the disk alone through the oracle deck's shock (one-way coupling)."""
     from conftest import ORACLE
-    from cml_dluls.io.deck64 import read_dynluls_def
+    from cml_dluls.io.deck import read_dynluls_def
     from cml_dluls.structure.disk import disk_params_from_deck
     from cml_dluls.structure.shock import ShockParams, shock_acceleration
 

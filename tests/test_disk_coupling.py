@@ -9,7 +9,7 @@ import pytest
 
 from conftest import ORACLE
 from cml_dluls.errors import InputError
-from cml_dluls.io.deck64 import read_dynluls_def
+from cml_dluls.io.deck import read_dynluls_def
 from cml_dluls.io.disk_files import read_disk_files
 from cml_dluls.io.suspension_files import coords_text, matrix_text
 from cml_dluls.io.tables import read_table
@@ -125,7 +125,7 @@ def test_slider_reaction_pushes_the_disk_away_from_the_slider():
 # ---------------------------------------------------------------- v5.1 route
 def _v51_deck(tmp_path, with_files):
     from cml_dluls.io.deck import DiskStation
-    from cml_dluls.io.deck51 import read_dynamics_def, write_dynamics_def
+    from cml_dluls.io.deck import read_dynamics_def, write_dynamics_def
     import shutil
     from pathlib import Path
     repo = Path(__file__).resolve().parents[1]

@@ -12,8 +12,7 @@ import pytest
 
 from conftest import ORACLE
 from cml_dluls.case import read_case
-from cml_dluls.io.deck import RampPoint
-from cml_dluls.io.deck64 import write_dynluls_def
+from cml_dluls.io.deck import RampPoint, write_dynluls_def
 from cml_dluls.io.results import read_results
 from cml_dluls.simulation import run
 from cml_dluls.simulation.loadunload import landing_time, lift_off_time, ramp_events

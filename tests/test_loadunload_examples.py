@@ -17,7 +17,7 @@ import pytest
 
 from cml_dluls.airbearing.steady import steady_from_deck
 from cml_dluls.case import read_case
-from cml_dluls.io.deck51 import write_dynamics_def
+from cml_dluls.io.deck import write_dynamics_def
 from cml_dluls.io.results import read_results
 from cml_dluls.simulation import run
 from cml_dluls.simulation.loadunload import landing_time, lift_off_time, ramp_events

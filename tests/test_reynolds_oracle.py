@@ -26,7 +26,7 @@ from cml_dluls.airbearing.fv.reynolds import ReynoldsSettings
 from cml_dluls.geometry.grid import GridControls, build_grid, read_old_grid, snap_controls
 from cml_dluls.geometry.rails import prepare_geometry, rail_vertices
 from cml_dluls.geometry.recess import face_recesses, node_recess
-from cml_dluls.io.deck64 import read_dynluls_def
+from cml_dluls.io.deck import read_dynluls_def
 from cml_dluls.io.rail import read_rail
 from cml_dluls.profiles import LEGACY
 

@@ -165,7 +165,7 @@ def test_legacy_shock_case_z_history_reproduced():
     do not enter; this checks the pulse, its sign (a +z shock pushes towards the disk),
     the body force M g, and the legacy Newmark update over 6000 steps."""
     from conftest import LEGACY_CASES
-    from cml_dluls.io.deck64 import read_dynluls_def
+    from cml_dluls.io.deck import read_dynluls_def
     from cml_dluls.io.suspension_files import read_suspension
     from cml_dluls.io.tables import read_table
     from cml_dluls.structure.from_deck import (actuator_params_from_deck, initial_attitude_from_deck,

@@ -349,7 +349,7 @@ def test_slider_loads_conversion():
 
 # ---------------------------------------------------------------- oracle
 def _oracle_model(profile):
-    from cml_dluls.io.deck64 import read_dynluls_def
+    from cml_dluls.io.deck import read_dynluls_def
     from cml_dluls.io.suspension_files import read_suspension
     from cml_dluls.structure.from_deck import initial_attitude_from_deck, suspension_params_from_deck
     case = ORACLE / "steady-98"
@@ -411,7 +411,7 @@ def test_legacy_cases_initial_state_and_first_load(case):
     """Unpatched-public-build toy cases (legacy-cases/, 8 DOFs, dt = 5e-8): the first
     rows are the susp_0 state (legacy update u_1 = u_0), fldz the first-step RHS."""
     from conftest import LEGACY_CASES
-    from cml_dluls.io.deck64 import read_dynluls_def
+    from cml_dluls.io.deck import read_dynluls_def
     from cml_dluls.io.suspension_files import read_suspension
     from cml_dluls.io.tables import read_table
     from cml_dluls.structure.from_deck import (actuator_params_from_deck, initial_attitude_from_deck,
@@ -448,7 +448,7 @@ def test_legacy_cases_first_steps_reproduced(case):
     toy model's z DOFs are decoupled from pitch/in-plane, so the unlogged shear loads do
     not enter these columns.)"""
     from conftest import LEGACY_CASES
-    from cml_dluls.io.deck64 import read_dynluls_def
+    from cml_dluls.io.deck import read_dynluls_def
     from cml_dluls.io.suspension_files import read_suspension
     from cml_dluls.io.tables import read_table
     from cml_dluls.structure.from_deck import (actuator_params_from_deck, initial_attitude_from_deck,

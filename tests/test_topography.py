@@ -20,7 +20,7 @@ from cml_dluls.airbearing.fv.clearance import Attitude, FaceRecess, film_clearan
 from cml_dluls.errors import InputError
 from cml_dluls.geometry.topography import (DiskSurface, SliderSurface, Topography,
                                            surfaces_from_deck)
-from cml_dluls.io.deck64 import parse_dynluls_def
+from cml_dluls.io.deck import parse_dynluls_def
 from cml_dluls.io.topography_files import read_radial_profile, read_wave_def
 from cml_dluls.profiles import CORRECTED, LEGACY
 

@@ -4,8 +4,7 @@ from __future__ import annotations
 import subprocess
 import sys
 
-from cml_dluls.io.deck51 import held_view, read_dynamics_def
-from cml_dluls.io.deck64 import read_dynluls_def
+from cml_dluls.io.deck import held_view, read_dynamics_def, read_dynluls_def
 
 from conftest import ORACLE
 

@@ -223,7 +223,7 @@ SLIDERS = {"example1": cd_r2_slider, "example2": cd_r2_slider, "example3": cd_r2
 
 
 def main(names):
-    from cml_dluls.io.deck51 import write_dynamics_def
+    from cml_dluls.io.deck import write_dynamics_def
     from cml_dluls.io.suspension_files import write_suspension
     from cml_dluls.suspension_models.hga import build_hga, deck_values
 

@@ -15,7 +15,7 @@ from __future__ import annotations
 from pathlib import Path
 
 from ..errors import InputError
-from ..io.deck import DECK_NAMES, find_deck, read_deck_file
+from ..io.deck import DECK_NAMES, DIALECTS, find_deck, read_deck_file
 
 OTHER = {"5.1": "6.4", "6.4": "5.1"}
 LABEL = {"5.1": "v5.1 dynamics.def", "6.4": "6.4 dynluls.def"}
@@ -49,12 +49,8 @@ def convert(src: Path, out: Path) -> tuple[Path, str, str, list[str]]:
         raise InputError(path, None, "output would overwrite the input deck")
     if not path.parent.is_dir():
         raise InputError(path, None, f"output directory {path.parent} does not exist")
-    if dialect == "5.1":
-        from ..io.deck51 import write_dynamics_def as write
-    else:
-        from ..io.deck64 import write_dynluls_def as write
     try:
-        lost = write(deck, path)
+        lost = DIALECTS[dialect].write(deck, path)
     except OSError as exc:
         raise InputError(path, None, f"cannot write: {exc}") from None
     return path, source_dialect, dialect, lost

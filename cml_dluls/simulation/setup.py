@@ -145,7 +145,7 @@ def read_surfaces(case, deck, profile):
     if not (t.waves or t.zones or t.asperities or r.waves or r.asperities
             or deck.track.inwave != 0 or deck.flutter.kft != 0):
         return None, None, []
-    from ..io.deck64 import file_index
+    from ..io.deck import file_index
     from ..io.topography_files import read_radial_profile, read_wave_def
     d = case.directory
 

@@ -1,7 +1,7 @@
-"""``dynluls.def`` -- the lulshock 6.4 deck (``../shared/spec/legacy-inputs.md`` section 1).
+"""``dynluls.def`` -- the lulshock 6.4 deck (docs/file-formats.md §2).
 
 The layout table :data:`LAYOUT_64` lists every record in the order initws
-(init.f) reads them; the shared engine of :mod:`.deck` reads and writes it.
+(init.f) reads them; the shared engine of :mod:`.layout` reads and writes it.
 Header lines are positional (their text is ignored, their number must be
 exact); a data line with too few values continues on the next record; extra
 values are ignored; zero-trip implied-DO lists still consume one record; the
@@ -13,12 +13,13 @@ program would misuse (each an InputError naming the line and the field):
 * unknown option values (``iqpo`` outside 0-5, ``luls_opt`` outside 0-2, ...).
   Decision: ``idisc`` outside 1-5 and ``shk_mod`` outside 0-5 are rejected,
   although the legacy code silently maps them to the power law and to "no
-  shock" (legacy-inputs.md 1.4, 1.16), because such a value is almost always
-  a typo and the brief asks for unknown options to be errors;
-* counts outside the fixed arrays (section 9): nsx, nsy <= 49, ncz <= 5,
-  i_nocele <= 9, nx, ny <= 1001;
-* DOF indices outside 1..i_suspsize, slider DOFs not consecutive (1.17);
-* ftype/fatype 4 rows whose file index is not 1..10 (1.7);
+  shock" (docs/file-formats.md §2.4, §2.16), because such a value is almost
+  always a typo;
+* counts outside the fixed legacy arrays (:mod:`.checks`): nsx, nsy <= 49,
+  ncz <= 5, i_nocele <= 9, nx, ny <= 1001;
+* DOF indices outside 1..i_suspsize, slider DOFs not consecutive
+  (docs/file-formats.md §2.17);
+* ftype/fatype 4 rows whose file index is not 1..10 (docs/file-formats.md §2.7);
 * NaN values (a legal Fortran real, never a meaningful parameter).
 
 Decision: a ``/`` that ends a data line early is an InputError (the legacy
@@ -28,13 +29,13 @@ from __future__ import annotations
 
 from pathlib import Path
 
-from ..errors import InputError
-from .deck import (MAX_CONTACT_ELEMENTS, MAX_CONTACT_ZONES, MAX_GRID_POINTS, MAX_GRID_SECTIONS,
-                   AccelPoint, BaseInterfaceNode, BearingNode, ContactElement, ContactZone, Deck,
-                   DiskAsperity, DiskInterfaceRow, DiskWave, DiskZone, F, H, Line, RampPoint, Rows,
-                   SliderAsperity, SliderWave, SpeedPoint, Vec, When, read_layout, write_layout)
-
-B01 = (0, 1)
+from .checks import (B01, MAX_CONTACT_ELEMENTS, MAX_CONTACT_ZONES, MAX_GRID_POINTS, MAX_GRID_SECTIONS,
+                     check_deck, check_vectors)
+from .compare import lost_fields
+from .layout import F, H, Line, Rows, Vec, When, read_layout, write_layout
+from .schema import (AccelPoint, BaseInterfaceNode, BearingNode, ContactElement, ContactZoneMenu, Deck,
+                     DiskAsperity, DiskInterfaceRow, DiskWave, DiskZone, RampPoint, SliderAsperity, SliderWave,
+                     SpeedPoint)
 
 
 def _row(*names, typ=float, **kw):
@@ -47,10 +48,11 @@ def _fdb_block(path: str, title: str):
         for i in range(3))
 
 
-#: The 6.4 layout: every record of dynluls.def, with the header texts cml-dluls writes.
+#: The 6.4 layout: every record of dynluls.def, with the header texts cml-dluls writes
+#: (the comments name the sections of docs/file-formats.md).
 LAYOUT_64 = (
     H("CML dynamic load/unload/shock simulator input (dynluls.def)"),
-    # 1.1 problem definition
+    # §2.1 problem definition
     H("*** Problem definition: xl(m) yl/xl xg/xl yg/xl zg/xl"),
     Line((F("problem.xl", lo=0.0), F("problem.yl"), F("problem.xg"), F("problem.yg"), F("problem.zg"))),
     H("f0(kg) xf0 yf0 (xf0,yf0 overwritten by xg,yg)"),
@@ -59,22 +61,22 @@ LAYOUT_64 = (
     Line((F("problem.halt"), F("problem.rpm"), F("problem.dt"), F("problem.tf"))),
     H("ra(m) ra_if(m) ra_of(m)"),
     Line((F("problem.ra"), F("problem.ra_if"), F("problem.ra_of"))),
-    # 1.2 actuator
+    # §2.2 actuator
     H("*** Suspension / actuator"),
     H("iact xact(m) dact(rad) vact(rad/s) skew(deg,IDEMA)"),
     Line((F("actuator.iact", int, choices=B01), F("actuator.xact"), F("actuator.dact"),
           F("actuator.vact"), F("actuator.skeID"))),
-    # 1.3 initial condition
+    # §2.3 initial condition
     H("*** Initial condition"),
     H("hm(m) pitch(rad) roll(rad,IDEMA) xdisp(m) ydisp(m) yaw(rad)"),
     Line((F("initial.hm"), F("initial.hp"), F("initial.hsID"), F("initial.xdisp"),
           F("initial.ydisp"), F("initial.zang"))),
-    # 1.4 solution control
+    # §2.4 solution control
     H("*** Solution control"),
     H("iqpo akmax emax idisc"),
     Line((F("solution.iqpo", int, choices=(0, 1, 2, 3, 4, 5)), F("solution.akmax"), F("solution.emax"),
           F("solution.idisc", int, choices=(1, 2, 3, 4, 5)))),
-    # 1.5 grid control
+    # §2.5 grid control
     H("*** Grid control"),
     H("iadapt isymmetry ioldgrid nx ny nsx nsy"),
     Line((F("grid.iadapt", int, choices=B01), F("grid.isymmetry", int, choices=B01),
@@ -95,11 +97,11 @@ LAYOUT_64 = (
     Vec("grid.dyr", float, "dyr", lambda d: d.grid.nsy),
     H("difmax decay ipmax"),
     Line((F("grid.difmax"), F("grid.decay"), F("grid.ipmax", int, choices=B01))),
-    # 1.6 track profile
+    # §2.6 track profile
     H("*** Measured track profile"),
     H("inwave nfx dfinit"),
     Line((F("track.inwave", int), F("track.nfx", int, lo=0), F("track.dfinit"))),
-    # 1.7 disk topography
+    # §2.7 disk topography
     H("*** Disk topography"),
     H("nf_wave nf_zone nf_asper"),
     Line((F("topography.waves", int, name="nf_wave", count=True),
@@ -118,7 +120,7 @@ LAYOUT_64 = (
     When(lambda d: bool(d.topography.waves or d.topography.asperities),
          (Line((F("topography.tout[0]", name="tout1"), F("topography.tout[1]", name="tout2"),
                 F("topography.tout[2]", name="tout3"))),)),
-    # 1.8 slider roughness
+    # §2.8 slider roughness
     H("*** Slider roughness"),
     H("ns_wave ns_asper"),
     Line((F("roughness.waves", int, name="ns_wave", count=True),
@@ -130,32 +132,32 @@ LAYOUT_64 = (
     Rows("roughness.asperities", SliderAsperity,
          (F("satype", choices=(0.0, 1.0, 2.0, 3.0)),) + _row("samag", "saang", "sxloc", "syloc",
                                                                "saxdm", "saydm")),
-    # 1.9 track accessing
+    # §2.9 track accessing
     H("*** Track accessing (actuator angular-acceleration profile)"),
     H("nap"),
     Line((F("track_access.points", int, name="nap", count=True),)),
     H("t(s) aact(rad/s^2)"),
     Rows("track_access.points", AccelPoint, _row("t", "aact")),
-    # 1.10 start/stop
+    # §2.10 start/stop
     H("*** Slider start/stop"),
     H("nsp"),
     Line((F("start_stop.points", int, name="nsp", count=True),)),
     H("t(s) rpm"),
     Rows("start_stop.points", SpeedPoint, _row("t", "rpm")),
-    # 1.11 flutter
+    # §2.11 flutter
     H("*** Disk sinusoidal flutter"),
     H("kft ft_ts(s) ft_tf(s) ft_freq(Hz) ft_mag(m)"),
     Line((F("flutter.kft", int), F("flutter.ft_ts"), F("flutter.ft_tf"), F("flutter.ft_omg"),
           F("flutter.ft_mag"))),
-    # 1.12 air
+    # §2.12 air
     H("*** Air parameters"),
     H("p0(Pa) mfp(m) viscosity(Ns/m^2) temperature(C)"),
     Line((F("air.p00"), F("air.al0"), F("air.amu0"), F("air.tempCel"))),
-    # 1.13 intermolecular
+    # §2.13 intermolecular
     H("*** Intermolecular forces"),
     H("imf_opt ahc(J) bhc(Jm^6) elecpot(V)"),
     Line((F("imf.imf_opt", int, choices=B01), F("imf.ahc"), F("imf.bhc"), F("imf.elecpot"))),
-    # 1.14 contact
+    # §2.14 contact
     H("*** Contact"),
     H("icmod eyoung(Pa) yield(Pa) poisson frcoe"),
     Line((F("contact.icmod", int, choices=(0, 1, 2)), F("contact.eyoung"), F("contact.ydst"),
@@ -163,19 +165,19 @@ LAYOUT_64 = (
     H("ncz"),
     Line((F("contact.zones", int, name="ncz", count=True, hi=MAX_CONTACT_ZONES),)),
     H("sigma(m) eta(1/m^2) R(m) r_start(m) r_end(m) glide(m)"),
-    Rows("contact.zones", ContactZone, _row("rsikm", "ceta", "rasper", "rcts", "rcte", "gldht")),
-    # 1.15 load / unload
+    Rows("contact.zones", ContactZoneMenu, _row("rsikm", "ceta", "rasper", "rcts", "rcte", "gldht")),
+    # §2.15 load / unload
     H("*** Load / unload"),
     H("luls_opt outp_opt toutp1..4(ms)"),
     Line((F("luls.luls_opt", int, choices=(0, 1, 2)), F("luls.outp_opt", int),
           F("luls.toutp[0]", name="toutp(1)"), F("luls.toutp[1]", name="toutp(2)"),
           F("luls.toutp[2]", name="toutp(3)"), F("luls.toutp[3]", name="toutp(4)"))),
-    # 1.16 shock
+    # §2.16 shock
     H("*** Shock"),
     H("shk_mod dirx diry dirz T_st(s) T_sh(s) amp(G) T_cnst(s)"),
     Line((F("shock.shk_mod", int, choices=(0, 1, 2, 3, 4, 5)), F("shock.sx"), F("shock.sy"), F("shock.sz"),
           F("shock.T_st"), F("shock.T_sh"), F("shock.acc_amp"), F("shock.T_cnst"))),
-    # 1.17 suspension model
+    # §2.17 suspension model
     H("*** Suspension model"),
     H("i_suspsize i_dtfac pitch_static(rad) roll_static(rad,IDEMA)"),
     Line((F("suspension.i_suspsize", int, lo=1), F("suspension.i_dtfac", int, lo=1),
@@ -205,11 +207,11 @@ LAYOUT_64 = (
     Line((F("ramp.points", int, name="nrp", count=True),)),
     H("-dact(rad) tab_z(mm)"),
     Rows("ramp.points", RampPoint, (F("theta", name="f_rloc1"), F("z", name="f_rloc2"))),
-    # 1.18 support system
+    # §2.18 support system
     H("*** Support system"),
     H("supp_opt data_opt_supp"),
     Line((F("support.supp_opt", int, hi=3), F("support.data_opt_supp", int, choices=B01))),
-    # 1.19 disk
+    # §2.19 disk
     H("*** Disk"),
     H("disk_opt data_opt_disk"),
     Line((F("disk.disk_opt", int, choices=B01), F("disk.data_opt_disk", int, choices=B01))),
@@ -223,7 +225,7 @@ LAYOUT_64 = (
     Line((F("disk.disk_nb_1"), F("disk.disk_nb_2"))),
     H("Rayleigh alpha beta"),
     Line((F("disk.disk_M_damp"), F("disk.disk_K_damp"))),
-    # 1.20 spindle motor
+    # §2.20 spindle motor
     H("*** Spindle motor"),
     H("no_hub_dofs no_hsng_dofs"),
     Line((F("spindle.no_hub_dofs", int, lo=0), F("spindle.no_hsng_dofs", int, lo=0))),
@@ -233,7 +235,7 @@ LAYOUT_64 = (
     *_fdb_block("c_journal_top", "C journal top"),
     *_fdb_block("k_thrust", "K thrust"),
     *_fdb_block("c_thrust", "C thrust"),
-    # 1.21 rotor hub
+    # §2.21 rotor hub
     H("*** Rotor hub"),
     H("no_disk_intf_dofs"),
     Line((F("hub.disk_intf", int, name="no_disk_intf_dofs", count=True),)),
@@ -245,14 +247,14 @@ LAYOUT_64 = (
     H("ang ljx ljy ljz ujx ujy ujz tx ty tz"),
     Rows("hub.nodes", BearingNode, _row("ang", "ljx", "ljy", "ljz", "ujx", "ujy", "ujz", "tx", "ty", "tz",
                                         typ=int)),
-    # 1.22 housing
+    # §2.22 housing
     H("*** Housing"),
     H("no_crcm_node_hsng"),
     Line((F("housing.nodes", int, name="no_crcm_node_hsng", count=True),)),
     H("ang ljx ljy ljz ujx ujy ujz tx ty tz"),
     Rows("housing.nodes", BearingNode, _row("ang", "ljx", "ljy", "ljz", "ujx", "ujy", "ujz", "tx", "ty",
                                             "tz", typ=int)),
-    # 1.23 base plate
+    # §2.23 base plate
     H("*** Base plate"),
     H("no_base_dofs base_ang(deg)"),
     Line((F("base.no_base_dofs", int, lo=0), F("base.base_ang"))),
@@ -264,90 +266,6 @@ LAYOUT_64 = (
 
 #: Written after the last record (never read: "anything after the last base-plate row").
 TRAILER_64 = "*** end\n"
-
-
-# =========================================================================== checks
-def check_deck(deck: Deck) -> None:
-    """Deck-internal consistency the legacy program relies on (both dialects).
-
-    Raises InputError naming the deck line of the offending field.
-    """
-    s = deck.suspension
-    n = s.i_suspsize
-    slider = ("i_dofux", "i_dofuy", "i_dofuz", "i_dofrotx", "i_dofroty", "i_dofrotz")
-    for name in slider + ("i_doftab",):
-        v = getattr(s, name)
-        if not 1 <= v <= n:
-            raise deck.error(f"suspension.{name}", f"DOF {name} = {v} outside 1..i_suspsize = {n}")
-    first = s.i_dofux
-    for k, name in enumerate(slider):
-        if getattr(s, name) != first + k:
-            raise deck.error(f"suspension.{name}", (
-                f"the six slider DOFs must be consecutive in the order ux uy uz rotx roty rotz "
-                f"(i_dofux = {first}, so {name} must be {first + k}, found {getattr(s, name)})"))
-    for name in ("i_dofflx", "i_doffly", "i_doflbx", "i_doflby"):
-        v = getattr(s, name)
-        # Decision: 0 is accepted for these output-only DOFs (v5.1 decks do not
-        # have them); beam.dat then writes zeros for the column.
-        if not 0 <= v <= n:
-            raise deck.error(f"suspension.{name}", f"output DOF {name} = {v} outside 0..i_suspsize = {n}")
-    for k, e in enumerate(s.elements):
-        for attr, label in (("dofcu", "i_dofcu"), ("dofcd", "i_dofcd")):
-            v = getattr(e, attr)
-            if not 1 <= v <= n:
-                raise deck.error(f"suspension.elements[{k}].{attr}",
-                                 f"contact element {k + 1}: {label} = {v} outside 1..i_suspsize = {n}", label)
-        if e.dofcu == e.dofcd:
-            raise deck.error(f"suspension.elements[{k}].dofcd",
-                             f"contact element {k + 1}: upper and lower DOF are both {e.dofcu}", "i_dofcd")
-    g = deck.grid
-    for axis, ends, idx in (("x", g.nxt, "nxt"), ("y", g.nyt, "nyt")):
-        for k in range(1, len(ends)):
-            if ends[k] <= ends[k - 1]:
-                raise deck.error(f"grid.{idx}[{k}]", f"{idx} section end indices must increase "
-                                 f"({idx}({k + 2}) = {ends[k]} after {ends[k - 1]})", idx)
-    for k, w in enumerate(deck.topography.waves):
-        if w.ftype == 4.0 and not _file_index(w.fmag):
-            raise deck.error(f"topography.waves[{k}].fmag",
-                             f"disk wave {k + 1}: ftype 4 needs fmag = file index 1..10 of wN.dat, found {w.fmag!r}",
-                             "fmag")
-    for k, a in enumerate(deck.topography.asperities):
-        if a.fatype == 4.0 and not _file_index(a.famag):
-            raise deck.error(f"topography.asperities[{k}].famag",
-                             f"disk asperity {k + 1}: fatype 4 needs famag = file index 1..10 of aN.dat, "
-                             f"found {a.famag!r}", "famag")
-    if deck.start_stop.points:
-        p0 = deck.start_stop.points[0]
-        if p0.t != 0.0:
-            raise deck.error("start_stop.points[0].t", "slider start/stop should start at t = 0", "t")
-        if p0.rpm != deck.problem.rpm:
-            raise deck.error("start_stop.points[0].rpm", (
-                f"first start/stop rpm {p0.rpm!r} does not match the disk rpm {deck.problem.rpm!r} "
-                "(legacy: 'RPM does not match initial start/stop speed')"), "rpm")
-    ds = deck.disk51
-    if ds.disksize > 0:
-        for k, st in enumerate(ds.stations):
-            for attr in ("zdof", "rotx", "roty"):
-                v = getattr(st, attr)
-                if not 1 <= v <= ds.disksize:
-                    raise deck.error(f"disk51.stations[{k}].{attr}",
-                                     f"disk station {k + 1}: {attr} = {v} outside 1..disksize = {ds.disksize}", attr)
-    for name in ("nx", "ny"):
-        if g.ioldgrid == 1 and getattr(g, name) > MAX_GRID_POINTS - 1:
-            raise deck.error(f"grid.{name}", f"a saved grid may have at most {MAX_GRID_POINTS - 1} points", name)
-
-
-def _file_index(v: float) -> int | None:
-    """The file index N of a type-4 row (legacy: |v - N| <= 1e-5, N = 1..10)."""
-    for n in range(1, 11):
-        if abs(v - n) <= 1.0e-5:
-            return n
-    return None
-
-
-def file_index(v: float) -> int | None:
-    """Public form of the type-4 file index rule (wN.dat / aN.dat)."""
-    return _file_index(v)
 
 
 # =========================================================================== API
@@ -367,25 +285,21 @@ def read_dynluls_def(path: str | Path) -> Deck:
 
 def format_dynluls_def(deck: Deck) -> str:
     """The text of ``deck`` as a dynluls.def."""
-    _check_vectors(deck)
+    check_vectors(deck)
     return write_layout(deck, LAYOUT_64) + TRAILER_64
+
+
+def fields_lost_in_64(deck: Deck) -> list[str]:
+    """v5.1-only fields with non-default values that a dynluls.def cannot hold."""
+    return lost_fields(deck, lambda pat: not pat.startswith("disk51"))
 
 
 def write_dynluls_def(deck: Deck, path: str | Path) -> list[str]:
     """Write ``deck`` as a dynluls.def; returns the fields 6.4 cannot hold (v5.1-only)."""
-    from .deck51 import fields_lost_in_64
     lost = fields_lost_in_64(deck)
     Path(path).write_text(format_dynluls_def(deck))
     return lost
 
 
-def _check_vectors(deck: Deck) -> None:
-    g = deck.grid
-    for name, n in (("xnt", g.nsx - 1), ("nxt", g.nsx - 1), ("dxr", g.nsx),
-                    ("ynt", g.nsy - 1), ("nyt", g.nsy - 1), ("dyr", g.nsy)):
-        if len(getattr(g, name)) != max(n, 0):
-            raise ValueError(f"grid.{name} has {len(getattr(g, name))} values, nsx/nsy need {n}")
-
-
 __all__ = ["LAYOUT_64", "read_dynluls_def", "write_dynluls_def", "parse_dynluls_def",
-           "format_dynluls_def", "check_deck", "file_index", "InputError"]
+           "format_dynluls_def", "fields_lost_in_64"]

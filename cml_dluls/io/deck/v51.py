@@ -1,6 +1,6 @@
-"""``dynamics.def`` -- the v5.1 deck (``../shared/spec/dynamics-def-v51.md``).
+"""``dynamics.def`` -- the v5.1 deck (docs/file-formats.md §3).
 
-Same engine as ``dynluls.def`` (:mod:`.deck`), another layout table,
+Same engine as ``dynluls.def`` (:mod:`.layout`), another layout table,
 :data:`LAYOUT_51`.  v5.1 reading rules on top of the 6.4 ones:
 
 * a menu starts with a title line whose first non-blank character is ``*``
@@ -26,7 +26,7 @@ Mapping onto :class:`~cml_dluls.io.deck.Deck` (6.4 units), decisions marked:
   the coordinates").  Decision: a written gap below -10 mm means "from the
   coordinates" in both dialects (the same engine rule), so conversion is exact.
 * Asperity contact ``icmod gldht sigma eta rasp`` is one zone covering the
-  whole disk: ``ContactZone(sigma, eta, rasp, 0, inf, gldht)``.  Decision:
+  whole disk: ``ContactZoneMenu(sigma, eta, rasp, 0, inf, gldht)``.  Decision:
   with ``icmod = 0`` and the default values of :data:`ASPERITY_DEFAULTS` the
   deck has no zone (``ncz = 0``, as the 6.4 decks of the same case); any other
   values are kept as one zone, so nothing written is lost.
@@ -48,12 +48,11 @@ import math
 import re
 from pathlib import Path
 
-from ..errors import InputError
-from .deck import (GAP_FROM_COORDS, AccelPoint, MAX_CONTACT_ELEMENTS, MAX_GRID_POINTS, MAX_GRID_SECTIONS,
-                   ContactElement, ContactZone, Deck, DiskStation, F, H, Line, Opt, RampPoint, Rows, Title,
-                   Vec, leaf_items, log, read_layout, same_value, write_layout)
-
-B01 = (0, 1)
+from ...errors import InputError
+from .checks import B01, MAX_CONTACT_ELEMENTS, MAX_GRID_POINTS, MAX_GRID_SECTIONS, check_deck, check_vectors
+from .compare import leaf_items, lost_fields, path_pattern
+from .layout import F, H, Line, Opt, Rows, Title, Vec, log, read_layout, write_layout
+from .schema import GAP_FROM_COORDS, AccelPoint, ContactElement, ContactZoneMenu, Deck, DiskStation, RampPoint
 #: Asperity values written when a deck has no contact zone (the worked example's values).
 ASPERITY_DEFAULTS = {"gldht": 0.0, "sigma": 3.0e-10, "eta": 1.0e12, "rasp": 1.0e-8}
 #: Radial band of the single v5.1 zone: the whole disk.
@@ -177,13 +176,13 @@ def _post_read(deck: Deck, scratch: dict) -> None:
         v = scratch[name]
         if v != getattr(p, ref):
             raise InputError(src.path, src.lines.get("@" + name), (
-                f"{name} = {v!r} must equal {ref} = {getattr(p, ref)!r} (dynamics-def-v51.md)"), name)
+                f"{name} = {v!r} must equal {ref} = {getattr(p, ref)!r} (docs/file-formats.md §3)"), name)
         setattr(p, name, v)
     asp = {k: scratch[k] for k in ASPERITY_DEFAULTS}
     if deck.contact.icmod == 0 and asp == ASPERITY_DEFAULTS:
         deck.contact.zones = []
     else:
-        deck.contact.zones = [ContactZone(rsikm=asp["sigma"], ceta=asp["eta"], rasper=asp["rasp"],
+        deck.contact.zones = [ContactZoneMenu(rsikm=asp["sigma"], ceta=asp["eta"], rasper=asp["rasp"],
                                           rcts=WHOLE_DISK[0], rcte=WHOLE_DISK[1], gldht=asp["gldht"])]
     deck.shock.sx, deck.shock.sy, deck.shock.sz = 0.0, 0.0, 1.0
     deck.track_access.points = _v51_motion_rows(deck.actuator.iact)
@@ -197,7 +196,7 @@ def _v51_motion_rows(iact: int) -> list:
     Decision: v5.1 has no track-accessing menu; with ``iact = 1`` the actuator
     turns at the constant angular velocity ``vact`` (the load/unload runs of the
     manual), which 6.4 expresses by the rows ``0 0`` and ``1 0``
-    (legacy-inputs.md 1.9: nap <= 1 would disable the motion); with ``iact = 0``
+    (docs/file-formats.md §2.9: nap <= 1 would disable the motion); with ``iact = 0``
     there is no table.
     """
     return [AccelPoint(0.0, 0.0), AccelPoint(1.0, 0.0)] if iact == 1 else []
@@ -211,7 +210,7 @@ def actuator_motion(deck: Deck) -> str:
     return "constant" if all(p.aact == 0.0 for p in pts) else "profile"
 
 
-def _zone_for_v51(deck: Deck) -> tuple[ContactZone | None, list[str]]:
+def _zone_for_v51(deck: Deck) -> tuple[ContactZoneMenu | None, list[str]]:
     """The one zone v5.1 can hold (the first containing ra, legacy rule) and what is lost."""
     zones = deck.contact.zones
     lost = []
@@ -256,10 +255,6 @@ def _v51_copy(deck: Deck) -> tuple[Deck, dict, list[str]]:
     return d, scratch, lost
 
 
-def _pattern(path: str) -> str:
-    return re.sub(r"\[\d+\]", "[*]", path)
-
-
 def _layout_patterns(items) -> set[str]:
     out: set[str] = set()
     for item in items:
@@ -270,7 +265,7 @@ def _layout_patterns(items) -> set[str]:
                 if f.count:
                     out.add(f.path + ".len")
                 else:
-                    out.add(_pattern(f.path))
+                    out.add(path_pattern(f.path))
                     out.add(re.sub(r"\[\d+\]$", "", f.path))
         elif isinstance(item, Vec):
             out.add(item.path)
@@ -299,7 +294,7 @@ def held_view(deck: Deck) -> dict:
     shock direction are compared as v5.1 holds them (one whole-disk zone or
     none, as the asperity line it writes; a unit +z direction).
     """
-    view = {k: v for k, v in leaf_items(deck).items() if _pattern(k) in V51_PATHS}
+    view = {k: v for k, v in leaf_items(deck).items() if path_pattern(k) in V51_PATHS}
     _, scratch, _ = _v51_copy(deck)
     view["contact.asperity_line"] = tuple(scratch[k] for k in ("gldht", "sigma", "eta", "rasp"))
     s = deck.shock
@@ -308,56 +303,15 @@ def held_view(deck: Deck) -> dict:
     return view
 
 
-def _describe(deck: Deck, path: str, value) -> str:
-    line = deck.line_of(path) or deck.line_of(path + "[0]")
-    where = f" ({deck.file_name} line {line})" if line else ""
-    return f"{path} = {value!r}{where}"
-
-
-def _lost(deck: Deck, keep) -> list[str]:
-    """Non-default leaf values of ``deck`` for which ``keep(pattern)`` is false.
-
-    A list of rows is reported once ("N rows") instead of value by value.
-    """
-    default = leaf_items(Deck())
-    lost = []
-    row_lists = set()
-    for k, v in leaf_items(deck).items():
-        pat = _pattern(k)
-        if keep(pat):
-            continue
-        if k.endswith(".len"):
-            base = k[:-4]
-            if v != default.get(k, 0):
-                row_lists.add(base)
-                line = deck.line_of(f"len({base})")
-                where = f" ({deck.file_name} line {line})" if line else ""
-                lost.append(f"{base}: {v} row(s){where}")
-            continue
-        m = re.match(r"^(.*?)\[\d+\]", k)
-        if m and m.group(1) in row_lists:
-            continue
-        if k in default and same_value(default[k], v):
-            continue
-        lost.append(_describe(deck, k, v))
-    return lost
-
-
 def fields_lost_in_51(deck: Deck) -> list[str]:
     """6.4 fields with non-default values that a dynamics.def cannot hold (for ``convert``)."""
-    lost = _lost(deck, lambda pat: pat in V51_PATHS or pat in V51_MAPPED)
+    lost = lost_fields(deck, lambda pat: pat in V51_PATHS or pat in V51_MAPPED)
     _, _, notes = _v51_copy(deck)
     return lost + notes
 
 
-def fields_lost_in_64(deck: Deck) -> list[str]:
-    """v5.1-only fields with non-default values that a dynluls.def cannot hold."""
-    return _lost(deck, lambda pat: not pat.startswith("disk51"))
-
-
 # =========================================================================== API
 def _finish(deck: Deck, scratch: dict) -> Deck:
-    from .deck64 import check_deck
     _post_read(deck, scratch)
     check_deck(deck)
     return deck
@@ -376,8 +330,7 @@ def parse_dynamics_def(text: str, path: str | Path = "dynamics.def") -> Deck:
 
 def format_dynamics_def(deck: Deck) -> str:
     """The text of ``deck`` as a dynamics.def (fields v5.1 cannot hold are dropped)."""
-    from .deck64 import _check_vectors
-    _check_vectors(deck)
+    check_vectors(deck)
     d, scratch, _ = _v51_copy(deck)
     return write_layout(d, LAYOUT_51, scratch)
 
@@ -390,4 +343,4 @@ def write_dynamics_def(deck: Deck, path: str | Path) -> list[str]:
 
 
 __all__ = ["LAYOUT_51", "read_dynamics_def", "write_dynamics_def", "parse_dynamics_def",
-           "format_dynamics_def", "held_view", "fields_lost_in_51", "fields_lost_in_64"]
+           "format_dynamics_def", "held_view", "fields_lost_in_51"]
