@@ -515,8 +515,6 @@ def surfaces_from_deck(deck, *, wave_files=None, asperity_files=None, track_file
     InputError for a zone row whose radii are not distinct (the parabola divides by
     their differences; the legacy gets NaN).
     """
-    from ..io.deck64 import file_index   # the wN.dat / aN.dat index rule of the deck reader
-
     xl = float(deck.problem.xl)
 
     def deg(v):                       # initws: angle * twopi / 360
@@ -532,7 +530,7 @@ def surfaces_from_deck(deck, *, wave_files=None, asperity_files=None, track_file
     waves = []
     for w in topo.waves:
         kind = int(w.ftype)
-        prof = radial(wave_files, file_index(w.fmag)) if kind == 4 else None
+        prof = radial(wave_files, w.file_index) if kind == 4 else None
         waves.append(WaveRow(kind, float(w.fmag) / hm, deg(w.fang), float(w.fxwlth) / xl,
                              float(w.fywlth) / xl, float(w.fxdm) / xl, float(w.fydm) / xl,
                              (float(w.fras) / xl, float(w.frae) / xl), prof))
@@ -549,7 +547,7 @@ def surfaces_from_deck(deck, *, wave_files=None, asperity_files=None, track_file
     asps = []
     for a in topo.asperities:
         kind = int(a.fatype)
-        prof = radial(asperity_files, file_index(a.famag)) if kind == 4 else None
+        prof = radial(asperity_files, a.file_index) if kind == 4 else None
         asps.append(AsperityRow(kind, float(a.famag) / hm, deg(a.faang),
                                 float(a.fxloc) / xl, float(a.fyloc) / xl,
                                 float(a.faxdm) / xl / 2.0, float(a.faydm) / xl / 2.0, prof))
