@@ -16,7 +16,8 @@ from typing import Callable
 from ...errors import InputError
 from .layout import log
 from .schema import Deck
-from .v51 import fields_lost_in_51, format_dynamics_def, parse_dynamics_def, read_dynamics_def, write_dynamics_def
+from .v51 import (fields_lost_in_51, format_dynamics_def, parse_dynamics_def, read_dynamics_def,
+                  write_dynamics_def)
 from .v64 import fields_lost_in_64, format_dynluls_def, parse_dynluls_def, read_dynluls_def, write_dynluls_def
 
 

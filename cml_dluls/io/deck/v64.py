@@ -34,8 +34,8 @@ from .checks import (B01, MAX_CONTACT_ELEMENTS, MAX_CONTACT_ZONES, MAX_GRID_POIN
 from .compare import lost_fields
 from .layout import F, H, Line, Rows, Vec, When, read_layout, write_layout
 from .schema import (AccelPoint, BaseInterfaceNode, BearingNode, ContactElement, ContactZoneMenu, Deck,
-                     DiskAsperity, DiskInterfaceRow, DiskWave, DiskZone, RampPoint, SliderAsperity, SliderWave,
-                     SpeedPoint)
+                     DiskAsperity, DiskInterfaceRow, DiskWave, DiskZone, RampPoint, SliderAsperity,
+                     SliderWave, SpeedPoint)
 
 
 def _row(*names, typ=float, **kw):
