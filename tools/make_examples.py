@@ -13,6 +13,8 @@ from __future__ import annotations
 import sys
 from pathlib import Path
 
+import numpy as np
+
 from cml_dluls.io.rail import Rail, RailPolygon, write_rail
 
 ROOT = Path(__file__).resolve().parents[1]
@@ -65,6 +67,28 @@ def cd_f1_slider() -> Rail:
 
 
 # ----------------------------------------------------------------------- decks
+#: Rayleigh damping ``C = alpha M + beta K`` of the example decks, (alpha (1/s), beta (s)):
+#: 2 % (``HgaParameters.damping_ratio``) at the hga model's first mode (320.137 Hz) and at
+#: ``damping_f2`` (5 kHz), to the digits the decks print.  Fixed numbers, not the ones
+#: ``deck_values`` gives: that first mode comes from a dense generalized eigen-solve of the
+#: unreduced model, whose eigenvalues spread over 9e11, so its lowest one carries a relative
+#: error of about 1e-4 that differs with the BLAS build and its thread count.  These lie
+#: within 3.1e-5 of the damping at the accurate first mode (:func:`first_frequency`), which
+#: ``tests/test_examples.py`` checks.
+EXAMPLE_RAYLEIGH = (75.615261, 1.196625e-06)
+
+
+def first_frequency(fe) -> float:
+    """Lowest natural frequency (Hz) of the unreduced hga model ``fe`` (an ``FEModel``),
+    accurate to about 1e-9: the largest eigenvalue of the inverted pencil
+    ``M x = (1/w^2) K x``, whose error is set by the conditioning of M (2e7), not by the
+    spread of the eigenvalues."""
+    import scipy.linalg
+    n = fe.k.shape[0]
+    mu = scipy.linalg.eigh(fe.m, fe.k, eigvals_only=True, subset_by_index=(n - 1, n - 1))[0]
+    return float(np.sqrt(1.0 / mu) / (2 * np.pi))
+
+
 def base_deck(hga_values: dict, *, tf: float, dt: float = 1e-7) -> "Deck":
     """A v5.1 deck for the CD-F1 slider on the hga suspension, flying at r = 12 mm."""
     from cml_dluls.io.deck import ContactElement, Deck, RampPoint
@@ -98,8 +122,7 @@ def base_deck(hga_values: dict, *, tf: float, dt: float = 1e-7) -> "Deck":
                    for c in hga_values["contacts"]]
     sm.susp_nb_1 = hga_values["newmark_beta"]
     sm.susp_nb_2 = hga_values["newmark_gamma"] / 2
-    sm.susp_M_damp, sm.susp_K_damp = (round(hga_values["rayleigh_alpha"], 6),
-                                      float(f"{hga_values['rayleigh_beta']:.6e}"))
+    sm.susp_M_damp, sm.susp_K_damp = EXAMPLE_RAYLEIGH
     # a flat ramp far below the tab: unused unless a load/unload run says so
     d.ramp.points = [RampPoint(theta=0.0, z=-0.5), RampPoint(theta=1.0, z=-0.5)]
     return d
