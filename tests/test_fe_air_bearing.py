@@ -12,7 +12,7 @@ from cml_dluls.airbearing.interface import AirBearing
 
 from _fv_geometry import flat_recess
 
-from _fe_conditions import COND, FK, YL
+from _fe_conditions import COND, FK, XL, YL
 ATT = Attitude(3.0, -8.5, 0.0)
 
 
@@ -48,8 +48,14 @@ def test_step_from_steady_is_steady_and_conditions_propagate(bearings):
     st = fe.step(ATT, 1e-6, s)
     assert np.abs(st.fe.p - s.fe.p).max() < 1e-8
     from dataclasses import replace
-    bn = fe.set_conditions(replace(COND, omega=0.5 * COND.omega))
-    assert bn.bx.max() == pytest.approx(0.5 * fv.bearing.bx.max() / 0.5, rel=1e-12)
+    half = replace(COND, omega=0.5 * COND.omega)
+    bn = fe.set_conditions(half)
+    # Lambda_x = 6 mu u_x L / (p0 hm^2), largest at the side y = W where the disk velocity
+    # u_x = omega (ra cos(ske) + W/2) is largest (docs/numerics.md §7.1)
+    ux_max = half.omega * (half.ra * np.cos(half.ske) + 0.5 * YL * XL)
+    assert bn.bx.max() == pytest.approx(6 * half.amu * ux_max * XL / (half.p0 * half.hm ** 2),
+                                        rel=1e-12)
+    assert fv.bearing is bn
     slow = fe.solve_steady(ATT)
     assert slow.forces.f < s.forces.f
     fe.set_conditions(COND)
