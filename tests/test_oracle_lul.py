@@ -1,12 +1,14 @@
-"""Load/unload oracle cases through the time loop (issue 5 acceptance 1), ``@pytest.mark.slow``.
+"""Load/unload oracle cases through the time loop, ``@pytest.mark.slow``.
 
 Every case: both profiles against the oracle build they reproduce (``oracle-corrected`` ->
 expected-corrected, ``legacy`` -> expected-legacy) with rtol 5e-3 up to the case README's
 ``compare-until`` (for the legacy build: the earlier of that and its own first fine-step
 entry, ``compare-until-legacy``, as the v2 READMEs say).  Then, for the corrected profile,
-the event times the READMEs quote: unload-liftoff's lift-off (FH passes 100 nm at
-132.8 us) and load-landing's landing (FH first within 20 % of steady and staying there,
-309.1 us), within 2 %.  The short versions are in tests/test_loadunload.py.
+the event times, each found by the same function in the run and in the oracle's
+expected-corrected/ outputs, within 2 %: unload-liftoff's first ramp contact and its
+lift-off (FH passes 100 nm), load-landing's ramp release and landing (FH first within
+20 % of steady-98's corrected steady FH and staying there) and its final FH.  The short
+versions are in tests/test_loadunload.py.
 """
 from __future__ import annotations
 
@@ -24,8 +26,31 @@ pytestmark = pytest.mark.slow
 LUL_FILES = ("fhhist.dat", "slider.dat", "cestatii.dat", "wload.dat", "lultab.dat",
              "actuator.dat", "beam.dat")
 CASES = ["unload", "unload-liftoff", "load", "load-landing"]
-#: steady-98's corrected steady FH (oracle SUMMARY.md), the landing reference of load-landing
-STEADY_98_FH = 8.25305395e-9
+#: the oracle build the corrected profile's event times are compared with
+EVENT_REFERENCE = "expected-corrected"
+#: relative tolerance of an event time (and of load-landing's final FH) against the
+#: reference run's: the oracle-corrected profile follows expected-corrected to 5e-3 up to
+#: compare-until only; after the first contact the runs may drift apart by a few steps
+EVENT_RTOL = 0.02
+
+
+def _reference(case: str, *files: str):
+    return read_results(ORACLE / case / EVENT_REFERENCE, files=files)
+
+
+def steady_98_fh() -> float:
+    """steady-98's corrected steady FH (m): the last fhhist.dat row of its reference run
+    (oracle SUMMARY.md: the steady state is the last row), the landing reference of
+    load-landing."""
+    fh = _reference("steady-98", "fhhist.dat")["fhhist.dat"]
+    return float(np.asarray(fh.column(2))[-1])
+
+
+def _ramp_events(lultab, change=None):
+    ev = ramp_events(lultab.t, lultab.column(2))
+    if change is not None:
+        ev = [e for e in ev if e[1:] == change]
+    return ev
 
 
 def _until(case, profile):
@@ -47,32 +72,44 @@ def test_lul_case_until_first_event(case, profile, ref, tmp_path):
 
 
 def test_unload_liftoff_time_corrected(tmp_path):
-    """unload-liftoff README: ramp contact at 13.4 us, lift-off (FH > 100 nm) at 132.8 us."""
+    """unload-liftoff: the first ramp contact and the lift-off (FH > 100 nm) of the
+    corrected run at the times of the reference run's."""
     c = ORACLE / "unload-liftoff"
+    ref = _reference("unload-liftoff", "fhhist.dat", "lultab.dat")
+    ref_lift = lift_off_time(ref["fhhist.dat"].t, ref["fhhist.dat"].column(2))
+    ref_ev = _ramp_events(ref["lultab.dat"])
+    assert ref_lift is not None and ref_ev, "reference run has no lift-off or no ramp event"
     out = tmp_path / "ul"
-    run(c, profile="oracle-corrected", tf=136e-6, out=out)
+    run(c, profile="oracle-corrected", tf=1.025 * ref_lift, out=out)
     res = read_results(out, files=["fhhist.dat", "lultab.dat"])
     fh = res["fhhist.dat"]
     t_lift = lift_off_time(fh.t, fh.column(2))
     assert t_lift is not None
-    assert t_lift == pytest.approx(132.8e-6, rel=0.02)
-    ev = ramp_events(res["lultab.dat"].t, res["lultab.dat"].column(2))
-    assert ev and ev[0][1:] == (0, 1)
-    assert ev[0][0] == pytest.approx(13.4e-6, rel=0.02)
+    assert t_lift == pytest.approx(ref_lift, rel=EVENT_RTOL)
+    ev = _ramp_events(res["lultab.dat"])
+    assert ev and ev[0][1:] == ref_ev[0][1:]
+    assert ev[0][0] == pytest.approx(ref_ev[0][0], rel=EVENT_RTOL)
 
 
 def test_load_landing_time_corrected(tmp_path):
-    """load-landing README: the tab leaves the ramp at 216.6 us, landing (FH within 20 %
-    of steady-98's 8.253 nm and staying there) at 309.1 us."""
+    """load-landing: the tab's last ramp release, the landing (FH within 20 % of
+    steady-98's steady FH and staying there) and the final FH of the corrected run as in
+    the reference run."""
     c = ORACLE / "load-landing"
+    steady_fh = steady_98_fh()
+    ref = _reference("load-landing", "fhhist.dat", "lultab.dat")
+    ref_fh = ref["fhhist.dat"]
+    ref_land = landing_time(ref_fh.t, ref_fh.column(2), steady_fh)
+    ref_off = _ramp_events(ref["lultab.dat"], (1, 0))
+    assert ref_land is not None and ref_off, "reference run has no landing or no ramp release"
     out = tmp_path / "ll"
     run(c, profile="oracle-corrected", out=out)
     res = read_results(out, files=["fhhist.dat", "lultab.dat"])
     fh = res["fhhist.dat"]
-    t_land = landing_time(fh.t, fh.column(2), STEADY_98_FH)
+    t_land = landing_time(fh.t, fh.column(2), steady_fh)
     assert t_land is not None
-    assert t_land == pytest.approx(309.1e-6, rel=0.02)
-    lt = res["lultab.dat"]
-    off = [t for t, a, b in ramp_events(lt.t, lt.column(2)) if (a, b) == (1, 0)]
-    assert off and off[-1] == pytest.approx(216.6e-6, rel=0.02)
-    assert float(np.asarray(fh.column(2))[-1]) == pytest.approx(8.167e-9, rel=0.02)
+    assert t_land == pytest.approx(ref_land, rel=EVENT_RTOL)
+    off = _ramp_events(res["lultab.dat"], (1, 0))
+    assert off and off[-1][0] == pytest.approx(ref_off[-1][0], rel=EVENT_RTOL)
+    assert float(np.asarray(fh.column(2))[-1]) == pytest.approx(
+        float(np.asarray(ref_fh.column(2))[-1]), rel=EVENT_RTOL)
