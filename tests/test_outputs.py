@@ -156,6 +156,11 @@ def _roundtrip_time_history(path: Path, tmp_path: Path, rowwise: bool = False) -
     assert not bad, f"{path}: line {bad[0] + 1}: {got[bad[0]]!r} != {want[bad[0]]!r}"
 
 
+def test_the_oracle_reference_folders_are_found():
+    # the oracle has 19 (the parametrised tests below would skip, not fail, on an empty list)
+    assert len(REF_DIRS) >= 18, f"{ORACLE}: {len(REF_DIRS)} expected-legacy/-corrected folders"
+
+
 @pytest.mark.parametrize("name", ACCEPTANCE_FILES)
 @pytest.mark.parametrize("ref", REF_DIRS, ids=lambda p: f"{p.parent.name}/{p.name}")
 def test_writers_reproduce_oracle_lines(ref, name, tmp_path):
@@ -175,11 +180,14 @@ def test_other_time_histories_reproduced_short(tmp_path):
     """Every other time-history file of one legacy and one corrected run (fast set)."""
     for ref in (ORACLE / "shock-disk" / "expected-legacy", ORACLE / "unload" / "expected-legacy",
                 ORACLE / "steady-98" / "expected-corrected"):
+        checked = 0
         for p in sorted(ref.glob("*.dat")):
             stem = p.stem
             if stem in FIELD_FILES or stem in ACCEPTANCE_FILES:
                 continue
             _roundtrip_time_history(p, tmp_path)
+            checked += 1
+        assert checked >= 5, f"{ref}: only {checked} other time-history files found"
 
 
 @pytest.mark.slow
@@ -188,7 +196,9 @@ def test_every_oracle_output_reproduced(tmp_path):
     refs = sorted(ORACLE.glob("*/expected-*")) + sorted(LEGACY_CASES.glob("*/expected-legacy"))
     assert len(refs) >= 22
     for ref in refs:
-        for p in sorted(ref.glob("*.dat")):
+        files = sorted(ref.glob("*.dat"))
+        assert files, f"{ref}: no output files"
+        for p in files:
             if p.stem in FIELD_FILES:
                 rows = read_table(p)
                 out = tmp_path / p.name
