@@ -65,8 +65,8 @@ def test_examples_are_what_the_generator_writes(tmp_path, threads):
     script = ("import sys; from pathlib import Path; sys.path.insert(0, sys.argv[1]); "
               "import make_examples; make_examples.ROOT = Path(sys.argv[2]); "
               "make_examples.main(sys.argv[3:])")
-    r = subprocess.run([sys.executable, "-c", script, str(REPO / "tools"), str(tmp_path), *EXAMPLES],
-                       capture_output=True, text=True, env=env)
+    r = subprocess.run([sys.executable, "-c", script, str(REPO / "tools"), str(tmp_path),
+                        *EXAMPLES], capture_output=True, text=True, env=env)
     assert r.returncode == 0, r.stderr
     for name in EXAMPLES:
         for f in EXACT_FILES:

@@ -16,7 +16,8 @@ from test_steady import read_result
 
 TFC3 = SLIDERS / "tfc-TFC3"
 #: CML Air's steady answer for TFC3 (its result.dat): FH (nm), pitch (urad), roll (urad)
-CMLAIR_FH_NM, CMLAIR_PITCH_URAD, CMLAIR_ROLL_URAD, _, _ = read_result(TFC3 / "cmlair" / "result.dat")
+CMLAIR_FH_NM, CMLAIR_PITCH_URAD, CMLAIR_ROLL_URAD, _, _ = read_result(
+    TFC3 / "cmlair" / "result.dat")
 #: the coarse FE mesh (7 400 nodes, no refinement pass) is within 10 % of CML Air's fine
 #: finite-volume answer; the benchmark shows convergence with refinement
 COARSE_RTOL = 0.10
