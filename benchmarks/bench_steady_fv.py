@@ -13,7 +13,7 @@ What is measured (all in one run, same machine load):
 4. a whole steady attitude solve (load 0.8 g, pitch torque 0.32 uN m about the load
    point, zero roll torque; Newton on (hmin, hx0, hy) with a forward-difference Jacobian,
    every Reynolds solve warm-started) with each solver.  This is a stand-in for the
-   ``steady`` command (airbearing/steady.py, another helper's) to compare with CML Air's
+   ``steady`` command (``cml_dluls.api.steady``) to compare with CML Air's
    12.9 s quick4 time for the same case (target: under half, 6.45 s, on this 2-core
    machine).
 
@@ -243,7 +243,8 @@ def bench_steady_command(whole=None, whole_c=None):
     # in-run reference for the search itself: the same CML Air problem (uniform 193) solved
     # by the CML Air-style nested quasi-Newton (Reynolds solve per attitude evaluation,
     # forward-difference Jacobian, Broyden) vs the coupled Newton of the steady command
-    from cml_dluls.airbearing.steady import cmlair_problem, solve_attitude, solve_attitude_nested
+    from cml_dluls.airbearing.cmlair.problem import cmlair_problem
+    from cml_dluls.airbearing.cmlair.steady import solve_attitude, solve_attitude_nested
     from cml_dluls.io.rundat import read_run_dat
     rail = read_rail(CASE / "rail.dat")
     run = read_run_dat(CASE / "run.dat")

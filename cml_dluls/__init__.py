@@ -9,6 +9,7 @@ Layers (each a subpackage):
 * :mod:`cml_dluls.contact` -- asperity contact, bulk impact, intermolecular forces
 * :mod:`cml_dluls.simulation` -- the time loop coupling them and writing outputs
 * :mod:`cml_dluls.suspension_models` -- fileproc (ANSYS exports) and the HGA model builder
+* :mod:`cml_dluls.api` -- ``steady(path)``: reads a run directory, picks the steady solver
 * :mod:`cml_dluls.cli` / :mod:`cml_dluls.commands` -- the command line on top
 
 Numerics profiles (``corrected`` default, ``legacy``) are in :mod:`cml_dluls.profiles`.
@@ -35,7 +36,7 @@ def run(path=".", profile="corrected", tf=None, **kwargs):
 
 def steady(path=".", **kwargs):
     """Solve the steady flying attitude directly; returns ``SteadyState``."""
-    from .airbearing.steady import steady as _steady
+    from .api import steady as _steady
     return _steady(path, **kwargs)
 
 

@@ -15,7 +15,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from cml_dluls.airbearing.steady import steady_from_deck
+from cml_dluls.simulation.deck_steady import steady_from_deck
 from cml_dluls.case import read_case
 from cml_dluls.io.deck51 import write_dynamics_def
 from cml_dluls.io.results import read_results

@@ -23,7 +23,9 @@ from conftest import ORACLE, SLIDERS
 from cml_dluls.airbearing.cmlair.air import CMLFlow, cmlair_air
 from cml_dluls.airbearing.cmlair.faces import cmlair_faces
 from cml_dluls.airbearing.cmlair.grid import cmlair_controls, snap_nonnested
-from cml_dluls.airbearing.steady import cmlair_problem, solve_attitude, steady
+from cml_dluls.airbearing.cmlair.problem import cmlair_problem
+from cml_dluls.airbearing.cmlair.steady import solve_attitude
+from cml_dluls.api import steady
 from cml_dluls.errors import InputError
 from cml_dluls.io.rail import read_rail
 from cml_dluls.io.rundat import read_run_dat
@@ -376,7 +378,7 @@ def test_cli_errors(tmp_path):
 def test_coupled_and_nested_searches_agree(small):
     # two different algorithms (coupled Newton; CML Air-style nested quasi-Newton with
     # forward-difference Jacobian and Broyden updates) converge to the same attitude
-    from cml_dluls.airbearing.steady import solve_attitude_nested
+    from cml_dluls.airbearing.cmlair.steady import solve_attitude_nested
     a = solve_attitude(small)
     b = solve_attitude_nested(small)
     assert b.error < small.emax / 10
@@ -418,7 +420,7 @@ def test_answer_independent_of_start_and_height_scale(tfc3):
     # CML Air's height unit is max(run.dat hm, 5 nm): a different start changes the unit
     # and the search path, not the converged attitude
     from dataclasses import replace
-    from cml_dluls.airbearing.steady import steady_from_run_dat
+    from cml_dluls.airbearing.cmlair.steady import steady_from_run_dat
     rail, run = tfc3
     a = steady_from_run_dat(rail, run, nx=33, ny=33, uniform=True)
     b = steady_from_run_dat(rail, replace(run, hm=20e-9, pitch=200e-6, roll=10e-6),
@@ -509,7 +511,7 @@ def test_deck_steady_from_far_starts_reaches_the_same_balance():
     """The trust-region steps reach the balance from starts far above it (2.5x the fly
     height, 2.8x the pitch) and from the other roll side; the grid stays the deck's, so
     the answer is the same; a start in contact is refused with a clear message."""
-    from cml_dluls.airbearing.steady import steady_from_deck
+    from cml_dluls.simulation.deck_steady import steady_from_deck
     ref = steady_from_deck(ORACLE / "flying")
     for start in ((20e-9, 250e-6, 10e-6), (12e-9, 150e-6, -20e-6)):
         st = steady_from_deck(ORACLE / "flying", start=start)

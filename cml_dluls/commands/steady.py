@@ -1,15 +1,16 @@
 """``cml-dluls steady [DIR] [--json] [--nx N --ny N] [--uniform] [--air-bearing fv|fe]``.
 
-Spec: ``shared/spec/cli.md``.  Solves the steady flying attitude directly (no time
+docs/cli.md.  Solves the steady flying attitude directly (no time
 stepping) from ``rail.dat`` + ``run.dat`` (CML Air operating conditions, CML Air's
 discretisation and grid adaptation) or from a dynamics deck (the reduced
 suspension's static attitude and stiffness balance the air bearing).  Prints the fly
 height at the trailing-edge centre, the minimum clearance and its location, pitch,
 roll, forces and the air-bearing stiffness; ``--json`` prints one JSON object
-(keys of :meth:`cml_dluls.airbearing.steady.SteadyState.as_json`).
+(keys of :meth:`cml_dluls.airbearing.steady_types.SteadyState.as_json`); the solve is
+:func:`cml_dluls.api.steady`.
 
-Exit status: 0 solved; 2 bad input (or ``--air-bearing fe`` before the FE solver
-exists); 3 numerical failure (no convergence, crash).
+Exit status: 0 solved; 2 bad input (or ``--air-bearing fe`` for a dynamics deck);
+3 numerical failure (no convergence, crash).
 """
 from __future__ import annotations
 
@@ -63,7 +64,7 @@ def format_text(st) -> str:
 
 
 def run(args) -> int:
-    from ..airbearing.steady import steady
+    from ..api import steady
     for name in ("nx", "ny"):
         v = getattr(args, name)
         if v is not None and v < 5:

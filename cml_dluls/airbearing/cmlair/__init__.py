@@ -1,18 +1,22 @@
 """CML Air (static "Quick4" solver) variants of the steady air-bearing discretisation.
 
-Spec: ``shared/spec/cmlair-vs-lulshock.md`` section 2.1.  The modules here are used by
-``cml-dluls steady`` when the operating conditions come from a CML Air ``run.dat``:
+docs/numerics.md §18.2.1.  The modules here are used by ``cml-dluls steady`` when the
+operating conditions come from a CML Air ``run.dat``:
 
 * :mod:`.air` -- standard air (``mult.f90: setAlt``), slip models and CML Air's
   Fukui-Kaneko tables (``flow.f90``);
 * :mod:`.faces` -- CML Air's face sampling (``misc.f90: ave_height``);
 * :mod:`.reynolds` -- the one-conductance-per-face finite-volume residual
   (``reynolds.f90: GetReynoldsVariables``), its Newton Jacobian and attitude
-  derivatives, forces (``force.f90: getfxp``, ``shear``);
-* :mod:`.grid` -- CML Air's grid adaptation (``grid.f90``).
+  derivatives;
+* :mod:`.forces` -- forces and moments (``force.f90: getfxp``, ``shear``);
+* :mod:`.grid` -- CML Air's grid adaptation (``grid.f90``);
+* :mod:`.problem` -- the steady problem of a rail.dat + run.dat on one grid;
+* :mod:`.steady` -- the attitude solve, the adaptive sequence and the
+  :class:`~cml_dluls.airbearing.steady_types.SteadyState` of a run.dat.
 
-Where CML Air differs from the dynamic code (``cmlair-vs-lulshock.md`` table; the
-numbers are the table's items), ``cml-dluls steady`` on a run.dat follows CML Air:
+Where CML Air differs from the dynamic code (docs/numerics.md §18.1; the numbers are
+that table's items), ``cml-dluls steady`` on a run.dat follows CML Air:
 
 ====  ==================================================================================
  1    grid sizes rounded to 16k+1 (33..993), ``get_grids`` sections, no initial snapping
@@ -35,7 +39,7 @@ numbers are the table's items), ``cml-dluls steady`` on a run.dat follows CML Ai
  20   IMF per interior node with the west-face mean recess, levers about the load point
 ====  ==================================================================================
 
-Not copied (spec items 14 and 16 allow it): the FAS multigrid (replaced by Newton with
+Not copied (items 14 and 16 allow it): the FAS multigrid (replaced by Newton with
 a sparse direct solver, converged to akmax/10) and the quasi-Newton attitude search
 (replaced by Newton on the coupled Reynolds / balance system, converged to emax/10).
 Not implemented: contact (``icmodel`` 1/2, ``getrcf``), electrostatic force,

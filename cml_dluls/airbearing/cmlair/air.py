@@ -1,6 +1,6 @@
 """CML Air's air properties and slip (flow-factor) models.
 
-Spec: ``cmlair-vs-lulshock.md`` table items 8-10 and section 2.1 steps 1-2.
+docs/numerics.md §18.1 items 8-10 and §18.2.1 steps 1-2.
 
 * Air (``mult.f90: setAlt``): with ``use_standard_air`` (run.dat default on, also at
   altitude 0) T = temperature + 273.15, p0 = 101325 ((288.16 - 0.0065 alt)/288.16)^5.256,

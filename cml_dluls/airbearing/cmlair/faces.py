@@ -1,6 +1,6 @@
 """CML Air's face sampling of the recess (``misc.f90: ave_height``).
 
-Spec: ``cmlair-vs-lulshock.md`` item 2 and section 2.1 step 4.  Every control-volume
+docs/numerics.md §18.1 item 2 and §18.2.1 step 4.  Every control-volume
 face is sampled at the mid-points of equal sub-intervals (ends excluded): faces of
 constant x with 10 samples along y, faces of constant y with 20 samples along x.  The
 face extent is the CV extent; CVs of boundary nodes run to the boundary node.  Per

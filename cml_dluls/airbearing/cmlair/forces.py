@@ -1,6 +1,6 @@
 """CML Air's force and moment integration (``force.f90: getfxp``, ``shear``).
 
-Spec: ``cmlair-vs-lulshock.md`` items 15, 17, 20 and section 2.1 step 6.  Units as
+docs/numerics.md §18.1 items 15, 17, 20 and §18.2.1 step 6.  Units as
 CML Air's: forces in kg (g = 9.81), torques in kg times the slider length (so a
 torque in N m is ``value * L * 9.81``), about the load point (0.5 + xf0, yl/2 + yf0).
 

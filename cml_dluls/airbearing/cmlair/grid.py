@@ -1,9 +1,10 @@
-"""CML Air's grid adaptation and its steady-solve sequence.
+"""CML Air's grid adaptation.
 
-Spec: ``cmlair-vs-lulshock.md`` item 18 and section 2.1 step 3 (``grid.f90: adaptive,
-adaptNonNested, adpt_grid, snapGridNonNested, getControl``; ``Quick4.f90:
-initCasePreAdapt, approximateFHAdapt``).  Differences from the dynamic code's
-adaptation (``geometry/adaptive.py``), all reproduced here:
+docs/numerics.md §18.1 item 18 and §18.2.1 step 3 (``grid.f90: adaptive,
+adaptNonNested, adpt_grid, snapGridNonNested, getControl``); the sequence of
+``Quick4.f90: initCasePreAdapt, approximateFHAdapt`` that calls it is
+:func:`~.steady.adaptive_steady`.  Differences from the dynamic code's adaptation
+(``geometry/adaptive.py``), all reproduced here:
 
 * the grid is adapted **twice**: from the pressure at the initial attitude on the
   initial (sectioned, unsnapped) grid, then from the pressure at the approximate fly
@@ -32,11 +33,10 @@ from __future__ import annotations
 
 import numpy as np
 
-from ...errors import NumericalError, log
+from ...errors import NumericalError
 from ...geometry.adaptive import NGRAD, adapt_axis, interp1, interp2, uniform_samples
 
-__all__ = ["cmlair_controls", "snap_nonnested", "cmlair_adapt", "adaptive_steady",
-           "LEVELS_PER_ADAPTATION"]
+__all__ = ["cmlair_controls", "snap_nonnested", "cmlair_adapt", "LEVELS_PER_ADAPTATION"]
 
 #: ``adaptive`` calls ``adaptNonNested`` for the finest and four coarse levels
 LEVELS_PER_ADAPTATION = 5
@@ -178,36 +178,3 @@ def cmlair_adapt(x, y, p, run, geom, hn=None, faces=None, call_index=1):
         raise NumericalError("CML Air grid adaptation produced a non-monotonic grid")
     pn = interp2(x, xn, y, yn, p)
     return xn, yn, pn
-
-
-def adaptive_steady(rail, run, *, nx=None, ny=None, user_geometry=(), case_index=(0, 0, 0)):
-    """CML Air's adaptive sequence (``initCasePreAdapt``, ``approximateFHAdapt``, final
-    search).  Returns ``(problem, solution)`` on the final grid."""
-    from ..steady import cmlair_problem, solve_attitude
-    prob = cmlair_problem(rail, run, nx=nx, ny=ny, user_geometry=user_geometry,
-                          case_index=case_index)
-    theta = prob.theta0.copy()
-    for _ in range(200):          # ``fullmult``: raise a crashed start by 0.2 hm
-        if not prob.solver.crash(prob.solver.plane(*theta)):
-            break
-        theta[0] += 0.2
-    # 1. pressure at the initial attitude on the initial grid, adapt
-    sol = prob.solver.solve(theta, None, tol=prob.akmax)
-    x, y, p = cmlair_adapt(prob.x, prob.y, sol.p, run, prob.geom,
-                           prob.solver.plane(*theta), prob.faces, call_index=1)
-    log.info("steady: grid adapted at the initial attitude")
-    # 2. search to 4 emax on the adapted grid, adapt again
-    prob = cmlair_problem(rail, run, x=x, y=y, user_geometry=user_geometry,
-                          case_index=case_index)
-    prob.adaptive = True
-    first = solve_attitude(prob, theta, p, emax=4.0 * run.emax, final=False)
-    x, y, p = cmlair_adapt(prob.x, prob.y, first.p, run, prob.geom,
-                           prob.solver.plane(*first.theta), prob.faces,
-                           call_index=LEVELS_PER_ADAPTATION + 1)
-    log.info("steady: grid adapted at the approximate fly height")
-    # 3. final search on the final grid
-    prob = cmlair_problem(rail, run, x=x, y=y, user_geometry=user_geometry,
-                          case_index=case_index)
-    prob.adaptive = True
-    final = solve_attitude(prob, first.theta, p)
-    return prob, final

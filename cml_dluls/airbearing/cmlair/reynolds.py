@@ -1,8 +1,8 @@
 """CML Air's steady finite-volume Reynolds equation, solved by Newton's method.
 
-Spec: ``cmlair-vs-lulshock.md`` items 3-7, 13-15 and section 2.1 steps 4-8.  The
+docs/numerics.md §18.1 items 3-7, 13-15 and §18.2.1 steps 4-8.  The
 discrete equations are those of ``reynolds.f90: GetReynoldsVariables`` (steady,
-finest level); the solver is not CML Air's FAS multigrid (item 14: any
+finest level); the solver is not CML Air's FAS multigrid (§18.1 item 14: any
 well-converged solver is acceptable) but Newton on the same residual with a sparse
 direct solve.
 
@@ -18,7 +18,7 @@ s = plane height at the face = mean of the two nodal plane heights:
 With g = D A(|F|/D) the flux leaving a across the face is
 Phi = max(F, 0) P_a - max(-F, 0) P_b + g (P_a - P_b) and the residual of a node is
 the sum of its outgoing fluxes, R = 0 being CML Air's ``ap P = sum a_nb P_nb + su``
-(``ap`` with max(dF, 0), ``su`` = max(-dF, 0) P; the same fixed point, item 7).  P = 1
+(``ap`` with max(dF, 0), ``su`` = max(-dF, 0) P; the same fixed point, §18.1 item 7).  P = 1
 on every edge.
 
 :func:`assemble` returns R, the Jacobian dR/dP (values in the CSC slots of the 5-point

@@ -26,7 +26,7 @@ Status / what remains (for the next session)
 --------------------------------------------
 * Wiring: ``run --air-bearing fe`` (``simulation/setup.py`` wraps its FV bearing in
   :class:`~.air_bearing.FEAirBearing`) and ``steady --air-bearing fe`` for rail.dat +
-  run.dat (``airbearing/steady.py`` calls :func:`~.steady_fe.steady_fe_from_run_dat`)
+  run.dat (``cml_dluls/api.py`` calls :func:`~.steady_fe.steady_fe_from_run_dat`)
   are wired; ``steady --air-bearing fe`` of a dynamics deck is not.
 * The time loop's coupling passes treat the air bearing as a black box; the FE
   algorithmic stiffness (``FEBearing.load_stiffness`` of a step) is not used there yet.

@@ -1,12 +1,12 @@
 """``steady --air-bearing fe``: the CML Air steady problem (rail.dat + run.dat) on the FE
 air bearing with adaptive refinement (dissertation ch. 4).
 
-Returns the :class:`~cml_dluls.airbearing.steady.SteadyState` of the FV ``steady``
-command so the command prints/serialises it unchanged.  The hook in
-``airbearing/steady.py`` (``air_bearing == "fe"``) should call
-:func:`steady_fe_from_run_dat` (that file belongs to another helper).
+Returns the :class:`~cml_dluls.airbearing.steady_types.SteadyState` of the FV
+``steady`` command so the command prints/serialises it unchanged
+(:func:`cml_dluls.api.steady` calls :func:`steady_fe_from_run_dat` for
+``air_bearing="fe"``).
 
-Mapping of run.dat (spec cmlair-vs-lulshock.md §2.1) and decisions (recorded):
+Mapping of run.dat (docs/numerics.md §18.2.1) and decisions:
 
 * air: CML Air's ``setAlt`` (:func:`~..cmlair.air.cmlair_air`, standard air by default);
 * slip model ``imodel``: 3 → the Fukui–Kaneko table shared with the FV solver (``iqpo``
@@ -34,6 +34,7 @@ from ...errors import InputError
 from ..bearing import BearingConditions
 from ..flow_factors import FlowModel, D0_NUM
 from ..fv.clearance import Attitude
+from ..steady_types import SteadyState, cmlair_stiffness, stiffness_si
 from .bearing_fe import FEBearing
 from .inverse import LoadTarget
 from .mesh import MeshOptions, mesh_slider
@@ -64,11 +65,10 @@ def steady_fe_from_run_dat(rail, run, *, case_index=(0, 0, 0), max_nodes: int = 
 
     ``criterion``: the refinement criterion (``refine.CRITERIA``).  Default ``clearance``:
     on TFC3 it reaches 2 % of the grid-converged attitude with 15 500 nodes against the
-    31 300 of the best FV grid, where ``flux_jump`` needs 37 000 (BENCHMARKS.md, issue 9).
+    31 300 of the best FV grid, where ``flux_jump`` needs 37 000 (BENCHMARKS.md).
     """
     from ...geometry.rails import CMLAIR_OPTIONS, prepare_geometry
     from ..cmlair.air import cmlair_air
-    from ..steady import SteadyState, _stiffness_si, cmlair_stiffness
 
     where = run.path or "run.dat"
     ir, iw, ia = case_index
@@ -113,7 +113,7 @@ def steady_fe_from_run_dat(rail, run, *, case_index=(0, 0, 0), max_nodes: int = 
         min_clearance_m=hmin_node * HM, min_x_m=float(mx) * xl, min_y_m=float(my) * xl,
         force_pos_n=f.fp * 9.81, force_neg_n=f.fn * 9.81, force_imf_n=0.0,
         shear_x_n=f.fshear, shear_y_n=0.0, error=last.error, stiffness=s,
-        stiffness_si=_stiffness_si(s),
+        stiffness_si=stiffness_si(s),
         grid={"fe_nodes": int(b.mesh.n_nodes), "fe_elements": int(b.mesh.n_elements),
               "adaptive": True, "criterion": criterion},
         iterations=sum(st.result.iterations for st in res.steps),
