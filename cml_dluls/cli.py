@@ -24,6 +24,7 @@ COMMANDS = {
     "plot": "draw the legacy post-processing figures",
     "fileproc": "convert ANSYS substructure dumps into suspension files",
     "hga": "build a parametric head-gimbal-assembly model",
+    "cache": "show or clear the compiled numba kernel cache",
 }
 
 
