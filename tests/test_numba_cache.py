@@ -41,15 +41,33 @@ def test_cache_command(tmp_path, monkeypatch, capsys):
     assert numba_cache_files(tmp_path) == []
 
 
-def _cache_state(root):
-    return {p: p.stat().st_mtime_ns for p in root.rglob("__pycache__/*")
-            if p.suffix in (".nbi", ".nbc", ".stamp")}
+_PROBE = """
+import builtins, os, pathlib
+calls = []
+def spy(name, f):
+    def g(*a, **k):
+        calls.append((name, str(a[0]) if a else ""))
+        return f(*a, **k)
+    return g
+for name in ("unlink", "write_text", "write_bytes", "mkdir", "touch", "rename", "replace",
+             "read_text", "read_bytes", "glob", "rglob"):
+    setattr(pathlib.Path, name, spy(name, getattr(pathlib.Path, name)))
+for name in ("remove", "unlink", "rename", "replace", "mkdir", "makedirs"):
+    setattr(os, name, spy(name, getattr(os, name)))
+_open = builtins.open
+def open_(file, mode="r", *a, **k):
+    if any(c in mode for c in "wax+"):
+        calls.append(("open", str(file)))
+    return _open(file, mode, *a, **k)
+builtins.open = open_
+import cml_dluls, cml_dluls.airbearing, cml_dluls.simulation, cml_dluls.cli
+assert not calls, calls
+"""
 
 
-def test_importing_the_package_touches_no_cache_file(tmp_path):
+def test_importing_the_package_touches_no_file(tmp_path):
+    # importing writes, removes or reads (through pathlib) no file: no cache housekeeping
     root = Path(cml_dluls.__file__).resolve().parent
-    before = _cache_state(root)
-    subprocess.run([sys.executable, "-c", "import cml_dluls.airbearing, cml_dluls.simulation"],
-                   check=True, cwd=tmp_path,
-                   env={**os.environ, "PYTHONPATH": str(root.parent)})
-    assert _cache_state(root) == before
+    subprocess.run([sys.executable, "-c", _PROBE], check=True, cwd=tmp_path,
+                   env={**os.environ, "PYTHONPATH": str(root.parent),
+                        "PYTHONDONTWRITEBYTECODE": "1"})

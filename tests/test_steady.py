@@ -408,7 +408,7 @@ def test_suspension_stiffness_targets(tfc3):
 
 
 def test_cli_fe_air_bearing_options():
-    # the FE air bearing (another helper's airbearing/fe/steady_fe.py) adapts its own
+    # the FE air bearing (airbearing/fe/steady_fe.py) adapts its own
     # mesh: FV grid options are refused; decks have no FE steady path (exit 2 both)
     r = _cli(TFC3, "--air-bearing", "fe", "--nx", 65, "--ny", 65)
     assert r.returncode == 2 and "FE air bearing" in r.stderr

@@ -17,8 +17,9 @@ Mapping of run.dat (docs/numerics.md §18.2.1) and decisions:
 * bearing numbers from radius, rpm and skew (internal skew = −IDEMA skew);
 * load f0 = load·g at x = L/2 + load_x, y = W/2 + load_y; torques in µN m; with
   ``usestiff`` the pitch/roll springs of :class:`~.inverse.LoadTarget` (IDEMA angles);
-* mesh: dense-edge start (edge 0.0075 L, interior 0.05 L), flux-jump refinement
-  (20 % of the elements per pass, area/4) until ``max_nodes``, method 1 on each mesh;
+* mesh: dense-edge start (edge 0.0075 L, interior 0.05 L), refinement by the
+  ``criterion`` of :func:`steady_fe_from_run_dat` (default ``clearance``; marking and
+  area limits of :func:`~.refine.adapt`) until ``max_nodes``, method 1 on each mesh;
 * the CML-layout stiffness is converted from d(F, M_pitch, M_roll)/dθ of the FE
   solution with CML Air's ``stiffness`` formula (rows load g, torques µN m about the
   load point; columns nm, µrad, µrad).
