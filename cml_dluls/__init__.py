@@ -39,4 +39,12 @@ def steady(path=".", **kwargs):
     return _steady(path, **kwargs)
 
 
-__all__ = ["InputError", "NumericalError", "NumericsProfile", "read_case", "run", "steady", "__version__"]
+def sweep(file, client=None, **kwargs):
+    """Run the design study of a study file on dask.distributed; returns a ``pandas.DataFrame``
+    (one row per run).  Keyword options: see :func:`cml_dluls.studies.driver.sweep`."""
+    from .studies.driver import sweep as _sweep
+    return _sweep(file, client=client, **kwargs)
+
+
+__all__ = ["InputError", "NumericalError", "NumericsProfile", "read_case", "run", "steady", "sweep",
+           "__version__"]

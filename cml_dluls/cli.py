@@ -24,6 +24,7 @@ COMMANDS = {
     "plot": "draw the legacy post-processing figures",
     "fileproc": "convert ANSYS substructure dumps into suspension files",
     "hga": "build a parametric head-gimbal-assembly model",
+    "sweep": "run a design study (many runs over parameters) on dask.distributed",
 }
 
 
