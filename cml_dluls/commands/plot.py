@@ -1,4 +1,6 @@
-"""``cml-dluls plot [DIR] --what NAME [--range N1 N2] [--out FILE.png]`` (spec/cli.md).
+"""``cml-dluls plot [DIR] --what NAME [--range N1 N2] [--out FILE.png]`` (spec/cli.md), and
+``cml-dluls plot STUDY --what safe-shock`` / ``--what sweep --x PARAM --y METRIC [--hue PARAM]``
+for a study folder written by ``cml-dluls sweep``.
 
 Draws one of the legacy post-processing figures of :mod:`mfiles_py` from the output files
 of a run directory and writes it as a PNG.  Rendering is headless (Agg) unless ``--show``
@@ -12,13 +14,16 @@ from __future__ import annotations
 from pathlib import Path
 
 NAMES = ("displaceLUL", "displaceSHOCK", "force", "cestat", "lulbehav", "actmot")
+#: figures of a study folder (DIR = STUDY written by cml-dluls sweep): mfiles_py.studies
+STUDY_NAMES = ("safe-shock", "sweep")
 
 
 def add_arguments(parser):
     parser.add_argument("dir", nargs="?", default=".", metavar="DIR",
                         help="run directory holding the output files (default: current directory)")
-    parser.add_argument("--what", required=True, choices=NAMES, metavar="NAME",
-                        help="figure: " + ", ".join(NAMES))
+    parser.add_argument("--what", required=True, choices=NAMES + STUDY_NAMES, metavar="NAME",
+                        help="figure: " + ", ".join(NAMES) + "; of a study folder: "
+                             + ", ".join(STUDY_NAMES))
     parser.add_argument("--range", nargs=2, type=int, default=(0, 0), metavar=("N1", "N2"),
                         help="rows N1..N2 of the figure's primary file (1-based; 0 0 = all)")
     parser.add_argument("--out", metavar="FILE.png", default=None,
@@ -29,6 +34,9 @@ def add_arguments(parser):
                         help="also show the figure in a window (interactive matplotlib backend)")
     parser.add_argument("--comment", action="append", default=[], metavar="TEXT",
                         help="displaceLUL only: a comment line under the title (up to 4)")
+    parser.add_argument("--x", default=None, metavar="PARAM", help="sweep: parameter on the x axis")
+    parser.add_argument("--y", default=None, metavar="METRIC", help="sweep: metric on the y axis")
+    parser.add_argument("--hue", default=None, metavar="PARAM", help="sweep: one line per value")
 
 
 def run(args) -> int:
@@ -42,6 +50,8 @@ def run(args) -> int:
     if not 10 <= args.dpi <= 1000:
         raise InputError(None, None, f"--dpi {args.dpi} is outside 10..1000", field="--dpi")
     out = Path(args.out) if args.out else run_dir / f"{args.what}.png"
+    if args.what in STUDY_NAMES:
+        return _plot_study(args, run_dir, out)
     func = mfiles_py.FIGURES[args.what]
     n1, n2 = args.range
     extra = ()
@@ -53,6 +63,25 @@ def run(args) -> int:
         extra = tuple(args.comment)
     fig = func(n1, n2, *extra, path=run_dir, save=out, dpi=args.dpi, show=args.show)
     print(f"wrote {out}")  # after the window (if any) is closed
+    if args.show:
+        import matplotlib.pyplot as plt
+
+        plt.close(fig)
+    return 0
+
+
+def _plot_study(args, study_dir: Path, out: Path) -> int:
+    from mfiles_py.studies import STUDY_FIGURES
+
+    from ..errors import InputError
+
+    kwargs = {}
+    if args.what == "sweep":
+        if not args.x or not args.y:
+            raise InputError(None, None, "--what sweep needs --x PARAM and --y METRIC", field="--x")
+        kwargs = {"x": args.x, "y": args.y, "hue": args.hue}
+    fig = STUDY_FIGURES[args.what](study_dir, save=out, dpi=args.dpi, show=args.show, **kwargs)
+    print(f"wrote {out}")
     if args.show:
         import matplotlib.pyplot as plt
 

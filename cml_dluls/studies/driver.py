@@ -201,13 +201,15 @@ class _Runner:
                 self._own.append(self._client)
                 self.description = f"scheduler {self.scheduler}"
             else:
+                import logging
+
                 import dask
                 from distributed import LocalCluster
                 n = int(self.workers or os.cpu_count() or 1)
                 with dask.config.set({"distributed.scheduler.allowed-failures": 0}):
                     cluster = LocalCluster(n_workers=n, threads_per_worker=1, processes=True,
                                            host="127.0.0.1", dashboard_address="127.0.0.1:0",
-                                           env=dict(WORKER_ENV))
+                                           env=dict(WORKER_ENV), silence_logs=logging.ERROR)
                 self._own.append(cluster)
                 self._client = Client(cluster)
                 self._own.insert(0, self._client)

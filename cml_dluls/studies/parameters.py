@@ -39,7 +39,7 @@ from typing import Callable
 
 from ..io.deck import Deck, get_path, set_path
 
-__all__ = ["Parameter", "parameters_of", "apply_parameters", "parameter_names"]
+__all__ = ["Parameter", "parameters_of", "apply_parameters", "parameter_names", "parameter_unit"]
 
 
 @dataclass(frozen=True)
@@ -113,6 +113,17 @@ def parameters_of(deck: Deck) -> dict[str, Parameter]:
         out[f"{what}.preload"] = _field(f"{what}.preload", f"suspension.elements[{k}].preload", "mN",
                                         f"preload of {_element_label(k)} (contact element {k + 1})")
     return out
+
+
+def parameter_unit(name: str) -> str:
+    """The unit of a parameter by name ('' for an unknown name)."""
+    for p in _FIXED:
+        if p.name == name:
+            return p.unit
+    what, _, attr = name.partition(".")
+    if what == "dimple" or (what.startswith("limiter") and what[7:].isdigit()):
+        return {"gap": "mm", "preload": "mN"}.get(attr, "")
+    return ""
 
 
 def parameter_names(deck: Deck) -> list[str]:

@@ -13,7 +13,7 @@ def _clock(seconds: float) -> str:
 
 
 class StudyProgress:
-    """``[#####-----] 5/12 runs  1 failed  2 running  ETA 0:00:31`` (refreshed at most 4/s)."""
+    """``[#####-----] 5/12 runs  1 failed  2 pending  ETA 0:00:31`` (refreshed at most 4/s)."""
 
     def __init__(self, enabled: bool, stream=None, width: int = 30):
         self.enabled = enabled
@@ -50,7 +50,7 @@ class StudyProgress:
             eta = f"  ETA {_clock((now - self.start) / self.done_here * remaining)}"
         elif not remaining:
             eta = f"  {_clock(now - self.start)}"
-        self.stream.write(f"\r[{bar}] {done}/{total} runs  {failed} failed  {running} running{eta}  ")
+        self.stream.write(f"\r[{bar}] {done}/{total} runs  {failed} failed  {running} pending{eta}  ")
         self.stream.flush()
         self._shown = True
 
