@@ -146,7 +146,9 @@ def parse_study_text(text: str, path: str | Path = "study.toml") -> StudyText:
         msg = str(exc)
         m = _AT_LINE.search(msg)
         line = int(m.group(1)) if m else getattr(exc, "lineno", None)
-        msg = _AT_LINE.sub("", msg).strip()
+        if line is None and "end of document" in msg:
+            line = max(1, len(text.rstrip().splitlines()))
+        msg = _AT_LINE.sub("", msg).replace("(at end of document)", "(at the end of the file)").strip()
         raise InputError(path, line, f"not valid TOML: {msg}") from None
     lines = _key_lines(text)
     for n, raw in enumerate(text.splitlines(), start=1):

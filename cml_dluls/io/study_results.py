@@ -54,7 +54,8 @@ def read_table_rows(path, columns=None, text_columns=()) -> list[dict]:
     p = Path(path)
     if not p.is_file():
         return []
-    raw = p.read_text(encoding="utf-8", newline="")
+    with open(p, encoding="utf-8", newline="") as fh:
+        raw = fh.read()
     if raw and not raw.endswith("\n"):
         raw = raw[:raw.rfind("\n") + 1]          # an unterminated last row is dropped
     rows = list(csv.reader(raw.splitlines(keepends=True)))
