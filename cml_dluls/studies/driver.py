@@ -267,7 +267,9 @@ def sweep(file, client=None, *, workers: int | None = None, scheduler: str | Non
     (default: the file's stem beside it).  ``keep_outputs``: ``all``, ``none`` or
     ``failed``.  ``shared``: the study folder is on a file system the workers see at
     the same path (they write ``runs/<id>/`` themselves).  ``progress``: a progress
-    bar on stderr.  Returns a ``pandas.DataFrame``.
+    bar on stderr.  Returns a ``pandas.DataFrame``; its ``attrs`` hold ``folder``, ``run_s``
+    (the seconds each run of this call spent in the simulation, by id) and, for a threshold
+    study, ``thresholds`` (with the bisection's ``note`` per combination).
     """
     import pandas as pd
 
@@ -290,6 +292,7 @@ def sweep(file, client=None, *, workers: int | None = None, scheduler: str | Non
     runner = _Runner(client, scheduler, workers, bar)
     slog = StudyLog(folder / STUDY_LOG)
     pending: dict = {}             # run id -> (future, values, attempt)
+    run_seconds: dict = {}         # run id -> seconds in the simulation (runs of this call)
     failed = sum(1 for r in rows.values() if r.get("status") != "ok")
     done_before = len(rows)
     slog.write(f"study {study.file} (base {study.base}, {study.deck_name}); "
@@ -321,6 +324,7 @@ def sweep(file, client=None, *, workers: int | None = None, scheduler: str | Non
                         result = {"row": _lost_row(rid, values, exc), "archive": None}
                     row = result["row"]
                     rows[rid] = row
+                    run_seconds[rid] = result.get("run_s")
                     table.append(row)
                     if result.get("archive"):
                         unpack_outputs(result["archive"], folder / RUNS_FOLDER / rid)
@@ -363,6 +367,7 @@ def sweep(file, client=None, *, workers: int | None = None, scheduler: str | Non
     slog.close()
     df = pd.DataFrame(ordered, columns=columns)
     df.attrs["folder"] = str(folder)
+    df.attrs["run_s"] = run_seconds
     if trows is not None:
         df.attrs["thresholds"] = pd.DataFrame(trows, columns=[*thresholds_columns(study), "_note"]
                                               ).rename(columns={"_note": "note"})
