@@ -11,6 +11,8 @@ worker and on one of two workers, and prints, measured in the same invocation:
   of the runs measured.  The per-study cost (reading and checking the study file and the
   run folder once) is the wall time of a second call, which has nothing left to run.
 
+A machine check runs before and after: two CPU-bound processes against one, which shows
+whether the second core was free (on a shared machine the scaling ratio cannot beat it).
 The workers are started and warmed up (numba kernels loaded, one short run) before the
 clock starts, so cluster start-up is not counted.
 
@@ -76,11 +78,34 @@ def _measure(study: Path, out: Path, n_workers: int, case: Path) -> tuple[float,
     return wall, fixed, float(sum(df.attrs["run_s"].values())), len(df)
 
 
+def _spin(n: int = 20_000_000) -> None:
+    s = 0
+    for i in range(n):
+        s += i
+
+
+def _cores_free() -> float:
+    """Time of two CPU-bound processes at once / time of one: 1.0 on two free cores, 2.0
+    when the machine has only one core to give (other load)."""
+    from multiprocessing import Process
+
+    def timed(k):
+        procs = [Process(target=_spin) for _ in range(k)]
+        t0 = time.perf_counter()
+        for p in procs:
+            p.start()
+        for p in procs:
+            p.join()
+        return time.perf_counter() - t0
+    return timed(2) / timed(1)
+
+
 def main(argv=None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--tf", type=float, default=6.0e-4, help="simulated time of each run (s)")
     ap.add_argument("--runs", type=int, default=8)
     a = ap.parse_args(argv)
+    before = _cores_free()
     with tempfile.TemporaryDirectory(prefix="bench-sweep-") as tmp:
         tmp = Path(tmp)
         case = tmp / "case"
@@ -90,6 +115,7 @@ def main(argv=None) -> int:
         study.write_text(STUDY.format(tf=a.tf, amplitudes=amplitudes))
         wall1, fixed1, sim1, n1 = _measure(study, tmp / "w1", 1, case)
         wall2, _, sim2, n2 = _measure(study, tmp / "w2", 2, case)
+    after = _cores_free()
     ratio = wall2 / wall1
     mean_run = sim1 / n1
     overhead = max(wall1 - fixed1 - sim1, 0.0) / n1
@@ -99,6 +125,8 @@ def main(argv=None) -> int:
     print(f"2 workers: {wall2:8.2f} s wall ({sim2:.2f} s in the simulations)")
     print(f"scaling ratio (2 workers / 1 worker): {ratio:.3f}  (target <= {TARGET_RATIO:.3f}) "
           f"{'PASS' if ratio <= TARGET_RATIO else 'FAIL'}")
+    print(f"machine check: two CPU-bound processes take {before:.2f} x (before) and {after:.2f} x "
+          "(after) the time of one (1.00 = two free cores; 2.00 = one core left by other load)")
     print(f"per-task overhead: {overhead:.3f} s = {100 * overhead / REFERENCE_RUN_S:.2f} % of a "
           f"{REFERENCE_RUN_S:g}-second run (target < {100 * TARGET_OVERHEAD:g} %) "
           f"{'PASS' if overhead < TARGET_OVERHEAD * REFERENCE_RUN_S else 'FAIL'}; "
