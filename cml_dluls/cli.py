@@ -25,6 +25,7 @@ COMMANDS = {
     "fileproc": "convert ANSYS substructure dumps into suspension files",
     "hga": "build a parametric head-gimbal-assembly model",
     "cache": "show or clear the compiled numba kernel cache",
+    "sweep": "run a design study (many runs over parameters) on dask.distributed",
 }
 
 
