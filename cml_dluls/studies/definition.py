@@ -5,8 +5,10 @@ The keys of a study file (read by :mod:`cml_dluls.io.study_file`):
 * ``base`` -- the run folder with the deck, relative to the study file (default ".");
 * ``profile`` (``corrected``, ``legacy``, ``oracle-corrected``), ``switches``
   (``["NAME=legacy", ...]``, as ``cml-dluls run --switch``);
-* ``time_step`` (s, the deck's ``dt``), ``tol`` (the Reynolds residual tolerance
-  ``akmax``), ``tf`` (s, the final time), all optional overrides of the deck;
+* ``time_step`` (``"fixed"``, the deck's dt, or ``"adaptive"``, error-controlled steps)
+  and ``tol`` (the error tolerance of adaptive steps), passed to the run when it has
+  those options; ``tf`` (s, the final time), an optional override of the deck (the
+  deck's own dt is the parameter ``dt``);
 * ``start`` -- the start of each run (passed to the run when it has that option);
 * ``metrics_from`` (s) -- metrics over ``t >= metrics_from``;
 * ``[parameters]`` -- a list of values per parameter (:mod:`.parameters` names),
@@ -62,7 +64,7 @@ class Study:
     switches: tuple = ()
     start: str | None = None
     tf: float | None = None
-    time_step: float | None = None
+    time_step: str | None = None
     tol: float | None = None
     metrics_from: float | None = None
     parameters: dict = field(default_factory=dict)      # name -> list of values, file order
@@ -107,10 +109,15 @@ def _number(text: StudyText, table: str, key: str, value, *, positive=False, non
     return float(value)
 
 
+def run_accepts(option: str) -> bool:
+    """Whether the simulation's run function has the keyword ``option``."""
+    from ..simulation.controller import run_case
+    return option in inspect.signature(run_case).parameters
+
+
 def run_accepts_start() -> bool:
     """Whether the simulation's run function has a ``start`` option."""
-    from ..simulation.controller import run_case
-    return "start" in inspect.signature(run_case).parameters
+    return run_accepts("start")
 
 
 def _top(text: StudyText, study_kw: dict) -> None:
@@ -137,9 +144,22 @@ def _top(text: StudyText, study_kw: dict) -> None:
         except ValueError as exc:
             raise text.error("", "switches", str(exc)) from None
         study_kw["switches"] = tuple(sw)
-    for key in ("tf", "time_step", "tol"):
-        if key in top:
-            study_kw[key] = _number(text, "", key, top[key], positive=True)
+    if "tf" in top:
+        study_kw["tf"] = _number(text, "", "tf", top["tf"], positive=True)
+    if "time_step" in top:
+        mode = top["time_step"]
+        if mode not in ("fixed", "adaptive"):
+            raise text.error("", "time_step", f"time_step must be \"fixed\" or \"adaptive\", "
+                                              f"found {mode!r}")
+        if mode != "fixed" and not run_accepts("time_step"):
+            raise text.error("", "time_step", f"time_step = {mode!r} is not supported yet "
+                                              "(the run has fixed steps only)")
+        study_kw["time_step"] = mode
+    if "tol" in top:
+        study_kw["tol"] = _number(text, "", "tol", top["tol"], positive=True)
+        if not run_accepts("tol"):
+            raise text.error("", "tol", "tol (the adaptive step's error tolerance) is not "
+                                        "supported yet (the run has fixed steps only)")
     if "metrics_from" in top:
         study_kw["metrics_from"] = _number(text, "", "metrics_from", top["metrics_from"], nonneg=True)
     if "start" in top:

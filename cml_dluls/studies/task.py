@@ -37,10 +37,6 @@ def _worker_name() -> str:
 
 def _prepare_deck(folder: Path, deck_name: str, values: dict, options: dict):
     deck = read_deck_file(folder / deck_name)
-    if options.get("time_step") is not None:
-        deck.problem.dt = float(options["time_step"])
-    if options.get("tol") is not None:
-        deck.solution.akmax = float(options["tol"])
     if options.get("tf") is not None:
         deck.problem.tf = float(options["tf"])
     apply_parameters(deck, values)
@@ -69,7 +65,8 @@ def run_task(files: dict, deck_name: str, values: dict, options: dict, run_id: s
             luls_opt = deck.luls.luls_opt
             profile = NumericsProfile.from_name(options.get("profile") or "corrected")
             profile = profile.with_switches(options.get("switches") or [])
-            kwargs = {"start": options["start"]} if options.get("start") else {}
+            kwargs = {k: options[k] for k in ("start", "time_step", "tol")
+                      if options.get(k) not in (None, "fixed")}
             t_run = time.perf_counter()
             try:
                 res = run(folder, profile=profile, out=out, quiet=True, **kwargs)
