@@ -19,9 +19,10 @@ from conftest import LEGACY_CASES, ORACLE
 from cml_dluls.errors import InputError
 from cml_dluls.io.fortran_format import (FortranFormat, format_e, format_e_array, format_i,
                                          fortran_format)
+from cml_dluls.io.grid_files import write_grid_files
 from cml_dluls.io.outputs import (FIELD_FILES, OutputOptions, OutputSet, TimeHistoryWriter,
                                   cestatii_spec, files_for_options, write_disk_mesh, write_field,
-                                  write_grid_files, write_topog)
+                                  write_topog)
 from cml_dluls.io.results import read_results, read_time_history
 from cml_dluls.io.tables import read_table, read_wrapped_table
 

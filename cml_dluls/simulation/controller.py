@@ -1,10 +1,11 @@
 """The time loop: output frames, final time, progress, interruption, failures.
 
-``legacy-numerics.md`` section 12 (loop ``IF (t .LE. tf) GOTO 5``) and
-``legacy-outputs.md`` (write schedules, groups A-D; every column of every file).
-:class:`OutputWriter` turns a :class:`~.state.RunState` into the rows of the
-legacy files at the points where the stepper reports them; :func:`run_case`
-is the loop (the ``cml-dluls run`` command and :func:`cml_dluls.run` call it).
+``docs/numerics.md`` §12 (loop ``IF (t .LE. tf) GOTO 5``) and
+``docs/file-formats.md`` section 7 (write schedules, groups A-D; every column of
+every file).  :func:`output_writer` composes the row writers of the run's output
+sets (:mod:`.output_rows`, :mod:`.v51_rows`) into the :class:`OutputWriter` the
+stepper reports to; :func:`run_case` is the loop (the ``cml-dluls run`` command
+and :func:`cml_dluls.run` call it).
 
 Interruption: SIGINT sets a flag, the loop stops at the end of the current
 step (every file then ends with a complete row of a completed step), the files
@@ -25,15 +26,18 @@ from typing import Optional
 import numpy as np
 
 from ..errors import NumericalError
-from ..io.outputs import (OutputOptions, OutputSet, write_disktop, write_final_fields,
-                          write_floor_samples, write_grid_files, write_topog)
+from ..io.grid_files import write_grid_files
+from ..io.outputs import (OutputOptions, OutputSet, write_final_fields, write_floor_samples,
+                          write_topog)
 from ..profiles import NumericsProfile
+from .output_rows import CommonRows, Rows64, disktop_rows
 from .setup import Model, build_model
 from .state import FineMaxima, MinClearance, RunState
 from .stepper import Stepper
-from . import v51_rows
+from .v51_rows import RowsV51
 
-__all__ = ["OutputWriter", "Progress", "run_case", "run_model", "resolve_profile"]
+__all__ = ["OutputWriter", "output_writer", "Progress", "run_case", "run_model",
+           "resolve_profile"]
 
 
 def resolve_profile(profile) -> NumericsProfile:
@@ -43,150 +47,53 @@ def resolve_profile(profile) -> NumericsProfile:
 
 
 class OutputWriter:
-    """Rows of the legacy output files from the run state (legacy-outputs.md section 1)."""
+    """The row writers of a run's output sets, called at the stepper's write points.
 
-    def __init__(self, model: Model, out: OutputSet):
-        self.m = model
-        self.out = out
+    Each call goes to every part in turn (:class:`~.output_rows.CommonRows` and the
+    dialect's layout set, see :func:`output_writer`); ``io_time`` adds up the time spent
+    writing.
+    """
+
+    def __init__(self, parts):
+        self.parts = tuple(parts)
         self.io_time = 0.0
-        self.rows = 0
-        self._press_pending = set()
-        if model.deck.luls.outp_opt == 1:
-            self._press_pending = {1, 2, 3, 4}
-        self.toutp = [float(v) / 1.0e3 for v in (list(model.deck.luls.toutp) + [0.0] * 4)[:4]]
-        self.last_min = (0, 0)
-        self.out_dir = Path(out.directory) if hasattr(out, "directory") else None
-        # a run read from dynamics.def writes the v5.1 layouts (dynamics-def-v51.md)
-        self.v51 = getattr(model.deck.source, "dialect", "6.4") == "5.1"
 
-    # group A: hpoint, hfloor, fhhist, wload, cpressures, contact, impact, imf, electro
     def group_a(self, st: RunState, mc: MinClearance, fine: Optional[FineMaxima]) -> None:
         t0 = time.perf_counter()
-        m, o = self.m, self.out
-        hm, xl, yl, xg = m.hm, m.xl, m.yl, m.xg
-        a = st.attitude
-        hmin = a.zc + a.hx0 * (1.0 - xg)
-        hp = -a.hx0 * hm / xl
-        hyy = a.hy * hm / xl
-        t = st.t
-        if fine is None and self._press_pending:
-            for k in sorted(self._press_pending):
-                if t >= self.toutp[k - 1]:
-                    o.write_pressure_snapshot(k, (st.p - 1.0).T)
-                    self._press_pending.discard(k)
-        flht = [hmin * hm + hp * (1.0 - m.poi_x[i]) * xl
-                - (a.hy * hm / xl) * (0.5 * yl - m.poi_y[i]) * xl + hm * m.thh[i] for i in range(4)]
-        o["hpoint"].write(t, *flht)
-        topo = m.topography
-        if topo is None:
-            o["hfloor"].write(t, -hm * 0.0, -hm * 0.0, -hm * 0.0, -hm * 0.0)
-        else:
-            # disk elevation under the POI at the new time level (dfx already advanced)
-            b = m.bearing.bearing
-            hloc = topo.point_floor(m.poi_x, m.poi_y, t, st.dfx, b.ra / xl, b.ske)
-            o["hfloor"].write(t, *(-hm * hloc))
-        if mc.value < 1.0e30:
-            self.last_min = (mc.i, mc.j)
-        i, j = self.last_min
-        o["fhhist"].write(t, hmin * hm, hp, -hyy, a.zc * hm, mc.value * hm, m.grid.x[i] * xl,
-                          m.grid.y[j] * xl)
-        f = st.forces
-        ab = f.abs
-        fn = ab.fn
-        if m.profile.electrostatic_in_negative_force:
-            fn = fn + f.elec.force          # defect 7: N added to kgf
-        o["wload"].write(t, ab.f, ab.xf, ab.yf, ab.fp * 9.81, ab.xp, ab.yp, fn * 9.81, ab.xn, ab.yn)
-        if self.v51:
-            o["cpressures"].write(*v51_rows.cpressures_v51(t, f.asperity.max_pressure,
-                                                           f.impact.max_pressure,
-                                                           m.conditions.p0))
-            if st.step == 0 and "attitude" in o:
-                o["attitude"].write(*v51_rows.attitude_row(t, m.susp, st.susp))
-        else:
-            o["cpressures"].write(t, f.asperity.max_pressure, f.impact.max_pressure)
-        if fine is None:
-            asp = f.asperity
-            o["contact"].write(t, asp.force, asp.pitch_moment, asp.roll_moment, asp.area_ratio)
-            o["impact"].write(t, 0.0, 0.0, 0.0, 0.0)
-        else:
-            o["contact"].write(t, *fine.contact)
-            o["impact"].write(t, *fine.impact)
-        if self.v51:
-            o["imf"].write(*v51_rows.imf_v51(t, f.imf.force, f.imf.pitch_moment,
-                                             f.imf.roll_moment, xl))
-        else:
-            o["imf"].write(t, f.imf.force, f.imf.pitch_moment, f.imf.roll_moment)
-        o["electro"].write(t, f.elec.force, f.elec.pitch_moment, f.elec.roll_moment)
-        self.rows += 1
+        for p in self.parts:
+            p.group_a(st, mc, fine)
         self.io_time += time.perf_counter() - t0
 
-    def disktop_rows(self, hfloor) -> np.ndarray:
-        """−h_m·hfloor on the user nodes (nx rows i x ny values j; igp1 index maps)."""
-        g = self.m.grid
-        return -self.m.hm * np.asarray(hfloor)[np.ix_(g.ixtr, g.jytr)]
-
-    def disktop_snapshot(self, t: float, dt: float, hfloor) -> None:
-        """disktop1..3.dat at the old time level t of a converged (sub-)step of size dt:
-        the first k with t >= tout_k and t − tout_k < dt (``roughness.f: disktop``)."""
-        if self.out_dir is None:
-            return
-        tout = self.m.topography.tout
-        if not any(abs(t - tk) < dt for tk in tout):
-            return
-        for k, tk in enumerate(tout, start=1):
-            if t >= tk and (t - tk) < dt:
-                t0 = time.perf_counter()
-                write_disktop(self.out_dir / f"disktop{k}.dat", self.disktop_rows(hfloor),
-                              snapshot=True)
-                self.io_time += time.perf_counter() - t0
-                return
-
-    # group B: slider, cestatii, lultab, beam (advance_susp)
     def group_b(self, st: RunState, events) -> None:
         t0 = time.perf_counter()
-        m, o = self.m, self.out
-        s, tr = m.susp, st.trial
-        ss = st.susp
-        o["slider"].write(st.t, tr.fldz, *s.slider_displacements(ss))
-        gaps = s.contact_gaps(ss)
-        forces = s.contact_forces(ss)
-        vals = [st.t]
-        for k in range(s.nc):
-            vals += [1 if ss.closed[k] else 0, gaps[k], forces[k]]
-        o["cestatii"].write(*vals)
-        ztab0 = s.static.ztab0
-        row = (st.t, 1 if ss.ramp_on else 0, s.tab_displacement(ss), s.ramp_force(ss),
-               st.act.dact, ss.ramp_u - ztab0, ss.ramp_v, ss.ramp_a)
-        if self.v51:
-            o["lultab"].write(*v51_rows.lultab_v51(row))
-            if "attitude" in o:
-                o["attitude"].write(*v51_rows.attitude_row(st.t, s, ss))
-        else:
-            o["lultab"].write(*row)
-        o["beam"].write(st.t, *s.beam_displacements(ss))
+        for p in self.parts:
+            p.group_b(st, events)
         self.io_time += time.perf_counter() - t0
 
-    # group C: actuator (adv_actuator)
     def actuator(self, act) -> None:
-        from ..structure.actuator import actuator_log_row
         t0 = time.perf_counter()
-        self.out["actuator"].write(*actuator_log_row(self.m.actuator, act))
+        for p in self.parts:
+            p.actuator(act)
         self.io_time += time.perf_counter() - t0
 
-    # group D: disk_atd (luls_opt = 0) and the v5.1 shock.dat; no disk model: zeros except
-    # the acceleration (legacy-outputs.md 1.15, dynamics-def-v51.md "v5.1 output set")
     def disk_atd(self, st: RunState) -> None:
-        from .disk_coupling import shock_row, ZERO_READING
-        d = st.disk if st.disk is not None else ZERO_READING
         t0 = time.perf_counter()
-        if "disk_atd" in self.out:
-            self.out["disk_atd"].write(st.t, -st.acc_val, d.w, d.slope_x, d.slope_y, d.ramp)
-        if "shock" in self.out:
-            self.out["shock"].write(*shock_row(st.t, st.acc_val, d, self.m.profile))
-        if "w_disk" in self.out and self.m.disk is not None:
-            # legacy-outputs.md 1.16: t, then every disk DOF (4 per node, SI)
-            self.out["w_disk"].write(st.t, *self.m.disk.plate.w)
+        for p in self.parts:
+            p.disk_atd(st)
         self.io_time += time.perf_counter() - t0
+
+    def disktop_snapshot(self, t: float, dt: float, hfloor) -> None:
+        t0 = time.perf_counter()
+        for p in self.parts:
+            p.disktop_snapshot(t, dt, hfloor)
+        self.io_time += time.perf_counter() - t0
+
+
+def output_writer(model: Model, out: OutputSet) -> OutputWriter:
+    """The writers of the files ``out`` opened: the common files, then the 6.4 layouts of
+    cpressures/imf/lultab or, for a run read from ``dynamics.def``, the v5.1 set."""
+    layouts = RowsV51 if out.options.dialect == "5.1" else Rows64
+    return OutputWriter((CommonRows(model, out), layouts(model, out)))
 
 
 class Progress:
@@ -266,7 +173,7 @@ def run_model(model: Model, out_dir: Path, *, quiet: bool = True, max_steps: Opt
     write_topog(out_dir / "topog.dat", -m.hm * m.hxy)
     topo = m.topography
     if topo is not None and (topo.disk.waves or topo.disk.asperities):
-        # dtopog: sampled disk surfaces (legacy-outputs.md section 2), at t = 0
+        # dtopog: sampled disk surfaces (docs/file-formats.md §7.2), at t = 0
         ra = m.bearing.bearing.ra / m.xl
         if topo.disk.waves:
             xf, h = topo.wave_samples(ra)
@@ -276,7 +183,7 @@ def run_model(model: Model, out_dir: Path, *, quiet: bool = True, max_steps: Opt
             write_floor_samples(out_dir, "asper", m.xl * xf, -m.hm * h)
     n_disk = int(getattr(getattr(m.disk, "plate", None), "ndof", 0) or 0)
     outputs = OutputSet(out_dir, OutputOptions.from_deck(m.deck, n_disk_dofs=n_disk))
-    writer = OutputWriter(m, outputs)
+    writer = output_writer(m, outputs)
     stepper = Stepper(m, writer)
     progress = Progress(m, not quiet, progress_stream)
     st = None
@@ -296,7 +203,7 @@ def run_model(model: Model, out_dir: Path, *, quiet: bool = True, max_steps: Opt
         pc = np.zeros_like(st.p) if asp is None else asp
         disktop = None
         if topo is not None and topo.disk_analytic and stepper.last_hfloor is not None:
-            disktop = writer.disktop_rows(stepper.last_hfloor)   # the last get_toth's floor
+            disktop = disktop_rows(m, stepper.last_hfloor)   # the last get_toth's floor
         write_final_fields(out_dir, (st.p - 1.0).T, pc.T, disktop)
     finally:
         if st is not None:

@@ -1,11 +1,12 @@
-"""Rows of the v5.1 output files from the quantities of the 6.4 rows.
+"""The v5.1 output set: rows of the v5.1 files from the quantities of the 6.4 rows.
 
-``dynamics-def-v51.md`` "v5.1 output set" and ``legacy-outputs.md`` section 4
-(mapping to the v5.1 outputs): a run read from ``dynamics.def`` writes
-``cpressures.dat``, ``imf.dat`` and ``lultab.dat`` in the v5.1 layout and units and
-adds ``attitude.dat`` (and ``shock.dat``, see :func:`.disk_coupling.shock_row`).
+``docs/file-formats.md`` §3 ("v5.1 output set") and §7.4 (mapping to the v5.1
+outputs): a run read from ``dynamics.def`` writes ``cpressures.dat``, ``imf.dat`` and
+``lultab.dat`` in the v5.1 layout and units and adds ``attitude.dat`` (and
+``shock.dat``, see :func:`.disk_coupling.shock_row`).  :class:`RowsV51` is that set's
+row writer (the other files are :class:`~.output_rows.CommonRows`').
 
-Decisions (the v5.1 page gives columns and units only):
+The row values (the v5.1 format description gives columns and units only):
 
 * ``cpressures.dat``: col 2 = f_maxcrp (units of p0) * p0 / 101325 Pa (atm); col 3 =
   f_maximp (kPa) / 101.325 (atm);
@@ -20,9 +21,15 @@ Decisions (the v5.1 page gives columns and units only):
 """
 from __future__ import annotations
 
+from typing import Optional
+
 import numpy as np
 
-__all__ = ["cpressures_v51", "imf_v51", "lultab_v51", "attitude_row"]
+from .disk_coupling import ZERO_READING, shock_row
+from .output_rows import RowSet, lultab_row
+from .state import FineMaxima, MinClearance, RunState
+
+__all__ = ["RowsV51", "cpressures_v51", "imf_v51", "lultab_v51", "attitude_row"]
 
 ATM = 101325.0
 
@@ -47,3 +54,26 @@ def attitude_row(t, susp_model, ss) -> tuple:
     disp = susp_model.slider_displacements(ss)
     return (t, *np.asarray(disp, float), *np.asarray(ss.v, float)[idx],
             *np.asarray(ss.a, float)[idx])
+
+
+class RowsV51(RowSet):
+    """cpressures.dat, imf.dat, lultab.dat in the v5.1 layout, attitude.dat and shock.dat."""
+
+    def group_a(self, st: RunState, mc: MinClearance, fine: Optional[FineMaxima]) -> None:
+        m, o, f, t = self.m, self.out, st.forces, st.t
+        o["cpressures"].write(*cpressures_v51(t, f.asperity.max_pressure, f.impact.max_pressure,
+                                              m.conditions.p0))
+        if st.step == 0:
+            o["attitude"].write(*attitude_row(t, m.susp, st.susp))
+        o["imf"].write(*imf_v51(t, f.imf.force, f.imf.pitch_moment, f.imf.roll_moment, m.xl))
+
+    def group_b(self, st: RunState, events) -> None:
+        o = self.out
+        o["lultab"].write(*lultab_v51(lultab_row(self.m, st)))
+        o["attitude"].write(*attitude_row(st.t, self.m.susp, st.susp))
+
+    def disk_atd(self, st: RunState) -> None:
+        # shock.dat is opened with luls_opt = 0 only (docs/file-formats.md §7.4)
+        if "shock" in self.out:
+            d = st.disk if st.disk is not None else ZERO_READING
+            self.out["shock"].write(*shock_row(st.t, st.acc_val, d, self.m.profile))

@@ -1,0 +1,265 @@
+"""Writers of the legacy output files (``docs/file-formats.md`` section 7).
+
+Two kinds of files:
+
+* **time histories** (§7.1 and the v5.1 set of ``docs/file-formats.md`` §3):
+  one row per write, first value the time.  :class:`OutputSet` opens the
+  files a run needs (§7.3), hands out one :class:`TimeHistoryWriter` per file,
+  and every row is flushed as soon as it is written, so an interrupted run
+  leaves valid files up to the last step.  Each file's columns are named
+  (:class:`~.catalogue.FileSpec`), so a caller may write positionally or by
+  name.
+* **field and snapshot files** (§7.2): whole arrays written at one moment
+  (topography, pressure snapshots, disk mesh): the ``write_*`` functions at
+  the end of this module (x.dat/y.dat: :func:`cml_dluls.io.grid_files.write_grid_files`).
+
+The writers take numbers only: every value is passed already in the file's
+unit and sign convention (listed per column in :mod:`.catalogue`); unit
+conversions, sign flips, clamps and index maps are the caller's (physics)
+business.  Formatting is exact gfortran output (:mod:`..fortran_format`).
+"""
+from __future__ import annotations
+
+import os
+from pathlib import Path
+from typing import IO, Sequence
+
+import numpy as np
+
+from ..fortran_format import fortran_format
+from .catalogue import FMT_DISK_ELEM, FMT_DISK_NODE, FMT_DISKTOP_K, FMT_FIELD, FMT_FLOOR, FileSpec
+from .schedule import OutputOptions, files_for_options, writes_at
+
+__all__ = ["TimeHistoryWriter", "OutputSet", "write_field", "write_topog", "write_pressure_field",
+           "write_final_fields", "write_disktop", "write_floor_samples", "write_disk_mesh"]
+
+
+class TimeHistoryWriter:
+    """One open time-history file; every :meth:`write` appends one ``WRITE`` and flushes.
+
+    ``write(t, a, b, ...)`` takes the values in column order;
+    ``write_named(t=..., fh=...)`` takes them by column name (all required).
+    Integer columns (status flags) are written with ``I1``.  Vector files
+    (w_disk, ...) accept ``write(t, array)``.
+    """
+
+    def __init__(self, path: str | os.PathLike, spec: FileSpec, flush: bool = True):
+        self.path = Path(path)
+        self.spec = spec
+        self._fmt = spec.format
+        self._n = len(spec.columns)
+        self._flush = flush
+        self._int_cols = tuple(i for i, c in enumerate(spec.columns) if c.integer)
+        self._fh: IO[str] | None = open(self.path, "w", newline="\n", encoding="ascii")
+        self.rows = 0
+
+    def _line(self, values: Sequence) -> str:
+        if len(values) != self._n:
+            if len(values) == 2 and self.spec.group == "D" and self.spec.stem in ("w_disk", "disk_intf", "w_FDB"):
+                values = [values[0], *np.asarray(values[1], dtype=float).ravel().tolist()]
+            if len(values) != self._n:
+                raise ValueError(f"{self.spec.filename}: {len(values)} values, expected {self._n} "
+                                 f"({', '.join(self.spec.names)})")
+        if self._int_cols:
+            values = list(values)
+            for i in self._int_cols:
+                values[i] = int(values[i])
+        return self._fmt.write(values)
+
+    def write(self, *values) -> None:
+        """Append one row (values in column order, in the column units)."""
+        if self._fh is None:
+            raise ValueError(f"{self.spec.filename} is closed")
+        self._fh.write(self._line(values) + "\n")
+        self.rows += 1
+        if self._flush:
+            self._fh.flush()
+
+    def write_named(self, **values) -> None:
+        """Append one row given by column name."""
+        names = self.spec.names
+        missing = [n for n in names if n not in values]
+        extra = [k for k in values if k not in names]
+        if missing or extra:
+            raise KeyError(f"{self.spec.filename}: missing columns {missing}, unknown {extra}")
+        self.write(*[values[n] for n in names])
+
+    def write_rows(self, rows: np.ndarray) -> None:
+        """Append many rows at once (a 2-D array, columns in order)."""
+        if self._fh is None:
+            raise ValueError(f"{self.spec.filename} is closed")
+        arr = np.asarray(rows, dtype=float)
+        if arr.ndim != 2 or arr.shape[1] != self._n:
+            raise ValueError(f"{self.spec.filename}: rows must be N x {self._n}")
+        if arr.shape[0] == 0:
+            return
+        text = "\n".join(self._fmt.write_rows(arr)) + "\n"
+        self._fh.write(text)
+        self.rows += arr.shape[0]
+        if self._flush:
+            self._fh.flush()
+
+    def close(self) -> None:
+        if self._fh is not None:
+            self._fh.close()
+            self._fh = None
+
+    @property
+    def closed(self) -> bool:
+        return self._fh is None
+
+
+class OutputSet:
+    """The legacy output files of one run, open for writing (§7.1 and §7.3).
+
+    ``OutputSet(directory, OutputOptions(...))`` creates (truncates) every file
+    the options call for, as the legacy ``initws`` does with STATUS='UNKNOWN'
+    and REWIND; files opened but never written stay empty.  Access a file's
+    writer with ``out["fhhist"]`` (or ``out["fhhist.dat"]``) and write rows
+    with ``out["fhhist"].write(t, ...)`` or ``out.write("fhhist", t, ...)``.
+    The write schedule (groups A-D of §7.0: which step writes which
+    file) is the time stepper's; :attr:`GROUPS` lists the files per group.
+
+    Use as a context manager, or call :meth:`close`.  Rows are flushed as they
+    are written.
+    """
+
+    def __init__(self, directory: str | os.PathLike, options: OutputOptions | None = None,
+                 flush: bool = True):
+        self.directory = Path(directory)
+        self.options = options or OutputOptions()
+        self.directory.mkdir(parents=True, exist_ok=True)
+        self.writers: dict[str, TimeHistoryWriter] = {}
+        try:
+            for spec in files_for_options(self.options):
+                self.writers[spec.stem] = TimeHistoryWriter(self.directory / spec.filename, spec, flush)
+            # pressure snapshots press1..4: created when outp_opt != 0 (init.f),
+            # filled (and closed) by write_pressure_snapshot when outp_opt = 1
+            self._press_pending: set[int] = set()
+            if self.options.outp_opt != 0:
+                for k in range(1, 5):
+                    (self.directory / f"press{k}.dat").open("w").close()
+                    self._press_pending.add(k)
+        except BaseException:
+            self.close()
+            raise
+
+    # -- access -------------------------------------------------------------
+    def __getitem__(self, name: str) -> TimeHistoryWriter:
+        stem = name[:-4] if name.endswith(".dat") else name
+        try:
+            return self.writers[stem]
+        except KeyError:
+            raise KeyError(f"output file {name!r} is not written by this run "
+                           f"(open: {', '.join(self.writers)})") from None
+
+    def __contains__(self, name: str) -> bool:
+        stem = name[:-4] if name.endswith(".dat") else name
+        return stem in self.writers
+
+    def __iter__(self):
+        return iter(self.writers)
+
+    def write(self, name: str, *values) -> None:
+        self[name].write(*values)
+
+    def write_named(self, name: str, **values) -> None:
+        self[name].write_named(**values)
+
+    def due(self, event: str) -> list[str]:
+        """The open files that get a row at ``event`` (:func:`writes_at`)."""
+        return [stem for stem, w in self.writers.items() if writes_at(w.spec, event)]
+
+    @property
+    def groups(self) -> dict[str, list[str]]:
+        """Open files per write-schedule group ('A', 'B', 'C', 'D')."""
+        out: dict[str, list[str]] = {}
+        for stem, w in self.writers.items():
+            out.setdefault(w.spec.group, []).append(stem)
+        return out
+
+    # -- snapshots ------------------------------------------------------------
+    def write_pressure_snapshot(self, k: int, rows: np.ndarray) -> None:
+        """Fill press{k}.dat once (§7.2): ny rows x nx values of P - 1."""
+        if k not in (1, 2, 3, 4):
+            raise ValueError("pressure snapshots are press1..press4")
+        if self.options.outp_opt != 1:
+            raise ValueError("press1-4.dat are filled only with outp_opt = 1")
+        if k not in self._press_pending:
+            raise ValueError(f"press{k}.dat was already written")
+        write_pressure_field(self.directory / f"press{k}.dat", rows)
+        self._press_pending.discard(k)
+
+    def close(self) -> None:
+        for w in self.writers.values():
+            w.close()
+
+    def __enter__(self) -> "OutputSet":
+        return self
+
+    def __exit__(self, *exc) -> None:
+        self.close()
+
+
+# ----------------------------------------------------------------------------
+# field and snapshot files (§7.2)
+# ----------------------------------------------------------------------------
+
+def write_field(path: str | os.PathLike, rows, fmt: str = FMT_FIELD) -> None:
+    """Write one ``WRITE`` per row of ``rows`` with the Fortran format ``fmt``.
+
+    ``rows`` is a 2-D array (or a sequence of 1-D arrays of any lengths); a
+    1-D array is one row.  Long rows wrap as the format's reversion dictates.
+    """
+    f = fortran_format(fmt)
+    if isinstance(rows, np.ndarray) and rows.ndim == 1:
+        rows = rows[None, :]
+    lines: list[str]
+    if isinstance(rows, np.ndarray) and rows.ndim == 2:
+        lines = f.write_rows(rows)
+    else:
+        lines = [f.write(list(np.asarray(r).ravel().tolist())) for r in rows]
+    with open(path, "w", newline="\n", encoding="ascii") as fh:
+        if lines:
+            fh.write("\n".join(lines) + "\n")
+
+
+def write_topog(path: str | os.PathLike, rows) -> None:
+    """topog.dat: nx rows (x index i) x ny values (y index j) of -hm*recess (m)."""
+    write_field(path, np.asarray(rows, dtype=float), FMT_FIELD)
+
+
+def write_pressure_field(path: str | os.PathLike, rows) -> None:
+    """press1-4.dat / presf_ABS.dat / presf_cont.dat: ny rows (j) x nx values (i)."""
+    write_field(path, np.asarray(rows, dtype=float), FMT_FIELD)
+
+
+def write_final_fields(directory: str | os.PathLike, p_minus_1_rows, p_contact_rows,
+                       disktop_rows=None) -> None:
+    """End-of-run fields: presf_ABS.dat, presf_cont.dat and (with disk roughness) disktop.dat."""
+    d = Path(directory)
+    write_pressure_field(d / "presf_ABS.dat", p_minus_1_rows)
+    write_pressure_field(d / "presf_cont.dat", p_contact_rows)
+    if disktop_rows is not None:
+        write_field(d / "disktop.dat", np.asarray(disktop_rows, dtype=float), FMT_FIELD)
+
+
+def write_disktop(path: str | os.PathLike, rows, snapshot: bool = False) -> None:
+    """disktop.dat (``1010(E16.9,1X)``) or, with ``snapshot``, disktop1-3.dat (``300(E16.9,1X)``)."""
+    write_field(path, np.asarray(rows, dtype=float), FMT_DISKTOP_K if snapshot else FMT_FIELD)
+
+
+def write_floor_samples(directory: str | os.PathLike, kind: str, abscissae, elevation_rows) -> None:
+    """xfw.dat + wave3d.dat (kind 'wave') or xfa.dat + asper3d.dat (kind 'asper'), ``300(E12.3,1X)``."""
+    d = Path(directory)
+    names = {"wave": ("xfw.dat", "wave3d.dat"), "asper": ("xfa.dat", "asper3d.dat")}[kind]
+    write_field(d / names[0], np.asarray(abscissae, dtype=float)[None, :], FMT_FLOOR)
+    write_field(d / names[1], np.asarray(elevation_rows, dtype=float), FMT_FLOOR)
+
+
+def write_disk_mesh(directory: str | os.PathLike, r, theta, elements) -> None:
+    """disk_node.dat (r, theta per line, ``E12.6E2,3X,E12.6E2``) and disk_elem.dat (``4(I6,3X)``)."""
+    d = Path(directory)
+    nodes = np.column_stack([np.asarray(r, dtype=float), np.asarray(theta, dtype=float)])
+    write_field(d / "disk_node.dat", nodes, FMT_DISK_NODE)
+    write_field(d / "disk_elem.dat", np.asarray(elements, dtype=np.int64), FMT_DISK_ELEM)
