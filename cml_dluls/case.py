@@ -276,8 +276,8 @@ def read_case(dirpath: str | Path = ".") -> Case:
 
     grid = None
     if deck.grid.ioldgrid == 1:
-        from .io.grid_files import read_grid_files
-        grid = read_grid_files(d, deck.grid.nx, deck.grid.ny)
+        from .io.grid_files import read_saved_grid
+        grid = read_saved_grid(d, deck.grid.nx, deck.grid.ny)
 
     shock_table = None
     if "shock_data.dat" in files:

@@ -16,11 +16,11 @@ from cml_dluls.errors import InputError
 from cml_dluls.geometry.adaptive import (adapt_axis, adaptive_grid, gradient_density, interp1,
                                          interp2, uniform_samples)
 from cml_dluls.geometry.grid import (Grid, GridControls, build_grid, controls_from_geometry,
-                                     grid_size, old_grid,
-                                     read_old_grid, round_grid_size, sectioned_axis,
-                                     sectioned_grid, snap_axis, snap_controls, snap_grid,
-                                     sort_dedup)
+                                     grid_from_saved, grid_size, old_grid, round_grid_size,
+                                     sectioned_axis, sectioned_grid, snap_axis, snap_controls,
+                                     snap_grid, sort_dedup)
 from cml_dluls.io.deck import read_deck
+from cml_dluls.io.grid_files import read_saved_grid
 from cml_dluls.profiles import CORRECTED, LEGACY
 
 ALL_CASES = sorted(p for p in list(ORACLE.iterdir()) + list(LEGACY_CASES.iterdir())
@@ -285,7 +285,7 @@ def test_old_grid_cases_match_legacy_x_y(case):
     x.dat/y.dat as read, not snapped."""
     c, ctrl = case_controls(case)
     assert c.iadapt == 0
-    old = read_old_grid(case / "x.dat", case / "y.dat", c.nx, c.ny, LEGACY, deck=case_deck(case))
+    old = grid_from_saved(read_saved_grid(case, c.nx, c.ny), c.nx, c.ny, LEGACY, deck=case_deck(case))
     b = build_grid(c, ctrl, None, old=old, profile=LEGACY)
     assert b.write_mesh is False
     xe = np.loadtxt(case / "expected-legacy" / "x.dat")
@@ -477,17 +477,20 @@ def test_pipeline_v51_deck_matches_steady_98():
     _check_pipeline_against_legacy(ORACLE / "steady-98-v51", ORACLE / "steady-98" / "expected-legacy")
 
 
-def test_read_old_grid_extra_values(tmp_path):
+def test_saved_grid_extra_values(tmp_path):
     (tmp_path / "x.dat").write_text(" ".join(f"{v:.9E}" for v in np.linspace(0, 1, 19)) + "\n")
     (tmp_path / "y.dat").write_text("\n".join(f"{v:.9E}" for v in np.linspace(0, 0.8, 18)) + "\n")
+    saved = read_saved_grid(tmp_path, 18, 18)
+    assert [(e.what, e.count, e.line) for e in saved.extra] == [("x", 1, 1)]
     # legacy: the first nx = 18 values, the rest ignored (the grid then ends before 1)
-    g = read_old_grid(tmp_path / "x.dat", tmp_path / "y.dat", 18, 18, LEGACY)
+    g = grid_from_saved(saved, 18, 18, LEGACY)
     np.testing.assert_allclose(g.x, np.linspace(0, 1, 19)[:18], atol=1e-9)
     np.testing.assert_allclose(g.y, np.linspace(0, 0.8, 18), atol=1e-9)
+    with pytest.raises(InputError) as e:
+        grid_from_saved(saved, 18, 18, CORRECTED)
+    assert e.value.field == "nx" and e.value.line == 1
     with pytest.raises(InputError):
-        read_old_grid(tmp_path / "x.dat", tmp_path / "y.dat", 18, 18, CORRECTED)
-    with pytest.raises(InputError):
-        read_old_grid(tmp_path / "x.dat", tmp_path / "y.dat", 18, 34, LEGACY)
+        read_saved_grid(tmp_path, 18, 34)          # y.dat holds only 18 values
 
 
 def test_build_grid_old_grid_with_adaptation_snaps_and_keeps_maps():
@@ -528,7 +531,8 @@ def test_read_old_grid_size_error_names_the_deck_line():
     case = ORACLE / "shock-steady"
     deck = case_deck(case)
     with pytest.raises(InputError) as e:
-        read_old_grid(case / "x.dat", case / "y.dat", 100, 98, LEGACY, deck=deck)
+        grid_from_saved(read_saved_grid(case, deck.grid.nx, deck.grid.ny), 100, 98, LEGACY,
+                        deck=deck)
     assert e.value.file == "dynluls.def" and e.value.line == deck.line_of("grid.nx")
     assert e.value.field == "nx"
 

@@ -23,10 +23,11 @@ from cml_dluls.airbearing.flow_factors import FlowModel
 from cml_dluls.airbearing.fv.bearing_fv import FVAirBearing
 from cml_dluls.airbearing.fv.clearance import Attitude
 from cml_dluls.airbearing.fv.reynolds import ReynoldsSettings
-from cml_dluls.geometry.grid import GridControls, build_grid, read_old_grid, snap_controls
+from cml_dluls.geometry.grid import GridControls, build_grid, grid_from_saved, snap_controls
 from cml_dluls.geometry.rails import prepare_geometry, rail_vertices
 from cml_dluls.geometry.recess import face_recesses, node_recess
 from cml_dluls.io.deck64 import read_dynluls_def
+from cml_dluls.io.grid_files import read_saved_grid
 from cml_dluls.io.rail import read_rail
 from cml_dluls.profiles import LEGACY
 
@@ -69,8 +70,7 @@ class Case:
         ctrl = snap_controls(rail_vertices(self.geom), self.yl, self.geom.xt)
         old = None
         if g.ioldgrid == 1:
-            old = read_old_grid(self.folder / "x.dat", self.folder / "y.dat", g.nx, g.ny,
-                                LEGACY)
+            old = grid_from_saved(read_saved_grid(self.folder, g.nx, g.ny), g.nx, g.ny, LEGACY)
 
         def solve(grid, p0):
             return self.bearing(grid.x, grid.y, solver).solve_steady(self.attitude, p0).p

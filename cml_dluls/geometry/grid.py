@@ -1,18 +1,18 @@
 """The air-bearing grid: size rules, sectioned grid, snapping, old grids, the pipeline.
 
-Specification: ``legacy-numerics.md`` section 5 (5.1 size rules, 5.2 sectioned
-grid, 5.3 snapping, 5.4 adaptive grid, in :mod:`.adaptive`), section 1 steps
-5-9 and section 13 (order of the pre-processing), section 16 items 19-21.
+Numerics: ``docs/numerics.md`` §5 (§5.1 size rules, §5.2 sectioned grid, §5.3
+snapping, §5.4 adaptive grid, in :mod:`.adaptive`), §1 steps 5-9 and §13 (order
+of the pre-processing), §16 items 19-21; section numbers below are that file's.
 
 Coordinates are normalised by the slider length ``xl``: x runs over [0, 1], y
 over [0, yl] with ``yl`` = width / length (the deck's ``yl/xl``).  Arrays are
 0-based; where the legacy code's 1-based indices matter the docstrings say so.
 
-The pre-processing order (section 1, steps 5-9):
+The pre-processing order (§1, steps 5-9):
 
 1. ``ioldgrid = 0``: sectioned geometric grid (:func:`sectioned_grid`) on the
    16n+2 sizes of :func:`grid_size`; ``ioldgrid = 1``: the saved ``x.dat``,
-   ``y.dat`` (:func:`old_grid`);
+   ``y.dat`` as ``read_case`` read them (:func:`grid_from_saved`, :func:`old_grid`);
 2. ``ioldgrid = 0`` or ``iadapt = 1``: snap grid lines to the rail vertices;
 3. ``iadapt = 1``: steady pressure on that grid, one adaptive re-grid, snap
    again (the solver is a callable, see :func:`build_grid`).
@@ -34,7 +34,7 @@ from .adaptive import AdaptiveResult, adaptive_grid
 
 log = logging.getLogger("cml_dluls.geometry.grid")
 
-#: work-array limit of the legacy adaptive and snapping routines (section 15)
+#: work-array limit of the legacy adaptive and snapping routines (§15)
 MAX_GRID_POINTS = 1010
 #: de-duplication tolerance of the snapping control values (``sort(1.d-3, ...)``)
 SNAP_DEDUP_TOL = 1.0e-3
@@ -49,7 +49,7 @@ def _nint(v: float) -> int:
 
 
 def round_grid_size(n: int) -> int:
-    """The new-grid size rule ``max(nint((n - 2.0)/16.0)*16 + 2, 34)`` (section 5.1).
+    """The new-grid size rule ``max(nint((n - 2.0)/16.0)*16 + 2, 34)`` (§5.1).
 
     The division is single precision in the Fortran (``2.0`` and ``16.0`` are
     REAL literals); it is exact for every grid size, but is done in float32 here
@@ -60,7 +60,7 @@ def round_grid_size(n: int) -> int:
 
 
 def grid_size(nx: int, ny: int, ioldgrid: int = 0) -> tuple[int, int]:
-    """Grid sizes the legacy code uses for deck values ``nx``, ``ny`` (section 5.1).
+    """Grid sizes the legacy code uses for deck values ``nx``, ``ny`` (§5.1).
 
     New grid: both rounded to 16n + 2 (n >= 2), with a warning when changed.
     Old grid: the deck sizes are returned unchanged (the 16n+1 rule is applied
@@ -77,7 +77,7 @@ def grid_size(nx: int, ny: int, ioldgrid: int = 0) -> tuple[int, int]:
         out.append(m)
     nxo, nyo = out
     if nyo > nxo:
-        # defect 18: the Reynolds solver's work arrays are sized by nx and reused for y lines
+        # §16 item 18: the Reynolds solver's work arrays are sized by nx and reused for y lines
         log.warning("ny = %d > nx = %d: the legacy Reynolds solver requires ny <= nx", nyo, nxo)
     if nxo > MAX_GRID_POINTS or nyo > MAX_GRID_POINTS:
         log.warning("grid %d x %d exceeds the legacy limit of %d points per direction",
@@ -95,7 +95,7 @@ class Grid:
     ``ixtr``/``jytr`` map the *user* nodes (those written to the outputs and
     used by the force integration) to grid indices, 0-based.  Without an
     inserted point (``igp1 = 0``) they are the identity of length nx / ny.
-    With an old 16n+1 grid (``igp1 = 1``, section 5.1) a point was inserted
+    With an old 16n+1 grid (``igp1 = 1``, §5.1) a point was inserted
     before the end: the maps have one entry less than the grid and the last
     user node maps to the last grid node (the legacy's ``ixtr(nx-1) = nx``),
     skipping the inserted midpoint.
@@ -135,7 +135,7 @@ class Grid:
 # ---------------------------------------------------------------------------
 def sectioned_axis(n: int, ends: Sequence[float], end_indices: Sequence[int],
                    ratios: Sequence[float], length: float, symmetric: bool = False) -> np.ndarray:
-    """One axis of the sectioned geometric grid (``grid.f: get_grids``, section 5.2).
+    """One axis of the sectioned geometric grid (``grid.f: get_grids``, §5.2).
 
     ``ends``: section end coordinates ``xnt(2..ns)`` (normalised), ``end_indices``:
     the 1-based end node numbers ``nxt(2..ns)``, ``ratios``: expansion ratios
@@ -244,7 +244,7 @@ class GridControls:
 
 
 def sectioned_grid(c: GridControls) -> Grid:
-    """The initial (non-adaptive) grid of ``ioldgrid = 0`` on the 16n+2 sizes (section 5.2).
+    """The initial (non-adaptive) grid of ``ioldgrid = 0`` on the 16n+2 sizes (§5.2).
 
     Note the legacy division ``xnt(i) / xl`` is done by the caller
     (:meth:`GridControls.from_deck`); here ``c.xnt`` is already normalised.
@@ -270,11 +270,11 @@ def sort_dedup(values: Sequence[float], eps: float = SNAP_DEDUP_TOL) -> np.ndarr
 
 def snap_controls(vertices: Sequence[tuple[Sequence[float], Sequence[float]]],
                   yl: float, xt: float = 0.0) -> tuple[np.ndarray, np.ndarray]:
-    """Control coordinates for snapping (section 5.3).
+    """Control coordinates for snapping (§5.3).
 
     ``vertices``: one ``(x, y)`` pair of arrays per rail, normalised by the
     slider length, *after* the colinear-point removal of ``rail.f: colinear``
-    (defect 21 is the rail geometry's business), without wrap-around copies:
+    (switch `colinear_scan_quirk` is the rail geometry's business), without wrap-around copies:
     what :func:`cml_dluls.geometry.rails.rail_vertices` returns.  ``yl``: the
     deck's normalised width; ``xt``: the normalised taper length.
 
@@ -351,7 +351,7 @@ def _snap_axis(x0, ctrl, end):
 
 
 def snap_axis(x: np.ndarray, controls: np.ndarray, end: float) -> np.ndarray:
-    """Move grid lines onto the control values (``grid.f: snapgrid``, section 5.3).
+    """Move grid lines onto the control values (``grid.f: snapgrid``, §5.3).
 
     ``controls`` must be sorted and de-duplicated (:func:`snap_controls`);
     ``end`` is 1 for x and ``yl`` for y.  Nothing moves when there are more
@@ -377,7 +377,7 @@ def snap_grid(grid: Grid, controls: tuple[np.ndarray, np.ndarray], yl: float) ->
 def old_grid(x_values: Sequence[float], y_values: Sequence[float], nx: int, ny: int,
              profile: NumericsProfile = CORRECTED, *, source: str | Path | None = None,
              line: int | None = None) -> Grid:
-    """The grid of ``ioldgrid = 1`` from saved coordinates (section 5.1, defect 20).
+    """The grid of ``ioldgrid = 1`` from saved coordinates (§5.1; switch `oldgrid_midpoint_quirk`).
 
     ``x_values``/``y_values``: the first ``nx``/``ny`` values of ``x.dat`` /
     ``y.dat`` (the deck's sizes).  If nx or ny is 16n+1, a point is inserted
@@ -421,7 +421,7 @@ def old_grid(x_values: Sequence[float], y_values: Sequence[float], nx: int, ny: 
         yn = inserted(y) if gy else np.concatenate((y[:-1], [(y[-2] + y[-1]) / 2.0]))
         if gx != gy:
             log.warning("old grid: only one of nx = %d, ny = %d is 16n+1; as the legacy code, the "
-                        "other direction's last point is replaced by a midpoint (defect 20)", nx, ny)
+                        "other direction's last point is replaced by a midpoint", nx, ny)
         # legacy maps (ixtr(1..n-2) = identity, ixtr(n-1) = n) over the first n-1 nodes of the
         # final grid, for both directions
         return Grid(xn, yn, with_map(xn.size - 1), with_map(yn.size - 1), 1)
@@ -432,35 +432,32 @@ def old_grid(x_values: Sequence[float], y_values: Sequence[float], nx: int, ny: 
     return Grid(xn, yn, ixtr, jytr, 1)
 
 
-def read_old_grid(x_path: str | Path, y_path: str | Path, nx: int, ny: int,
-                  profile: NumericsProfile = CORRECTED, deck=None) -> Grid:
-    """Read ``x.dat``/``y.dat`` with the deck sizes and apply :func:`old_grid`.
+def grid_from_saved(saved, nx: int, ny: int, profile: NumericsProfile = CORRECTED,
+                    deck=None) -> Grid:
+    """:func:`old_grid` of a run directory's saved grid, with the deck sizes.
 
-    The legacy reads the first nx (ny) values list-directed and ignores any
-    further values; the corrected profile (``oldgrid_midpoint_quirk`` off, the
-    switch of defect 20 "sizes not checked") rejects files holding more values
-    than the deck's size, which is nearly always an nx/ny that does not belong
-    to the file.  Fewer values are an error in both.  ``deck`` (a
-    :class:`cml_dluls.io.deck.Deck`), when given, is named in size errors
-    (file and line of nx/ny).
+    ``saved``: the :class:`cml_dluls.io.grid_files.SavedGrid` that ``read_case`` read
+    from x.dat/y.dat (the first nx/ny values, and any further values of the files).  The
+    legacy ignores further values; the corrected profile (``oldgrid_midpoint_quirk``
+    off, docs/numerics.md, switch `oldgrid_midpoint_quirk`: "sizes not checked") rejects
+    them, as they nearly always mean an nx/ny that does not belong to the file.  ``deck``
+    (a :class:`cml_dluls.io.deck.Deck`), when given, is named in size errors (file and
+    line of nx/ny).
     """
-    from ..io.grid_files import read_grid_file
-
     quirk = bool(profile.oldgrid_midpoint_quirk)
-    source, line = x_path, None
+    source, line = None, None
     if deck is not None and getattr(deck, "source", None) is not None:
         source, line = deck.source.path, deck.line_of("grid.nx")
     for name, n in (("nx", nx), ("ny", ny)):
         if n % 16 not in (1, 2) or n < 17:
             raise InputError(source, line,
                              f"old grid (ioldgrid = 1) needs {name} = 16n+1 or 16n+2, got {n}", name)
-    xv = read_grid_file(x_path, nx, "x", allow_extra=quirk)
-    yv = read_grid_file(y_path, ny, "y", allow_extra=quirk)
-    return old_grid(xv, yv, nx, ny, profile, source=source, line=line)
+    saved.check_extra(quirk)
+    return old_grid(saved.x, saved.y, nx, ny, profile, source=source, line=line)
 
 
 # ---------------------------------------------------------------------------
-# section 1 steps 5-9 / section 13: the pre-processing pipeline
+# §1 steps 5-9 / §13: the pre-processing pipeline
 # ---------------------------------------------------------------------------
 @dataclass(frozen=True)
 class GridBuild:
@@ -480,13 +477,13 @@ def build_grid(controls: GridControls, rail_controls: tuple[np.ndarray, np.ndarr
                solve_steady: Optional[SteadySolver] = None, *,
                old: Optional[Grid] = None,
                profile: NumericsProfile = CORRECTED) -> GridBuild:
-    """The grid of a run, in the legacy order (section 1 steps 5-9, section 5.4 step 10).
+    """The grid of a run, in the legacy order (§1 steps 5-9, §5.4 step 10).
 
     ``rail_controls``: from :func:`snap_controls`.  ``solve_steady(grid, p0)``
     returns the steady pressure ``p[i, j]`` on ``grid`` (the caller binds the
     attitude, bearing numbers, heights; ``p0`` is an initial guess or None);
-    it is needed only when ``iadapt = 1``.  ``old``: the grid read from
-    x.dat/y.dat (:func:`read_old_grid`) when ``ioldgrid = 1``.
+    it is needed only when ``iadapt = 1``.  ``old``: the saved grid of x.dat/y.dat
+    (:func:`grid_from_saved`, :func:`old_grid`) when ``ioldgrid = 1``.
 
     The final steady solve on the adapted grid (from ``pressure_guess``) is the
     caller's: the pressure is not re-interpolated after the snap.
@@ -494,7 +491,7 @@ def build_grid(controls: GridControls, rail_controls: tuple[np.ndarray, np.ndarr
     c = controls
     if c.ioldgrid == 1:
         if old is None:
-            raise ValueError("ioldgrid = 1 needs the old grid (read_old_grid)")
+            raise ValueError("ioldgrid = 1 needs the old grid (grid_from_saved)")
         grid = old
     else:
         grid = sectioned_grid(c)

@@ -1,23 +1,27 @@
 """``x.dat`` / ``y.dat`` (saved grid) and CML Air's ``geom.dat`` (sampled recess).
 
-Specification: ``shared/spec/legacy-inputs.md`` section 4, ``legacy-outputs.md``
-(x.dat/y.dat written as ``1500(E16.9,3X)``), ``legacy-numerics.md`` section 5.1
-and defect [20]; CML Air writes x.dat/y.dat/geom.dat as ``10000e23.15``
+Formats: ``docs/file-formats.md`` §6 (x.dat/y.dat as input) and §7.2 (x.dat/y.dat
+written as ``1500(E16.9,3X)``), ``docs/numerics.md`` §5.1 and the switch
+``oldgrid_midpoint_quirk``; CML Air writes x.dat/y.dat/geom.dat as ``10000e23.15``
 (``output.f90: outputGrid``).
 
 * x.dat holds the nx node coordinates x/L (0..1), y.dat the ny coordinates y/L
   (0..W/L), read list-directed (values may be spread over lines).
-* Size rules (legacy-numerics 5.1): the dynamic code reads exactly the deck's nx
-  and ny values, **without checking** that they have the 16n+1/16n+2 form
-  (defect [20]); the 16n+1 midpoint insertion is done by
-  :func:`cml_dluls.geometry.grid.old_grid`, not here.  This reader
-  rejects files with fewer values than asked for (the legacy would fail or read
-  garbage) and non-finite values; extra values are ignored with a warning (as the
-  legacy READ ignores them) unless ``allow_extra=False``.
+* Size rules (``docs/numerics.md`` §5.1): the dynamic code reads exactly the deck's
+  nx and ny values, **without checking** that they have the 16n+1/16n+2 form; the
+  16n+1 midpoint insertion is done by :func:`cml_dluls.geometry.grid.old_grid`, not
+  here.  This reader rejects files with fewer values than asked for (the legacy
+  would fail or read garbage) and non-finite values; extra values are ignored with a
+  warning (as the legacy READ ignores them) unless ``allow_extra=False``.
+* :func:`read_saved_grid` is the run directory's reading (``read_case``): it keeps
+  the count and line of extra values in a :class:`SavedGrid`, so that the grid
+  builder applies the profile's rule (:meth:`SavedGrid.check_extra`) without
+  opening the files again.
 """
 from __future__ import annotations
 
 import math
+from dataclasses import dataclass
 from pathlib import Path
 
 import numpy as np
@@ -26,17 +30,33 @@ from ..errors import InputError, log
 from .fortran_format import fortran_format
 from .listdirected import ListDirectedFile, _tokenize_record, parse_fortran_float
 
-__all__ = ["read_grid_file", "read_grid_files", "write_grid_files",
-           "write_geometry_file", "read_geometry_file"]
+__all__ = ["read_grid_file", "read_grid_files", "write_grid_files", "SavedGrid",
+           "GridFileExtra", "read_saved_grid", "write_geometry_file", "read_geometry_file"]
 
 
-def read_grid_file(path: str | Path, n: int, what: str = "x", allow_extra: bool = True) -> np.ndarray:
-    """Read the first ``n`` grid coordinates of one grid file (list-directed).
+@dataclass(frozen=True)
+class GridFileExtra:
+    """Values of a grid file beyond the ``n`` asked for (ignored by the legacy READ)."""
+    path: Path
+    name: str          # file name as errors give it
+    what: str          # "x" or "y"
+    n: int             # values asked for
+    count: int         # values beyond them
+    line: int          # line of the first one
 
-    Fewer values than ``n`` is an error.  More values: the legacy READ takes the first
-    ``n`` and ignores the rest; this is accepted with a warning (``allow_extra``, the
-    default, e.g. a 16n+2 x.dat read with a deck nx of 16n+1) or rejected.
-    """
+    def error(self) -> InputError:
+        return InputError(self.path, self.line,
+                          f"expected n{self.what} = {self.n} grid coordinates, the file holds "
+                          f"{self.n + self.count} (n{self.what} does not match the file)",
+                          f"n{self.what}")
+
+    def warn(self) -> None:
+        log.warning("%s: holds %d values, only the first n%s = %d are used", self.name,
+                    self.n + self.count, self.what, self.n)
+
+
+def _read_values(path: str | Path, n: int, what: str) -> tuple[np.ndarray, GridFileExtra | None]:
+    """The first ``n`` values of a grid file and the extra values' count and line."""
     f = ListDirectedFile(path)
     if n < 1:
         raise InputError(path, None, f"number of {what} grid points must be >= 1, got {n}", f"n{what}")
@@ -63,13 +83,23 @@ def read_grid_file(path: str | Path, n: int, what: str = "x", allow_extra: bool 
     if len(vals) < n:
         raise f.error(f"expected n{what} = {n} grid coordinates, the file holds only {len(vals)}",
                       max(1, len(f.lines)), f"n{what}")
-    if extra:
+    info = GridFileExtra(Path(path), f.name, what, n, extra, extra_line) if extra else None
+    return np.array(vals), info
+
+
+def read_grid_file(path: str | Path, n: int, what: str = "x", allow_extra: bool = True) -> np.ndarray:
+    """Read the first ``n`` grid coordinates of one grid file (list-directed).
+
+    Fewer values than ``n`` is an error.  More values: the legacy READ takes the first
+    ``n`` and ignores the rest; this is accepted with a warning (``allow_extra``, the
+    default, e.g. a 16n+2 x.dat read with a deck nx of 16n+1) or rejected.
+    """
+    vals, extra = _read_values(path, n, what)
+    if extra is not None:
         if not allow_extra:
-            raise f.error(f"expected n{what} = {n} grid coordinates, the file holds {n + extra} "
-                          f"(n{what} does not match the file)", extra_line, f"n{what}")
-        log.warning("%s: holds %d values, only the first n%s = %d are used", f.name, n + extra,
-                    what, n)
-    return np.array(vals)
+            raise extra.error()
+        extra.warn()
+    return vals
 
 
 def read_grid_files(dirpath: str | Path, nx: int, ny: int, allow_extra: bool = True
@@ -83,6 +113,45 @@ def read_grid_files(dirpath: str | Path, nx: int, ny: int, allow_extra: bool = T
     d = Path(dirpath)
     return (read_grid_file(d / "x.dat", nx, "x", allow_extra),
             read_grid_file(d / "y.dat", ny, "y", allow_extra))
+
+
+@dataclass(frozen=True)
+class SavedGrid:
+    """x.dat and y.dat of a run directory: the first nx / ny values of each, and what
+    the files hold beyond them (one :class:`GridFileExtra` per such file)."""
+    x: np.ndarray
+    y: np.ndarray
+    extra: tuple[GridFileExtra, ...] = ()
+
+    def __getitem__(self, k: int) -> np.ndarray:
+        return (self.x, self.y)[k]
+
+    def __len__(self) -> int:
+        return 2
+
+    def check_extra(self, allow_extra: bool) -> None:
+        """Extra values: a warning per file (``allow_extra``) or the first file's InputError."""
+        for e in self.extra:
+            if not allow_extra:
+                raise e.error()
+            e.warn()
+
+
+def read_saved_grid(dirpath: str | Path, nx: int, ny: int) -> SavedGrid:
+    """Read ``x.dat`` (nx values) and ``y.dat`` (ny values) of a run directory.
+
+    Fewer values than asked for, non-numbers and non-finite values are InputErrors; extra
+    values are kept in :attr:`SavedGrid.extra` and warned about (the legacy READ ignores
+    them; :meth:`SavedGrid.check_extra` applies a profile's rule).
+    """
+    d = Path(dirpath)
+    x, ex = _read_values(d / "x.dat", nx, "x")
+    if ex is not None:
+        ex.warn()
+    y, ey = _read_values(d / "y.dat", ny, "y")
+    if ey is not None:
+        ey.warn()
+    return SavedGrid(x, y, tuple(e for e in (ex, ey) if e is not None))
 
 
 def _line(values, style: str) -> str:

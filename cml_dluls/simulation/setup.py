@@ -26,7 +26,7 @@ from ..contact.asperity import AsperityParams, ContactZone
 from ..contact.impact import BulkImpactModel
 from ..errors import InputError
 from ..geometry.grid import (Grid, GridControls, build_grid, controls_from_geometry,
-                             read_old_grid)
+                             grid_from_saved)
 from ..geometry.rails import prepare_geometry
 from ..geometry.recess import face_recesses, node_recess, point_recess
 from ..geometry.topography import Topography, surfaces_from_deck
@@ -229,8 +229,7 @@ def build_model(case, profile: NumericsProfile, *, air_bearing: str = "fv",
     rail_ctrl = controls_from_geometry(geom, yl=controls.yl)
     old = None
     if deck.grid.ioldgrid == 1:
-        d = case.directory
-        old = read_old_grid(d / "x.dat", d / "y.dat", deck.grid.nx, deck.grid.ny, profile, deck)
+        old = grid_from_saved(case.grid, deck.grid.nx, deck.grid.ny, profile, deck)
 
     act = actuator_params_from_deck(deck)
     act0 = initial_actuator_state(act, profile)
