@@ -1,4 +1,4 @@
-"""Python/matplotlib equivalents of the v5.1 MATLAB post-processors (issue 8).
+"""Python/matplotlib equivalents of the v5.1 MATLAB post-processors.
 
 ``displaceLUL(n1, n2, comment1..4)``, ``displaceSHOCK(n1, n2)``, ``force(n1, n2)``,
 ``cestat(n1, n2)``, ``lulbehav(n1, n2)``, ``actmot(n1, n2)``: same names and arguments as

@@ -1,14 +1,16 @@
 """Reading a run directory's output files for the post-processing figures.
 
-Source of every column: ``shared/spec/legacy-outputs.md`` section 1 (6.4 file set, also what
-the legacy Fortran writes) and ``shared/spec/dynamics-def-v51.md`` ("v5.1 output set").
-Files are read with :func:`cml_dluls.io.tables.read_table`, so a missing or empty file raises
+Columns are read by name, the names of the output catalogue
+(:mod:`cml_dluls.io.outputs.catalogue`: the 6.4 file set of ``docs/file-formats.md`` §7.1,
+also what the legacy Fortran writes, and the v5.1 output set of ``docs/file-formats.md``
+§3); a file's layout is recognised by its number of columns.  Files are read with
+:func:`cml_dluls.io.tables.read_table`, so a missing or empty file raises
 :class:`cml_dluls.errors.InputError` naming it.
 
 Row selection (the m-files' ``n1, n2``): the rows are those of the figure's *primary* file
 (1-based, inclusive, as MATLAB's ``data(n1:n2, :)``); every other file of the figure is cut
 to the same time window.  The files of the write-schedule groups A, B, C have different row
-counts after fine stepping (legacy-outputs.md section 0, "Write schedule groups"), so the
+counts after fine stepping (``docs/file-formats.md`` §7.0, "Write schedule groups"), so the
 files are joined on the time column, never on the row number.
 """
 from __future__ import annotations
@@ -19,23 +21,51 @@ from pathlib import Path
 import numpy as np
 
 from cml_dluls.errors import InputError
+from cml_dluls.io.outputs import file_spec
+from cml_dluls.io.results import spec_for_width
 from cml_dluls.io.tables import read_table
 
 #: Standard gravity as the legacy code uses it (dynamics.f: ``acc_val = 9.81*acc_amp``).
 G = 9.81
 
-#: fhhist.dat column 6 prints 1e22 when no node height is finite (legacy-outputs.md 1.1);
+#: fhhist.dat's clearance prints 1e22 when no node height is finite (file-formats §7.1.1);
 #: that value is a sentinel, not a clearance, and is not plotted.  (Other huge values of a
 #: run-away legacy run are data and are plotted as they are.)
 CLEARANCE_SENTINEL = 1e22
 
 
+def catalogue_columns(name: str, ncols: int) -> tuple[str, ...]:
+    """Column names of the output file ``name`` with ``ncols`` columns, from the catalogue.
+
+    The layout is the one with that many columns (6.4 or v5.1, cestatii by its element
+    count); a width no layout has gets the names of the file's first layout as far as
+    they go (further columns ``col<k>``, counted from 1).
+    """
+    stem = name[:-4] if name.endswith(".dat") else name
+    try:
+        return spec_for_width(stem, ncols).names
+    except (KeyError, ValueError):
+        pass
+    try:
+        names = file_spec(stem, n_contact_elements=max((ncols - 1) // 3, 0),
+                          n_values=max(ncols - 1, 0)).names[:ncols]
+    except KeyError:
+        names = ()
+    return names + tuple(f"col{k}" for k in range(len(names) + 1, ncols + 1))
+
+
 @dataclass(frozen=True)
 class OutputTable:
-    """One legacy output table: its path and its rows (column 1 = time in s)."""
+    """One legacy output table: its path, its rows (first column = time in s) and the
+    column names."""
 
     path: Path
     data: np.ndarray
+    columns: tuple[str, ...] = ()
+
+    def __post_init__(self):
+        if not self.columns:
+            object.__setattr__(self, "columns", catalogue_columns(self.path.name, self.ncols))
 
     @property
     def name(self) -> str:
@@ -53,18 +83,26 @@ class OutputTable:
     def ncols(self) -> int:
         return self.data.shape[1]
 
-    def col(self, k: int) -> np.ndarray:
-        """Column ``k`` counted from 1, as in the spec's column tables."""
-        if not 1 <= k <= self.ncols:
-            raise InputError(self.path, None,
-                             f"needs column {k}, the file has {self.ncols} columns")
-        return self.data[:, k - 1]
+    def __contains__(self, column: str) -> bool:
+        return column in self.columns
+
+    def col(self, column: str) -> np.ndarray:
+        """The column named ``column`` (catalogue name, e.g. ``"fh"``)."""
+        self.require(column)
+        return self.data[:, self.columns.index(column)]
+
+    def require(self, *columns: str) -> None:
+        """InputError naming the file when one of ``columns`` is not in it."""
+        for c in columns:
+            if c not in self.columns:
+                raise InputError(self.path, None, f"needs column {c!r}, the file has "
+                                 f"{self.ncols} columns ({', '.join(self.columns)})")
 
     def window(self, t0: float, t1: float, tol: float) -> "OutputTable":
         """The rows with ``t0 - tol <= t <= t1 + tol`` (time join, not row numbers)."""
         t = self.t
         keep = (t >= t0 - tol) & (t <= t1 + tol)
-        return OutputTable(self.path, self.data[keep])
+        return OutputTable(self.path, self.data[keep], self.columns)
 
 
 @dataclass
@@ -81,25 +119,25 @@ class RunOutputs:
         p = self.path / name
         return p.is_file() and p.stat().st_size > 0
 
-    def table(self, name: str, min_columns: int = 1) -> OutputTable:
-        """Read ``name``; a missing or empty file raises InputError naming it."""
+    def table(self, name: str, *columns: str) -> OutputTable:
+        """Read ``name``; a missing or empty file, or one without ``columns``, raises
+        InputError naming it."""
         if name not in self._cache:
-            data = read_table(self.path / name, min_columns=min_columns)
+            data = read_table(self.path / name)
             self._cache[name] = OutputTable(self.path / name, data)
         tab = self._cache[name]
-        if tab.ncols < min_columns:
-            raise InputError(tab.path, None,
-                             f"table has {tab.ncols} columns, expected at least {min_columns}")
+        tab.require(*columns)
         return tab
 
-    def first_of(self, names: tuple[str, ...], min_columns: tuple[int, ...]) -> OutputTable:
-        """The first non-empty file among ``names`` (the 6.4 name first, then the v5.1 one).
+    def first_of(self, names: tuple[str, ...], columns: tuple[tuple[str, ...], ...]) -> OutputTable:
+        """The first non-empty file among ``names`` (the 6.4 name first, then the v5.1 one),
+        with the columns of ``columns`` (one tuple of names per file).
 
         When none is there, the error names the first (preferred) file and the alternatives.
         """
-        for name, mc in zip(names, min_columns):
+        for name, cols in zip(names, columns):
             if self.exists(name):
-                return self.table(name, mc)
+                return self.table(name, *cols)
         p = self.path / names[0]
         what = "output file is empty" if p.is_file() else "output file not found"
         alt = " or ".join(names[1:])
@@ -123,12 +161,12 @@ def _check_row_number(value, name: str, path: Path) -> int:
 def row_window(primary: OutputTable, n1: int, n2: int) -> tuple[float, float, float]:
     """Time window ``(t0, t1, tol)`` of rows ``n1..n2`` of the primary file.
 
-    As the v5.1 m-files (legacy-outputs.md section 5, "The scripts take n1, n2 as a row
+    As the v5.1 m-files (``docs/file-formats.md`` §7.5, "The scripts take n1, n2 as a row
     range (0,0 = all)"): rows are counted from 1 and the range is inclusive, like MATLAB's
     ``data(n1:n2,:)``.  Decision (the manual gives only the 0,0 case): ``n1 = 0`` means
     "from the first row", ``n2 = 0`` "to the last row".  A range outside the file is an
     InputError naming the file.  ``tol`` is a tenth of the primary file's smallest time
-    step, the time-join tolerance of ``cml-dluls compare`` (spec/cli.md).
+    step, the time-join tolerance of ``cml-dluls compare`` (``docs/cli.md``).
     """
     n1 = _check_row_number(n1, "n1", primary.path)
     n2 = _check_row_number(n2, "n2", primary.path)
@@ -188,15 +226,16 @@ def mask_spans(t: np.ndarray, mask: np.ndarray, merge_gap: float) -> tuple[tuple
 def shock_acceleration_g(run: RunOutputs) -> OutputTable | None:
     """Applied acceleration in G as a 2-column table (t, a), or None without a shock file.
 
-    disk_atd.dat col 2 is ``-acc_val`` in m/s^2 (legacy-outputs.md 1.15; converted with the
-    legacy 9.81); the v5.1 shock.dat col 2 is already in G (dynamics-def-v51.md).
+    disk_atd.dat's ``acc`` is ``-acc_val`` in m/s^2 (``docs/file-formats.md`` §7.1.15;
+    converted with the legacy 9.81); the v5.1 shock.dat's ``acc`` is already in G
+    (``docs/file-formats.md`` §3).
     """
     if run.exists("disk_atd.dat"):
-        tab = run.table("disk_atd.dat", 3)
-        return OutputTable(tab.path, np.column_stack([tab.t, tab.col(2) / G]))
+        tab = run.table("disk_atd.dat", "acc", "w")
+        return OutputTable(tab.path, np.column_stack([tab.t, tab.col("acc") / G]), ("t", "acc"))
     if run.exists("shock.dat"):
-        tab = run.table("shock.dat", 3)
-        return OutputTable(tab.path, np.column_stack([tab.t, tab.col(2)]))
+        tab = run.table("shock.dat", "acc", "disk_z")
+        return OutputTable(tab.path, np.column_stack([tab.t, tab.col("acc")]), ("t", "acc"))
     return None
 
 
@@ -207,15 +246,15 @@ def event_windows(run: RunOutputs, t0: float, t1: float, tol: float) -> list[Eve
     acc = shock_acceleration_g(run)
     if acc is not None:
         acc = acc.window(t0, t1, tol)
-        a = np.abs(acc.col(2))
+        a = np.abs(acc.col("acc"))
         finite = np.isfinite(a)
         peak = float(a[finite].max()) if finite.any() else 0.0
         if peak > 0.0:
             spans = mask_spans(acc.t, finite & (a > 1e-3 * peak), merge_gap)
             events.append(EventWindow("shock pulse", "tab:orange", spans))
     if run.exists("lultab.dat"):
-        lul = run.table("lultab.dat", 2).window(t0, t1, tol)
-        spans = mask_spans(lul.t, lul.col(2) == 1, merge_gap)
+        lul = run.table("lultab.dat", "ramp_status").window(t0, t1, tol)
+        spans = mask_spans(lul.t, lul.col("ramp_status") == 1, merge_gap)
         if spans:
             events.append(EventWindow("ramp contact", "tab:purple", spans))
     return events

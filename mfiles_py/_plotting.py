@@ -1,4 +1,4 @@
-"""Figure scaffolding shared by the post-processing figures (issue 8).
+"""Figure scaffolding shared by the post-processing figures.
 
 The figures are plain :class:`matplotlib.figure.Figure` objects with an Agg canvas: no
 pyplot, no backend switch and no global figure registry (so nothing is ever left open and

@@ -1,11 +1,12 @@
-"""The v5.1 MATLAB post-processors as Python functions (issue 8).
+"""The v5.1 MATLAB post-processors as Python functions.
 
 Same names and positional arguments as the m-files of the manual (dissertation Appendix
 A.7): ``n1, n2`` select the rows (both 0: the whole history).  The panels and their sources
-follow ``shared/spec/legacy-outputs.md`` section 5; the columns are those of section 1 (6.4
-file set, the legacy Fortran's own outputs) or of the v5.1 output set of
-``shared/spec/dynamics-def-v51.md`` (``attitude.dat``, ``shock.dat``, 6-column
-``lultab.dat``).  Every function reads the output files of the current directory (or
+follow ``docs/file-formats.md`` §7.5; the columns are read by their catalogue names
+(:mod:`cml_dluls.io.outputs.catalogue`), those of the 6.4 file set (§7.1, the legacy
+Fortran's own outputs) or of the v5.1 output set (``docs/file-formats.md`` §3:
+``attitude.dat``, ``shock.dat``, 6-column ``lultab.dat``).  Docstrings give the column
+names with their 1-based numbers in the 6.4 layout.  Every function reads the output files of the current directory (or
 ``path=``, a directory or a :class:`mfiles_py.RunOutputs` to share the reading between
 figures), returns the :class:`matplotlib.figure.Figure`, and writes a PNG when ``save=``
 is given (``dpi=``, default 100: 1300 x 900 pixels).  ``show=True`` makes the figure through
@@ -16,7 +17,7 @@ forces in mN, suspension displacements in µm.
 
 Row ranges: ``n1, n2`` count the rows of the figure's primary file (named in each
 docstring) from 1, inclusive; the other files are cut to the same time window (join on
-time, legacy-outputs.md "Write schedule groups").  See :func:`mfiles_py._data.row_window`.
+time, ``docs/file-formats.md`` §7.0 "Write schedule groups").  See :func:`mfiles_py._data.row_window`.
 """
 from __future__ import annotations
 
@@ -29,6 +30,9 @@ from ._data import (CLEARANCE_SENTINEL, OutputTable, RunOutputs, event_windows, 
 from ._plotting import DPI, finish, grid, legend, new_figure, note, panel, shade_events, time_line
 
 __all__ = ["displaceLUL", "displaceSHOCK", "force", "cestat", "lulbehav", "actmot"]
+
+#: the fhhist.dat columns of the attitude panels
+_FHHIST = ("fh", "pitch", "roll", "clearance")
 
 NM = 1e9      # m -> nm
 URAD = 1e6    # rad -> µrad
@@ -61,7 +65,7 @@ class _Window:
     def notes(self) -> tuple[str, ...]:
         """A title line naming the first non-finite row of the primary file, if any.
 
-        Legacy runs run away to NaN (legacy-outputs.md section 6.1); the row number tells
+        Legacy runs run away to NaN (``docs/file-formats.md`` §7.6.1); the row number tells
         the reader which ``n2`` keeps to the physical part of the history.
         """
         tab = self._primary_all
@@ -81,27 +85,30 @@ class _Window:
         return event_windows(self.run, self.t0, self.t1, self.tol)
 
 
-def _slider_z(run: RunOutputs) -> tuple[OutputTable, int, str]:
-    """Slider-centre z displacement (mm): slider.dat col 5 (6.4), else attitude.dat col 4 (v5.1).
+def _slider_z(run: RunOutputs) -> OutputTable:
+    """The file of the slider-centre z displacement ``uz`` (mm): slider.dat (6.4), else
+    attitude.dat (v5.1).
 
-    slider.dat col 5 is ``uz - zslider0``, the displacement from the gram-load static
-    position (legacy-outputs.md 1.10); v5.1's attitude.dat col 4 is the slider z
-    displacement (dynamics-def-v51.md), read with the same meaning.
+    slider.dat's uz (col 5) is ``uz - zslider0``, the displacement from the gram-load
+    static position (``docs/file-formats.md`` §7.1.10); v5.1's attitude.dat uz (col 4) is
+    the slider z displacement (``docs/file-formats.md`` §3), read with the same meaning.
     """
-    tab = run.first_of(("slider.dat", "attitude.dat"), (5, 4))
-    return (tab, 5, "slider.dat col 5") if tab.name == "slider.dat" else (tab, 4, "attitude.dat col 4")
+    return run.first_of(("slider.dat", "attitude.dat"), (("uz",), ("uz",)))
 
 
 def _disk_z_um(run: RunOutputs) -> tuple[OutputTable, np.ndarray]:
-    """Disk displacement under the slider in µm: disk_atd.dat col 3 (m) or shock.dat col 3 (mm)."""
-    tab = run.first_of(("disk_atd.dat", "shock.dat"), (3, 3))
-    factor = UM_PER_M if tab.name == "disk_atd.dat" else UM_PER_MM
-    return tab, _scaled(tab.col(3), factor)
+    """Disk displacement under the slider in µm: disk_atd.dat ``w`` (col 3, m) or
+    shock.dat ``disk_z`` (col 3, mm)."""
+    tab = run.first_of(("disk_atd.dat", "shock.dat"), (("w",), ("disk_z",)))
+    if tab.name == "disk_atd.dat":
+        return tab, _scaled(tab.col("w"), UM_PER_M)
+    return tab, _scaled(tab.col("disk_z"), UM_PER_MM)
 
 
 def _clearance_nm(fh: OutputTable) -> np.ndarray:
-    """fhhist.dat col 6 in nm; the 1e22 'no finite node' sentinel (spec 1.1) is not plotted."""
-    c = fh.col(6)
+    """fhhist.dat ``clearance`` (col 6) in nm; the 1e22 'no finite node' sentinel
+    (``docs/file-formats.md`` §7.1.1) is not plotted."""
+    c = fh.col("clearance")
     c = np.where(np.isclose(c, CLEARANCE_SENTINEL, rtol=1e-12, atol=0.0), np.nan, c)
     return _scaled(c, NM)
 
@@ -111,16 +118,16 @@ def _attitude_panels(fig, specs, letters, fh: OutputTable, sharex):
     fl, cl, pl, rl = letters
     axes = []
     ax = panel(fig, specs[0], fl, "Nominal fly height (trailing-edge centre)", "FH (nm)", sharex=sharex)
-    time_line(ax, fh.t, _scaled(fh.col(2), NM), "nominal FH")
+    time_line(ax, fh.t, _scaled(fh.col("fh"), NM), "nominal FH")
     axes.append(ax)
     ax = panel(fig, specs[1], cl, "Minimum clearance", "clearance (nm)", sharex=sharex)
     time_line(ax, fh.t, _clearance_nm(fh), "minimum clearance", color="tab:red")
     axes.append(ax)
     ax = panel(fig, specs[2], pl, "Pitch", "pitch (µrad)", sharex=sharex)
-    time_line(ax, fh.t, _scaled(fh.col(3), URAD), "pitch", color="tab:green")
+    time_line(ax, fh.t, _scaled(fh.col("pitch"), URAD), "pitch", color="tab:green")
     axes.append(ax)
     ax = panel(fig, specs[3], rl, "Roll (IDEMA sign)", "roll (µrad)", sharex=sharex)
-    time_line(ax, fh.t, _scaled(fh.col(4), URAD), "roll", color="tab:brown")
+    time_line(ax, fh.t, _scaled(fh.col("roll"), URAD), "roll", color="tab:brown")
     axes.append(ax)
     return axes
 
@@ -129,22 +136,23 @@ def displaceLUL(n1=0, n2=0, comment1="", comment2="", comment3="", comment4="", 
                 path=".", save=None, dpi=DPI, show=False):
     """L/UL displacements and attitude (primary file for ``n1, n2``: fhhist.dat).
 
-    a) L/UL tab (lultab.dat col 3) and slider-centre (slider.dat col 5) displacements, µm;
-    b) nominal FH (fhhist col 2), c) minimum clearance (col 6), nm; d) pitch (col 3),
-    e) roll (col 4), µrad.  The comments are printed under the title.
+    a) L/UL tab (lultab.dat tab_z, col 3) and slider-centre (slider.dat uz, col 5)
+    displacements, µm; b) nominal FH (fhhist fh, col 2), c) minimum clearance (clearance,
+    col 6), nm; d) pitch (col 3), e) roll (col 4), µrad.  The comments are printed under
+    the title.
 
-    Decision: the files hold the tab and slider displacements relative to their gram-load
-    static positions (``- ztab0``, ``- zslider0``, legacy-outputs.md 1.10, 1.12); the
+    The files hold the tab and slider displacements relative to their gram-load
+    static positions (``- ztab0``, ``- zslider0``, ``docs/file-formats.md`` §7.1.10,
+    §7.1.12); the
     static positions themselves are not in any output file, so panel a) shows the
     displacements from the static position (both curves share that reference).
     """
     run = _run(path)
-    fh_all = run.table("fhhist.dat", 8)
+    fh_all = run.table("fhhist.dat", *_FHHIST)
     w = _Window(run, fh_all, n1, n2)
     fh = w.primary
-    lul = w(run.table("lultab.dat", 6))
-    sl, zcol, _ = _slider_z(run)
-    sl = w(sl)
+    lul = w(run.table("lultab.dat", "tab_z"))
+    sl = w(_slider_z(run))
 
     fig = new_figure(show)
     comments = tuple(c for c in (comment1, comment2, comment3, comment4) if c) + w.notes()
@@ -152,8 +160,8 @@ def displaceLUL(n1=0, n2=0, comment1="", comment2="", comment3="", comment4="", 
     a = panel(fig, gs[0, :], "a",
               "L/UL tab and slider-centre displacement (from the gram-load static position)",
               "displacement (µm)")
-    time_line(a, lul.t, _scaled(lul.col(3), UM_PER_MM), "L/UL tab")
-    time_line(a, sl.t, _scaled(sl.col(zcol), UM_PER_MM), "slider centre")
+    time_line(a, lul.t, _scaled(lul.col("tab_z"), UM_PER_MM), "L/UL tab")
+    time_line(a, sl.t, _scaled(sl.col("uz"), UM_PER_MM), "slider centre")
     legend(a)
     axes = [a] + _attitude_panels(fig, [gs[1, 0], gs[1, 1], gs[2, 0], gs[2, 1]],
                                   "bcde", fh, a)
@@ -166,35 +174,34 @@ def displaceLUL(n1=0, n2=0, comment1="", comment2="", comment3="", comment4="", 
 def displaceSHOCK(n1=0, n2=0, *, path=".", save=None, dpi=DPI, show=False):
     """Shock response (primary file for ``n1, n2``: fhhist.dat).
 
-    a) applied acceleration (disk_atd col 2 / 9.81, or v5.1 shock.dat col 2), G;
-    b) displacements, µm: L/UL tab at the load-beam tip (lultab col 3), slider centre
-    (slider col 5), disk under the slider (disk_atd col 3, m; shock.dat col 3, mm);
-    c) nominal FH, d) minimum clearance (nm); e) pitch, f) roll (µrad).
+    a) applied acceleration (disk_atd acc, col 2, / 9.81, or v5.1 shock.dat acc), G;
+    b) displacements, µm: L/UL tab at the load-beam tip (lultab tab_z, col 3), slider
+    centre (slider uz, col 5), disk under the slider (disk_atd w, col 3, m; shock.dat
+    disk_z, mm); c) nominal FH, d) minimum clearance (nm); e) pitch, f) roll (µrad).
 
-    Decision: spec section 5 offers "beam cols 4-5 (load beam) or lultab col 3"; the tab
-    (lultab col 3) is used because it shares the static-position reference of the slider
+    ``docs/file-formats.md`` §7.5 offers "beam cols 4-5 (load beam) or lultab col 3"; the
+    tab (lultab tab_z) is used because it shares the static-position reference of the slider
     curve, while beam.dat holds absolute displacements (including the static deflection,
     tenths of a mm) that would flatten the other curves.
     """
     run = _run(path)
-    fh_all = run.table("fhhist.dat", 8)
+    fh_all = run.table("fhhist.dat", *_FHHIST)
     w = _Window(run, fh_all, n1, n2)
     fh = w.primary
     disk_tab, disk_um = _disk_z_um(run)
     keep = (disk_tab.t >= w.t0 - w.tol) & (disk_tab.t <= w.t1 + w.tol)
     acc = w(shock_acceleration_g(run))
-    lul = w(run.table("lultab.dat", 3))
-    sl, zcol, _ = _slider_z(run)
-    sl = w(sl)
+    lul = w(run.table("lultab.dat", "tab_z"))
+    sl = w(_slider_z(run))
 
     fig = new_figure(show)
     gs = grid(fig, 3, 2, 1 + len(w.notes()))
     a = panel(fig, gs[0, 0], "a", "Applied shock acceleration", "acceleration (G)")
-    time_line(a, acc.t, acc.col(2), "acceleration", color="tab:orange")
+    time_line(a, acc.t, acc.col("acc"), "acceleration", color="tab:orange")
     b = panel(fig, gs[0, 1], "b", "Displacements (from the static position)",
               "displacement (µm)", sharex=a)
-    time_line(b, lul.t, _scaled(lul.col(3), UM_PER_MM), "L/UL tab (load-beam tip)")
-    time_line(b, sl.t, _scaled(sl.col(zcol), UM_PER_MM), "slider centre")
+    time_line(b, lul.t, _scaled(lul.col("tab_z"), UM_PER_MM), "L/UL tab (load-beam tip)")
+    time_line(b, sl.t, _scaled(sl.col("uz"), UM_PER_MM), "slider centre")
     time_line(b, disk_tab.t[keep], disk_um[keep], "disk under the slider", ls="--")
     legend(b)
     axes = [a, b] + _attitude_panels(fig, [gs[1, 0], gs[1, 1], gs[2, 0], gs[2, 1]],
@@ -207,34 +214,35 @@ def displaceSHOCK(n1=0, n2=0, *, path=".", save=None, dpi=DPI, show=False):
 def force(n1=0, n2=0, *, path=".", save=None, dpi=DPI, show=False):
     """Forces on the slider (primary file for ``n1, n2``: wload.dat).
 
-    a) air-bearing forces: positive (wload col 5), negative (col 8; includes the
-    electrostatic force, legacy-outputs.md 6.2), net (col 2), mN; b) bearing force centre
-    (cols 3-4, x from the leading edge and y from the centre line, /L); c) asperity contact
-    force (contact.dat col 2), d) elastic impact force (impact.dat col 2), mN.
+    a) air-bearing forces: positive (wload fp, col 5), negative (fn, col 8; includes the
+    electrostatic force, ``docs/file-formats.md`` §7.6.2), net (f, col 2), mN; b) bearing
+    force centre (xf, yf, cols 3-4, x from the leading edge and y from the centre line,
+    /L); c) asperity contact force (contact.dat f, col 2), d) elastic impact force
+    (impact.dat f, col 2), mN.
     """
     run = _run(path)
-    wl_all = run.table("wload.dat", 8)
+    wl_all = run.table("wload.dat", "f", "xf", "yf", "fp", "fn")
     w = _Window(run, wl_all, n1, n2)
     wl = w.primary
-    ct = w(run.table("contact.dat", 2))
-    im = w(run.table("impact.dat", 2))
+    ct = w(run.table("contact.dat", "f"))
+    im = w(run.table("impact.dat", "f"))
 
     fig = new_figure(show)
     gs = grid(fig, 2, 2, 1 + len(w.notes()))
     a = panel(fig, gs[0, 0], "a", "Air-bearing forces", "force (mN)")
-    time_line(a, wl.t, _scaled(wl.col(5), MN), "positive", color="tab:blue")
-    time_line(a, wl.t, _scaled(wl.col(8), MN), "negative", color="tab:red")
-    time_line(a, wl.t, _scaled(wl.col(2), MN), "net", color="k")
+    time_line(a, wl.t, _scaled(wl.col("fp"), MN), "positive", color="tab:blue")
+    time_line(a, wl.t, _scaled(wl.col("fn"), MN), "negative", color="tab:red")
+    time_line(a, wl.t, _scaled(wl.col("f"), MN), "net", color="k")
     legend(a)
     b = panel(fig, gs[0, 1], "b", "Air-bearing force centre", "position / slider length L",
               sharex=a)
-    time_line(b, wl.t, wl.col(3), "x_f / L (from the leading edge)")
-    time_line(b, wl.t, wl.col(4), "y_f / L (from the centre line)")
+    time_line(b, wl.t, wl.col("xf"), "x_f / L (from the leading edge)")
+    time_line(b, wl.t, wl.col("yf"), "y_f / L (from the centre line)")
     legend(b)
     c = panel(fig, gs[1, 0], "c", "Asperity contact force", "force (mN)", sharex=a)
-    time_line(c, ct.t, _scaled(ct.col(2), MN), "asperity contact force", color="tab:purple")
+    time_line(c, ct.t, _scaled(ct.col("f"), MN), "asperity contact force", color="tab:purple")
     d = panel(fig, gs[1, 1], "d", "Elastic impact force", "force (mN)", sharex=a)
-    time_line(d, im.t, _scaled(im.col(2), MN), "impact force", color="tab:brown")
+    time_line(d, im.t, _scaled(im.col("f"), MN), "impact force", color="tab:brown")
     events = w.events()
     shade_events([a, b, c, d], events)
     return finish(fig, "force", run.path, events, w.notes(), save, dpi, show)
@@ -252,11 +260,12 @@ def _contact_elements(ce: OutputTable) -> int:
 def cestat(n1=0, n2=0, *, path=".", save=None, dpi=DPI, show=False):
     """Dimple and limiter contact elements (primary file for ``n1, n2``: cestatii.dat).
 
-    a) dimple spacing (element 1, col 3), µm; b) dimple force (col 4), mN; c) limiter
-    spacings (elements 2.., cols 3+3k), µm; d) limiter forces (cols 4+3k), mN.
+    a) dimple spacing (element 1: spacing1, col 3), µm; b) dimple force (force1, col 4),
+    mN; c) limiter spacings (elements k = 2..: spacing<k>, cols 3k), µm; d) limiter forces
+    (force<k>, cols 3k+1), mN.
     """
     run = _run(path)
-    ce_all = run.table("cestatii.dat", 4)
+    ce_all = run.table("cestatii.dat", "spacing1", "force1")
     n_el = _contact_elements(ce_all)
     w = _Window(run, ce_all, n1, n2)
     ce = w.primary
@@ -264,14 +273,14 @@ def cestat(n1=0, n2=0, *, path=".", save=None, dpi=DPI, show=False):
     fig = new_figure(show)
     gs = grid(fig, 2, 2, 1 + len(w.notes()))
     a = panel(fig, gs[0, 0], "a", "Dimple spacing", "spacing (µm)")
-    time_line(a, ce.t, _scaled(ce.col(3), UM_PER_MM), "dimple")
+    time_line(a, ce.t, _scaled(ce.col("spacing1"), UM_PER_MM), "dimple")
     b = panel(fig, gs[0, 1], "b", "Dimple contact force", "force (mN)", sharex=a)
-    time_line(b, ce.t, ce.col(4), "dimple")
+    time_line(b, ce.t, ce.col("force1"), "dimple")
     c = panel(fig, gs[1, 0], "c", "Limiter spacing", "spacing (µm)", sharex=a)
     d = panel(fig, gs[1, 1], "d", "Limiter contact forces", "force (mN)", sharex=a)
     for k in range(1, n_el):
-        time_line(c, ce.t, _scaled(ce.col(3 + 3 * k), UM_PER_MM), f"limiter {k}")
-        time_line(d, ce.t, ce.col(4 + 3 * k), f"limiter {k}")
+        time_line(c, ce.t, _scaled(ce.col(f"spacing{k + 1}"), UM_PER_MM), f"limiter {k}")
+        time_line(d, ce.t, ce.col(f"force{k + 1}"), f"limiter {k}")
     if n_el == 1:
         note(c, "no limiter elements")
         note(d, "no limiter elements")
@@ -299,22 +308,24 @@ def _derivative(t: np.ndarray, y: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
 def lulbehav(n1=0, n2=0, *, path=".", save=None, dpi=DPI, show=False):
     """Load/unload tab and ramp behaviour (primary file for ``n1, n2``: lultab.dat).
 
-    a) ramp height under the tab (lultab col 6) and tab displacement (col 3) vs time, µm;
-    b) the same vs the actuator angle (col 5, mrad); c) ramp contact force (col 4), mN;
-    d) actuator angle (col 5), mrad; e) tab velocity, m/s; f) tab acceleration, m/s^2.
+    a) ramp height under the tab (lultab ramp_z, col 6) and tab displacement (tab_z, col 3)
+    vs time, µm; b) the same vs the actuator angle (dact, col 5, mrad); c) ramp contact
+    force (ramp_force, col 4), mN; d) actuator angle (dact), mrad; e) tab velocity, m/s;
+    f) tab acceleration, m/s^2.
 
-    Decision (spec section 5): the tab's own velocity and acceleration are not in any
-    output file, so e) and f) differentiate the tab displacement (col 3) numerically on the
+    ``docs/file-formats.md`` §7.5: the tab's own velocity and acceleration are not in any
+    output file, so e) and f) differentiate the tab displacement (tab_z) numerically on the
     row times (second-order central differences); the public file's ramp-profile velocity
-    and acceleration (cols 7-8, 6.4 set only) are drawn dashed for comparison.
+    and acceleration (ramp_v, ramp_a, cols 7-8, 6.4 set only) are drawn dashed for
+    comparison.
     """
     run = _run(path)
-    lul_all = run.table("lultab.dat", 6)
+    lul_all = run.table("lultab.dat", "tab_z", "ramp_force", "dact", "ramp_z")
     w = _Window(run, lul_all, n1, n2)
     lul = w.primary
-    tab_um = _scaled(lul.col(3), UM_PER_MM)
-    ramp_um = _scaled(lul.col(6), UM_PER_MM)
-    dact_mrad = _scaled(lul.col(5), MRAD)
+    tab_um = _scaled(lul.col("tab_z"), UM_PER_MM)
+    ramp_um = _scaled(lul.col("ramp_z"), UM_PER_MM)
+    dact_mrad = _scaled(lul.col("dact"), MRAD)
 
     fig = new_figure(show)
     gs = grid(fig, 3, 2, 1 + len(w.notes()))
@@ -329,20 +340,20 @@ def lulbehav(n1=0, n2=0, *, path=".", save=None, dpi=DPI, show=False):
     b.plot(dact_mrad, tab_um, color="tab:blue", lw=1.3, label="tab")
     legend(b)
     c = panel(fig, gs[1, 0], "c", "Ramp contact force", "force (mN)", sharex=a)
-    time_line(c, lul.t, lul.col(4), "ramp contact force", color="tab:purple")
+    time_line(c, lul.t, lul.col("ramp_force"), "ramp contact force", color="tab:purple")
     d = panel(fig, gs[1, 1], "d", "Actuator angle", "dact (mrad)", sharex=a)
     time_line(d, lul.t, dact_mrad, "actuator angle", color="tab:green")
 
-    tv, vel = _derivative(lul.t, lul.col(3))           # mm/s
+    tv, vel = _derivative(lul.t, lul.col("tab_z"))     # mm/s
     ta, accel = _derivative(tv, vel)                    # mm/s^2
     e = panel(fig, gs[2, 0], "e", "Tab velocity", "velocity (m/s)", sharex=a)
     time_line(e, tv, _scaled(vel, 1e-3), "tab (d/dt of the displacement)", color="tab:blue")
     f = panel(fig, gs[2, 1], "f", "Tab acceleration", "acceleration (m/s²)", sharex=a)
     time_line(f, ta, _scaled(accel, 1e-3), "tab (d²/dt² of the displacement)", color="tab:blue")
-    if lul.ncols >= 8:
-        time_line(e, lul.t, _scaled(lul.col(7), 1e-3), "ramp profile (lultab col 7)",
+    if "ramp_v" in lul and "ramp_a" in lul:
+        time_line(e, lul.t, _scaled(lul.col("ramp_v"), 1e-3), "ramp profile (lultab col 7)",
                   color="0.4", ls="--")
-        time_line(f, lul.t, _scaled(lul.col(8), 1e-3), "ramp profile (lultab col 8)",
+        time_line(f, lul.t, _scaled(lul.col("ramp_a"), 1e-3), "ramp profile (lultab col 8)",
                   color="0.4", ls="--")
     legend(e)
     legend(f)
@@ -354,37 +365,37 @@ def lulbehav(n1=0, n2=0, *, path=".", save=None, dpi=DPI, show=False):
 def actmot(n1=0, n2=0, *, path=".", save=None, dpi=DPI, show=False):
     """Actuator motion (primary file for ``n1, n2``: actuator.dat).
 
-    Decision: the manual's actmot panel list repeats lulbehav's (spec section 5, "likely a
-    copy error"); this figure shows the actuator motion that the outputs hold instead:
-    a) actuator angle (lultab col 5), mrad; b) radius (actuator col 2), mm; c) tangential
-    velocity vact*xact (col 3), m/s; d) tangential acceleration (col 4), m/s^2; e) skew
-    and effective skew (cols 5, 6, converted from the internal sign to IDEMA: negated), deg;
-    f) disk speed (col 7), rpm.
+    The manual's actmot panel list repeats lulbehav's (``docs/file-formats.md`` §7.5,
+    "likely a copy error"); this figure shows the actuator motion that the outputs hold
+    instead: a) actuator angle (lultab dact, col 5), mrad; b) radius (actuator ra, col 2),
+    mm; c) tangential velocity vact*xact (v, col 3), m/s; d) tangential acceleration (a,
+    col 4), m/s^2; e) skew and effective skew (skew, skew_eff, cols 5, 6, converted from
+    the internal sign to IDEMA: negated), deg; f) disk speed (rpm, col 7), rpm.
     """
     run = _run(path)
-    act_all = run.table("actuator.dat", 7)
+    act_all = run.table("actuator.dat", "ra", "v", "a", "skew", "skew_eff", "rpm")
     w = _Window(run, act_all, n1, n2)
     act = w.primary
-    lul = w(run.table("lultab.dat", 5))
+    lul = w(run.table("lultab.dat", "dact"))
 
     fig = new_figure(show)
     gs = grid(fig, 3, 2, 1 + len(w.notes()))
     a = panel(fig, gs[0, 0], "a", "Actuator angle", "dact (mrad)")
-    time_line(a, lul.t, _scaled(lul.col(5), MRAD), "actuator angle", color="tab:green")
+    time_line(a, lul.t, _scaled(lul.col("dact"), MRAD), "actuator angle", color="tab:green")
     b = panel(fig, gs[0, 1], "b", "Radial position of the slider", "radius (mm)", sharex=a)
-    time_line(b, act.t, _scaled(act.col(2), 1e3), "radius")
+    time_line(b, act.t, _scaled(act.col("ra"), 1e3), "radius")
     c = panel(fig, gs[1, 0], "c", "Tangential velocity of the actuator", "velocity (m/s)",
               sharex=a)
-    time_line(c, act.t, act.col(3), "vact · xact")
+    time_line(c, act.t, act.col("v"), "vact · xact")
     d = panel(fig, gs[1, 1], "d", "Tangential acceleration of the actuator",
               "acceleration (m/s²)", sharex=a)
-    time_line(d, act.t, act.col(4), "aact · xact")
+    time_line(d, act.t, act.col("a"), "aact · xact")
     e = panel(fig, gs[2, 0], "e", "Skew angle (IDEMA sign)", "skew (deg)", sharex=a)
-    time_line(e, act.t, -act.col(5), "skew")
-    time_line(e, act.t, -act.col(6), "effective skew", ls="--")
+    time_line(e, act.t, -act.col("skew"), "skew")
+    time_line(e, act.t, -act.col("skew_eff"), "effective skew", ls="--")
     legend(e)
     f = panel(fig, gs[2, 1], "f", "Disk speed", "speed (rpm)", sharex=a)
-    time_line(f, act.t, act.col(7), "disk speed", color="k")
+    time_line(f, act.t, act.col("rpm"), "disk speed", color="k")
     events = w.events()
     shade_events([a, b, c, d, e, f], events)
     return finish(fig, "actmot", run.path, events, w.notes(), save, dpi, show)
