@@ -1,11 +1,11 @@
-"""Column-by-column comparison of legacy output files (``cml-dluls compare``, cli.md).
+"""Column-by-column comparison of legacy output files (``cml-dluls compare``, ``docs/cli.md``).
 
-Rules (cli.md, the ``compare`` row):
+Rules (``docs/cli.md``, the ``compare`` row):
 
 * rows are joined on the time column: a result row and a reference row are
   the same row when their times differ by less than a tenth of the smallest
   time step.  The files of the write-schedule groups A-D
-  (legacy-outputs.md section 0) have different row counts when fine stepping
+  (``docs/file-formats.md`` §7.0) have different row counts when fine stepping
   occurred (group B writes every fine sub-step, group A one row per coarse
   interval; only group A/C/D have a t = 0 row), so rows are never paired by
   position.  "The smallest step" is the smallest positive time difference
@@ -15,17 +15,17 @@ Rules (cli.md, the ``compare`` row):
   compared rows (a = result, b = reference);
 * a column that is identically zero in the reference (over the compared
   rows) is judged by its absolute deviation ``max|a - b|`` against ``atol``;
-  decision: so is a column whose reference never exceeds ``atol`` in magnitude
+  so is a column whose reference never exceeds ``atol`` in magnitude
   (a closed dimple's spacing in cestatii.dat is round-off of order 1e-15 mm:
   its relative deviation is meaningless, and "zero within atol" is what the
   user asked atol to mean);
 * ``until``: only rows with reference time t <= until are compared;
 * the last line printed is ``max relative deviation X in FILE column N``.
 
-Decisions where cli.md is silent (also in the final report):
+Where ``docs/cli.md`` is silent:
 
 * column 1 (t) is the join key and is not compared; columns are numbered
-  1-based as in the spec;
+  1-based as in ``docs/file-formats.md`` §7.1;
 * NaN in a reference: a NaN matches a NaN (that entry is equal and left out
   of the maxima); a NaN on one side only, or infinities that differ, make the
   column's deviation infinite (outside any tolerance).  The maxima are taken
@@ -68,7 +68,7 @@ DEFAULT_ATOL = 1e-12
 class ColumnDeviation:
     """Deviation of one column."""
     file: str
-    column: int            # 1-based, as in the spec
+    column: int            # 1-based, as in docs/file-formats.md §7.1
     name: str
     kind: str              # "relative" or "absolute" (reference identically zero)
     deviation: float
@@ -268,7 +268,7 @@ def compare_dirs(result_dir: str | os.PathLike, reference_dir: str | os.PathLike
     """Compare the legacy output files of ``result_dir`` with those of ``reference_dir``.
 
     By default every known time-history file present in the reference is
-    compared (spec order); ``files`` names the files to compare instead
+    compared (catalogue order); ``files`` names the files to compare instead
     (time histories or field files).  Input problems (missing directory, a
     named file missing from the reference, unreadable tables) raise
     ``InputError``.

@@ -1,7 +1,7 @@
 """`cml-dluls compare RESULT_DIR REFERENCE_DIR [--rtol R] [--atol A] [--files F...] [--until S]`.
 
 Compares legacy-format output files column by column (rules and decisions:
-:mod:`cml_dluls.compare`; contract: ../shared/spec/cli.md).  Prints one line
+:mod:`cml_dluls.compare`; contract: ``docs/cli.md``).  Prints one line
 per file and per column; the last line is
 ``max relative deviation X in FILE column N``.  Exit status 0 when every
 compared column is within tolerance, 1 otherwise; input problems (missing

@@ -1,4 +1,4 @@
-"""``cml-dluls geometry [DIR] --nx N --ny N [--uniform] --out FILE`` (spec: cli.md).
+"""``cml-dluls geometry [DIR] --nx N --ny N [--uniform] --out FILE`` (``docs/cli.md``).
 
 Samples the slider recess of ``DIR/rail.dat`` on a grid and writes it in the
 layout of CML Air's geometry output (``geom.dat`` of an ``isolv = 2`` run): one
@@ -18,7 +18,7 @@ Grid:
 The sizes are used as given (decision: CML Air would round them to 16k+1; a
 sampling tool should not change the requested grid).
 
-``--variant`` selects the recess rules (rail-dat.md section 6):
+``--variant`` selects the recess rules (``docs/file-formats.md`` §4.6):
 ``cmlair`` (default; the quick solver: taper applied, boundary nodes sampled 1e-8
 inside, CML Air's colinear removal, height scale = run.dat hm floored at 5 nm,
 ``UsergeomNN.dat`` files of DIR added),

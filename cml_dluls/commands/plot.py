@@ -1,10 +1,10 @@
-"""``cml-dluls plot [DIR] --what NAME [--range N1 N2] [--out FILE.png]`` (spec/cli.md).
+"""``cml-dluls plot [DIR] --what NAME [--range N1 N2] [--out FILE.png]`` (``docs/cli.md``).
 
 Draws one of the legacy post-processing figures of :mod:`mfiles_py` from the output files
 of a run directory and writes it as a PNG.  Rendering is headless (Agg) unless ``--show``
 asks for a window.  A missing or empty output file is an input error (exit status 2).
 
-Decision (cli.md names ``--out`` as optional without a default): without ``--out`` the
+``docs/cli.md`` names ``--out`` as optional without a default; without ``--out`` the
 figure is written to ``NAME.png`` in the run directory.
 """
 from __future__ import annotations

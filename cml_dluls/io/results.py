@@ -1,24 +1,25 @@
 """The time histories of a run, as numpy arrays by file and column name.
 
 ``read_results(directory)`` reads the legacy output files found in a run
-directory (the 6.4 set of ``legacy-outputs.md`` and the v5.1 set of
-``dynamics-def-v51.md``) into a :class:`Results`::
+directory (the 6.4 set of ``docs/file-formats.md`` section 7 and the v5.1 set
+of ``docs/file-formats.md`` §3) into a :class:`Results`::
 
     res = read_results("out/")
     res["fhhist"]["fh"]            # nominal fly height (m), one value per row
     res["fhhist"].t                # its time column (s)
     res["fhhist", "clearance"]     # same as res["fhhist"]["clearance"]
     res["cestatii"]["force1"]      # dimple force (mN)
-    res["fhhist"].column(6)        # by the spec's 1-based column number
+    res["fhhist"].column(6)        # by the 1-based column number of §7.1
     res.field("topog")             # a field file as a 2-D array
 
-Column names and units are those of :mod:`.outputs` (``FileSpec``), so the
-writer and the reader cannot disagree.  Files of different write-schedule
-groups have different row counts (spec section 0): join them on time (each
-table has its own ``t``), not on the row number.
+Column names and units are those of the output catalogue
+(:mod:`.outputs.catalogue`, ``FileSpec``), so the writer and the reader cannot
+disagree.  Files of different write-schedule groups have different row counts
+(``docs/file-formats.md`` §7.0): join them on time (each table has its own
+``t``), not on the row number.
 
-This is also what ``cml_dluls.run(...)`` returns (cli.md "Results exposes the
-time histories as numpy arrays by file and column name").
+This is also what ``cml_dluls.run(...)`` returns (``docs/cli.md``: "Results
+exposes the time histories as numpy arrays by file and column name").
 """
 from __future__ import annotations
 
@@ -86,7 +87,7 @@ class Table:
         return name in self.columns
 
     def column(self, number: int) -> np.ndarray:
-        """Column by the spec's 1-based number (column 1 = t)."""
+        """Column by its 1-based number (column 1 = t)."""
         if not 1 <= number <= len(self.columns):
             raise IndexError(f"{self.filename} has columns 1..{len(self.columns)}")
         return self.data[:, number - 1]
@@ -141,14 +142,14 @@ class Results:
         return iter(self.tables)
 
     def files(self) -> list[str]:
-        """File names of the time histories read, in the spec's order."""
+        """File names of the time histories read, in the catalogue's order."""
         return [f"{s}.dat" for s in self.tables]
 
     def get(self, file: str, column: str) -> np.ndarray:
         return self[file][column]
 
     def field(self, name: str) -> np.ndarray:
-        """A field/snapshot file (spec section 2) as a 2-D array (read on first use)."""
+        """A field/snapshot file (``docs/file-formats.md`` §7.2) as a 2-D array (read on first use)."""
         stem = _stem(name)
         if stem not in self._fields:
             path = self.field_paths.get(stem)
@@ -199,7 +200,7 @@ def spec_for_width(stem: str, width: int, dialect: str = "6.4") -> FileSpec:
 
 
 def read_time_history(path: str | os.PathLike, dialect: str = "6.4") -> Table:
-    """Read one time-history file into a :class:`Table` (columns named by its spec)."""
+    """Read one time-history file into a :class:`Table` (columns named by the catalogue)."""
     path = Path(path)
     stem = _stem(path.name)
     if stem == "disk_intf":
