@@ -22,7 +22,7 @@ from pathlib import Path
 
 import numpy as np
 
-from ..errors import InputError, log
+from ..errors import InputError, log, shown
 from .fortran_format import fortran_format
 from .listdirected import ListDirectedFile, _tokenize_record, parse_fortran_float
 
@@ -54,10 +54,10 @@ def read_grid_file(path: str | Path, n: int, what: str = "x", allow_extra: bool 
             try:
                 v = parse_fortran_float(t)
             except ValueError:
-                raise f.error(f"{what}[{len(vals) + 1}] must be a number, found {t!r}", line,
+                raise f.error(f"{what}[{len(vals) + 1}] must be a number, found {shown(t)}", line,
                               f"{what}[{len(vals) + 1}]") from None
             if not math.isfinite(v):
-                raise f.error(f"{what}[{len(vals) + 1}] must be finite, found {t!r}", line,
+                raise f.error(f"{what}[{len(vals) + 1}] must be finite, found {shown(t)}", line,
                               f"{what}[{len(vals) + 1}]")
             vals.append(v)
     if len(vals) < n:

@@ -18,13 +18,16 @@ Every problem raises :class:`~cml_dluls.errors.InputError` naming the file, the
 """
 from __future__ import annotations
 
+import errno
 import math
+import os
 import re
+import stat
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Any, Iterable, Sequence
 
-from ..errors import InputError
+from ..errors import InputError, shown
 
 _FLOAT_RE = re.compile(
     r"""^[+-]?(?:\d+\.?\d*|\.\d+)(?:(?:[eEdDqQ][+-]?\d+)|(?:[+-]\d+))?$"""
@@ -111,6 +114,45 @@ def _tokenize_record(text: str) -> tuple[list[str], bool]:
     return out, slash
 
 
+def check_input_file(path: str | Path, what: str = "") -> Path:
+    """``path`` if it is a readable regular file, else an :class:`InputError` that says what
+    it is instead: missing, a directory, a FIFO or device (never opened: reading a FIFO
+    would wait for a writer), a symbolic-link loop or dangling link, unreadable.
+    ``what`` describes the file in the message (``"rail.dat (slider geometry)"``)."""
+    p = Path(path)
+    label = f"{what}: " if what else ""
+    try:
+        st = os.stat(p)
+    except FileNotFoundError:
+        if os.path.islink(p):
+            raise InputError(p, None, f"{label}a symbolic link to a missing file") from None
+        raise InputError(p, None, f"{label}file not found") from None
+    except OSError as exc:
+        if exc.errno == errno.ELOOP:
+            raise InputError(p, None, f"{label}a symbolic-link loop, not a file") from None
+        raise InputError(p, None, f"{label}cannot read file ({exc.strerror})") from None
+    if stat.S_ISDIR(st.st_mode):
+        raise InputError(p, None, f"{label}is a directory, not a file")
+    if not stat.S_ISREG(st.st_mode):
+        kind = "a FIFO (named pipe)" if stat.S_ISFIFO(st.st_mode) else "not a regular file"
+        raise InputError(p, None, f"{label}is {kind}; a regular file is needed")
+    if not os.access(p, os.R_OK):
+        raise InputError(p, None, f"{label}cannot read file (permission denied)")
+    return p
+
+
+def read_input_text(path: str | Path, what: str = "") -> str:
+    """The text of an input file (checked by :func:`check_input_file`).
+
+    A UTF-8 byte-order mark is dropped; bytes that are not UTF-8 become U+FFFD (shown
+    escaped in messages)."""
+    p = check_input_file(path, what)
+    try:
+        return p.read_text(encoding="utf-8-sig", errors="replace")
+    except OSError as exc:
+        raise InputError(p, None, f"cannot read file ({exc.strerror or exc})") from None
+
+
 class ListDirectedFile:
     """A text file read record by record the way ``READ(unit,*)`` reads it."""
 
@@ -118,12 +160,9 @@ class ListDirectedFile:
         self.path = Path(path)
         self.name = name or self.path.name
         if text is None:
-            try:
-                text = self.path.read_text(errors="replace")
-            except FileNotFoundError:
-                raise InputError(self.path, None, "file not found") from None
-            except OSError as exc:
-                raise InputError(self.path, None, f"cannot read file: {exc}") from None
+            text = read_input_text(self.path)
+        elif text.startswith("\ufeff"):
+            text = text[1:]
         self.lines: list[str] = text.splitlines()
         self.pos = 0  # index of the next record (0-based)
 
@@ -210,7 +249,7 @@ class ListDirectedFile:
             return tok
         except ValueError:
             kind = "an integer" if typ is int else "a number"
-            raise self.error(f"'{name}' must be {kind}, found {tok!r}", line, name) from None
+            raise self.error(f"'{name}' must be {kind}, found {shown(tok)}", line, name) from None
 
 
 def format_list(values: Iterable[Any]) -> str:

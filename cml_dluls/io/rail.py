@@ -51,7 +51,7 @@ from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Sequence
 
-from ..errors import InputError, log
+from ..errors import InputError, log, shown
 from .listdirected import ListDirectedFile, _tokenize_record, format_list, parse_fortran_float, parse_fortran_int
 
 __all__ = ["RailPolygon", "WallProfile", "Rail", "read_rail", "write_rail", "parse_rail_text",
@@ -171,9 +171,9 @@ class _Reader:
             v = parse_fortran_float(tok)
         except ValueError:
             kind = "an integer" if typ is int else "a number"
-            raise self.f.error(f"'{name}' must be {kind}, found {tok!r}", line, name) from None
+            raise self.f.error(f"'{name}' must be {kind}, found {shown(tok)}", line, name) from None
         if not math.isfinite(v):
-            raise self.f.error(f"'{name}' must be a finite number, found {tok!r}", line, name)
+            raise self.f.error(f"'{name}' must be a finite number, found {shown(tok)}", line, name)
         return v
 
     def skip_blank(self) -> None:

@@ -27,6 +27,7 @@ from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any, Sequence
 
+from ..errors import shown
 from .listdirected import ListDirectedFile, _tokenize_record, format_list, parse_fortran_float, parse_fortran_int
 
 __all__ = ["RunDat", "read_run_dat", "write_run_dat", "format_run_dat"]
@@ -201,9 +202,9 @@ class _R:
             v = parse_fortran_int(tok) if typ is int else parse_fortran_float(tok)
         except ValueError:
             kind = "an integer" if typ is int else "a number"
-            raise self.f.error(f"'{name}' must be {kind}, found {tok!r}", line, name) from None
+            raise self.f.error(f"'{name}' must be {kind}, found {shown(tok)}", line, name) from None
         if typ is float and not math.isfinite(v):
-            raise self.f.error(f"'{name}' must be a finite number, found {tok!r}", line, name)
+            raise self.f.error(f"'{name}' must be a finite number, found {shown(tok)}", line, name)
         return v
 
     def values(self, specs: Sequence[tuple[str, type]], what: str, exact: bool = False) -> list:

@@ -21,7 +21,7 @@ from pathlib import Path
 
 import numpy as np
 
-from ..errors import InputError, log
+from ..errors import InputError, log, shown
 from .listdirected import ListDirectedFile, _tokenize_record, parse_fortran_float
 
 __all__ = ["ShockTable", "read_shock_data", "write_shock_data", "LEGACY_MAX_ROWS"]
@@ -62,9 +62,9 @@ def read_shock_data(path: str | Path) -> ShockTable:
             try:
                 v = parse_fortran_float(tok)
             except ValueError:
-                raise f.error(f"'{name}' must be a number, found {tok!r}", line, name) from None
+                raise f.error(f"'{name}' must be a number, found {shown(tok)}", line, name) from None
             if not math.isfinite(v):
-                raise f.error(f"'{name}' must be finite, found {tok!r}", line, name)
+                raise f.error(f"'{name}' must be finite, found {shown(tok)}", line, name)
             vals.append(v)
         if ts and vals[0] < ts[-1]:
             raise f.error(f"times must not decrease (t = {vals[0]!r} after {ts[-1]!r})", line, "t")

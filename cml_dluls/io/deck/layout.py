@@ -31,7 +31,7 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import Any, Callable, Sequence
 
-from ...errors import InputError
+from ...errors import InputError, shown
 from ..listdirected import ListDirectedFile, _tokenize_record
 from .schema import Deck, DeckSource
 
@@ -193,12 +193,21 @@ class _Reader:
         self.known = known_names
         self.check_headers = check_headers
         self.defaults: list[str] = []
+        self.headings: dict[str, str] = {}
 
     # ------------------------------------------------------------------ values
-    def error(self, line, field_name, message) -> InputError:
-        return InputError(self.f.path, line, message, field_name)
+    def error(self, line, field_name, message, heading=None) -> InputError:
+        return InputError(self.f.path, line, message, field_name, heading=heading)
 
-    def check_value(self, spec: F, value, line: int, label: str):
+    def check_value(self, spec: F, value, line: int, label: str, heading=None):
+        try:
+            self._check_value(spec, value, line, label)
+        except InputError as exc:
+            if heading and heading != label:
+                exc = self.error(line, label, exc.message, heading)
+            raise exc from None
+
+    def _check_value(self, spec: F, value, line: int, label: str):
         if isinstance(value, float) and math.isnan(value):
             # Decision: NaN is a legal Fortran real but never a meaningful run parameter
             raise self.error(line, label, f"'{label}' is NaN")
@@ -218,7 +227,13 @@ class _Reader:
 
     def store(self, target, prefix: str, spec: F, value, line: int):
         label = spec.label
-        self.check_value(spec, value, line, label)
+        key = (f"len({spec.path})" if spec.count else
+               re.sub(r"\[\d+\]\.$", "[*].", prefix) + spec.path)
+        heading = self.headings.get(key)
+        if heading and prefix:
+            row = int(re.search(r"\[(\d+)\]\.$", prefix).group(1)) + 1
+            heading += f", row {row}"
+        self.check_value(spec, value, line, label, heading)
         if spec.to_deck is not None:
             value = spec.to_deck(value)
         if spec.path.startswith("@"):
@@ -250,7 +265,7 @@ class _Reader:
             if tok not in alts:
                 raise self.error(line, alts[0], (
                     f"header names '{tok}' where '{alts[0]}' is expected "
-                    f"(expected header: '{item.text}', found: '{text.strip()}')"))
+                    f"(expected header: '{item.text}', found: {shown(text.strip())})"))
 
     def title(self, item: Title):
         line = self.f.line_no
@@ -258,7 +273,7 @@ class _Reader:
         if self.check_headers and not text.lstrip().startswith("*"):
             raise self.error(line, item.text, (
                 f"expected the menu title '{item.text}' (a line starting with '*'), "
-                f"found '{text.strip()}'"))
+                f"found {shown(text.strip())}"))
 
     # ------------------------------------------------------------------ items
     def run(self, items):
@@ -360,14 +375,69 @@ def layout_names(items) -> frozenset:
     return frozenset(out)
 
 
+def _heading_tokens(text: str) -> list[str]:
+    """The value names of a header line as written, units kept (``viscosity(Ns/m^2)``);
+    a parenthesised remark standing alone (``(output DOFs)``) is dropped."""
+    text = re.sub(r"(^|\s)\([^)]*\)", " ", text)
+    return [t.strip(",;") for t in text.split() if t.strip(",;")]
+
+
+def pretty_heading(token: str) -> str:
+    """``viscosity(Ns/m^2)`` -> ``viscosity (Ns/m^2)``: a header token as a field name."""
+    return re.sub(r"^([^(]+)\((.*)\)$", r"\1 (\2)", token)
+
+
+def field_headings(items) -> dict[str, str]:
+    """Each field's name as the layout's header lines write it: ``{path: heading}``.
+
+    A data line takes the names of the header just above it (the last ones when the
+    header starts with a title, ``*** Problem definition: xl(m) ...``); row fields are
+    keyed ``rows[*].field``, implied-DO lists by their path.  Fields the header does not
+    name (``toutp1..4`` holds four) keep their label.
+    """
+    out: dict[str, str] = {}
+    pending: list[str] | None = None
+
+    def walk(items_):
+        nonlocal pending
+        for item in items_:
+            if isinstance(item, H):
+                pending = _heading_tokens(item.text)
+            elif isinstance(item, Title):
+                pending = None
+            elif isinstance(item, (Line, Rows)):
+                specs = item.fields
+                toks = pending or []
+                toks = toks[-len(specs):] if len(toks) >= len(specs) else toks
+                for k, spec in enumerate(specs):
+                    if spec.path.startswith("@"):
+                        continue
+                    name = (pretty_heading(toks[k]) if k < len(toks) and not (
+                        len(toks) < len(specs) and k == len(toks) - 1) else spec.label)
+                    key = spec.path if isinstance(item, Line) else f"{item.path}[*].{spec.path}"
+                    if spec.count:
+                        key = f"len({spec.path})"
+                    out[key] = name
+                pending = None
+            elif isinstance(item, Vec):
+                out[item.path] = item.name
+                pending = None
+            elif isinstance(item, (When, Opt)):
+                walk(item.items)
+
+    walk(items)
+    return out
+
+
 def read_layout(path: str | Path, items, dialect: str, check_headers: bool,
                 text: str | None = None) -> tuple[Deck, dict]:
     """Run the engine over a file: returns the deck and the dialect's scratch values."""
     f = ListDirectedFile(path, text=text)
     deck = Deck()
     r = _Reader(f, deck, dialect, layout_names(items), check_headers)
+    r.headings = field_headings(items)
     r.run(items)
-    deck.source = DeckSource(str(path), dialect, r.lines, r.defaults)
+    deck.source = DeckSource(str(path), dialect, r.lines, r.defaults, r.headings)
     return deck, r.scratch
 
 

@@ -9,11 +9,13 @@ through it, by file name and, for another name, by content
 """
 from __future__ import annotations
 
+import os
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Callable
 
 from ...errors import InputError
+from ..listdirected import check_input_file, read_input_text
 from .layout import log
 from .schema import Deck
 from .v51 import (fields_lost_in_51, format_dynamics_def, parse_dynamics_def, read_dynamics_def,
@@ -52,7 +54,13 @@ def find_deck(dirpath: str | Path) -> tuple[Path, str]:
     and the choice is logged as a warning.
     """
     d = Path(dirpath)
+    if d.exists() and not d.is_dir():
+        raise InputError(d, None, "not a directory: give the run directory that holds the deck "
+                         "(dynamics.def or dynluls.def), not a file")
     v51, v64 = d / DECK_NAMES["5.1"], d / DECK_NAMES["6.4"]
+    for p in (v51, v64):
+        if os.path.lexists(p):
+            check_input_file(p, "the deck")
     if v51.is_file():
         if v64.is_file():
             log.warning("%s: both dynamics.def and dynluls.def present; using dynamics.def (v5.1)", d)
@@ -88,10 +96,7 @@ def deck_dialect(path: str | Path) -> str:
     for name, d in DIALECTS.items():
         if p.name.lower() == d.file_name:
             return name
-    try:
-        lines = p.read_text(errors="replace").splitlines()
-    except OSError as exc:
-        raise InputError(p, None, f"cannot read file: {exc}") from None
+    lines = read_input_text(p, "the deck").splitlines()
     if len(lines) > 2 and lines[1].lstrip().startswith("*") and lines[2].strip()[:1].isalpha():
         return "5.1"
     return "6.4"

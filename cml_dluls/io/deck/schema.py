@@ -16,6 +16,7 @@ built from them carry the suffix ``Menu`` (:class:`SuspensionMenu`,
 from __future__ import annotations
 
 import math
+import re
 from dataclasses import dataclass, field, fields, is_dataclass
 from pathlib import Path
 from typing import Any, Callable
@@ -498,6 +499,8 @@ class DeckSource:
     dialect: str                       # "6.4" (dynluls.def) or "5.1" (dynamics.def)
     lines: dict = field(default_factory=dict)   # field path -> 1-based line
     defaults: list = field(default_factory=list)  # v5.1 optional lines that took defaults
+    headings: dict = field(default_factory=dict)  # field path (rows: [*]) -> name in the header
+    warnings: list = field(default_factory=list)  # legal but unusual values (deck line: why)
 
     @property
     def name(self) -> str:
@@ -505,6 +508,22 @@ class DeckSource:
 
     def line_of(self, path: str) -> int | None:
         return self.lines.get(path)
+
+    def heading_of(self, path: str) -> str | None:
+        """The field's name as the deck's header line writes it (``viscosity (Ns/m^2)``);
+        a row field adds its row (``fmag, row 2``), a list entry its index (``xnt(2)``)."""
+        h = self.headings.get(path)
+        if h is not None:
+            return h
+        m = re.match(r"^(.*)\[(\d+)\]\.(\w+)$", path)
+        if m:
+            h = self.headings.get(f"{m.group(1)}[*].{m.group(3)}")
+            return f"{h}, row {int(m.group(2)) + 1}" if h else None
+        m = re.match(r"^(grid\.\w+)\[(\d+)\]$", path)
+        if m and m.group(1) in self.headings:
+            first = 2 if m.group(1)[-3:] in ("xnt", "nxt", "ynt", "nyt") else 1
+            return f"{self.headings[m.group(1)]}({int(m.group(2)) + first})"
+        return None
 
 
 @dataclass
@@ -542,11 +561,16 @@ class Deck:
         """Deck line a field was read from (``None`` when built in memory / defaulted)."""
         return self.source.line_of(path) if self.source else None
 
+    def heading(self, path: str) -> str | None:
+        """The name of the field at ``path`` as the deck's header writes it (``None``: not read)."""
+        return self.source.heading_of(path) if self.source else None
+
     def error(self, path: str, message: str, field_name: str | None = None) -> InputError:
-        """An InputError naming the deck file and the line of the field at ``path``."""
+        """An InputError naming the deck file, the line of the field at ``path`` and the
+        field as the deck's header names it."""
         fname = self.source.path if self.source else "<deck>"
         name = field_name or path.rsplit(".", 1)[-1]
-        return InputError(fname, self.line_of(path), message, name)
+        return InputError(fname, self.line_of(path), message, name, heading=self.heading(path))
 
     @property
     def file_name(self) -> str:
