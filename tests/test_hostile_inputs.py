@@ -40,7 +40,7 @@ BASES = {
     "ex4": REPO / "example4",
 }
 #: Wall-clock bound of one command (s); a hang is a failure, not a stuck CI job.
-TIME_BOUND = 60
+TIME_BOUND = 30
 ERROR_LINE = re.compile(r"^error: (?P<file>[^:\s]+)(?::(?P<line>\d+))?: \S")
 
 
@@ -82,23 +82,35 @@ def deck_file(d: Path) -> Path:
     return d / ("dynamics.def" if (d / "dynamics.def").exists() else "dynluls.def")
 
 
+def raw_deck(d: Path):
+    """The deck of ``d`` as the layout reads it, before the deck checks."""
+    from cml_dluls.io.deck.layout import read_layout
+    from cml_dluls.io.deck.v51 import LAYOUT_51
+    from cml_dluls.io.deck.v64 import LAYOUT_64
+    f = deck_file(d)
+    if f.name == "dynamics.def":
+        return read_layout(f, LAYOUT_51, "5.1", check_headers=True)[0]
+    return read_layout(f, LAYOUT_64, "6.4", check_headers=False)[0]
+
+
 def deck_line(d: Path, path: str) -> int:
-    return read_deck(d).line_of(path)
+    return raw_deck(d).line_of(path)
 
 
-def edit_token(d: Path, path: str, token: str) -> int:
-    """Replace the token of deck field ``path`` by ``token`` (text edit); returns its line."""
+def edit_token(d: Path, path: str, token: str, raw: bytes | None = None) -> int:
+    """Replace the token of deck field ``path`` by ``token`` (text edit; ``raw``: these bytes);
+    returns its line."""
     deck = read_deck(d)
     line = deck.line_of(path)
-    same = [p for p, ln in deck.source.lines.items() if ln == line and not p.startswith("len(")
+    same = [p for p, ln in deck.source.lines.items() if ln == line
             and not re.match(r".*\.(xnt|nxt|dxr|ynt|nyt|dyr)$", p)]
     k = same.index(path)
     f = deck_file(d)
-    lines = f.read_text().splitlines()
+    lines = f.read_bytes().split(b"\n")
     toks = lines[line - 1].split()
-    toks[k] = token
-    lines[line - 1] = "  ".join(toks)
-    f.write_text("\n".join(lines) + "\n")
+    toks[k] = raw if raw is not None else token.encode()
+    lines[line - 1] = b"  ".join(toks)
+    f.write_bytes(b"\n".join(lines))
     return line
 
 
@@ -177,7 +189,7 @@ add("deck-viscosity-negative", "fly", deck_value("air.amu0", "-1.806e-5"))
 add("deck-viscosity-zero", "fly", deck_value("air.amu0", "0"))
 add("deck-viscosity-negative-v51", "v51", deck_value("air.amu0", "-1.806e-5"))
 add("deck-mfp-negative", "fly", deck_value("air.al0", "-6.35e-8"))
-add("deck-gram-load-zero", "fly", deck_value("problem.f0", "0"))
+add("deck-gram-load-zero", "fly", deck_value("problem.f0", "0"), "warning:gram load")
 add("deck-gram-load-negative", "v51", deck_value("problem.f0", "-8e-4"))
 add("deck-ra-outside-flyable", "fly", deck_value("problem.ra", "0.05"))
 add("deck-ra-negative", "v51", deck_value("problem.ra", "-0.027"))
@@ -188,7 +200,7 @@ add("deck-poisson-half", "fly", deck_value("contact.pratio", "0.5"))
 add("deck-xnt-above-1", "fly", deck_api("grid.xnt[0]", grid__nsx=2, grid__xnt=[1.5],
                                         grid__nxt=[30], grid__dxr=[1.0, 1.0]))
 add("deck-garbage-bytes", "fly", lambda d: (deck_file(d).name,
-                                            edit_token(d, "problem.rpm", "\x00\x1b[31m\udcff" * 30)))
+                                            edit_token(d, "problem.rpm", "", b"\x00\x1b[31m\xff\xfe" * 30)))
 add("deck-shock-decaying-sine-zero-tau", "ex3", deck_api("shock.T_cnst", shock__shk_mod=4,
                                                          shock__T_cnst=0.0))
 add("deck-shock-vibration-zero-width", "ex4", deck_api("shock.T_sh", shock__T_sh=0.0))
@@ -224,8 +236,13 @@ add("rail-fifo", "fly", lambda d: ((d / "rail.dat").unlink(), os.mkfifo(d / "rai
 add("rail-missing", "fly", lambda d: ((d / "rail.dat").unlink(), ("rail.dat", None))[1])
 add("rail-garbage-title", "fly", lambda d: (edit_file_line(d / "rail.dat", 1, "\x7fELF\x02\x01" + "\ufffd" * 300),
                                             ("rail.dat", 1))[1])
-add("rail-nan-vertex", "fly", lambda d: (edit_file_line(d / "rail.dat", rail_vertex_line(d), "NaN 0 0"),
-                                         ("rail.dat", rail_vertex_line(d)))[1])
+def rail_nan_vertex(d):
+    line = rail_vertex_line(d)
+    edit_file_line(d / "rail.dat", line, "NaN 0 0")
+    return "rail.dat", line
+
+
+add("rail-nan-vertex", "fly", rail_nan_vertex)
 
 
 def rail_text_edit(fn):
@@ -288,8 +305,9 @@ def _neg_stiffness(s, lines):
 
 
 def _unsym_stiffness(s, lines):
+    import numpy as np
     row = lines[0].split()
-    row[1] = repr(float(s.stiffness[0, 1]) * 3.0 + 1.0)
+    row[1] = repr(float(s.stiffness[0, 1]) + 1e-3 * float(np.max(np.abs(s.stiffness))))
     lines[0] = " ".join(row)
     return 1
 
@@ -322,8 +340,8 @@ def old_grid(xvals=None, yvals=None, base_ny=None):
         edit_deck(d, grid__ioldgrid=1)
         x = np.linspace(0, 1, nx) if xvals is None else xvals(nx)
         y = np.linspace(0, deck.problem.yl, ny) if yvals is None else yvals(ny)
-        (d / "x.dat").write_text(" ".join(repr(float(v)) for v in x) + "\n")
-        (d / "y.dat").write_text(" ".join(repr(float(v)) for v in y) + "\n")
+        (d / "x.dat").write_text(" ".join(str(v) for v in x) + "\n")
+        (d / "y.dat").write_text(" ".join(str(v) for v in y) + "\n")
         return ("x.dat" if xvals is not None else "y.dat"), 1
     return f
 
@@ -332,6 +350,8 @@ add("xdat-not-ascending", "fly", old_grid(xvals=lambda n: [0.0, 0.5, 0.4] + [i /
 add("xdat-short", "fly", old_grid(xvals=lambda n: [i / n for i in range(n // 2)]))
 add("xdat-outside-slider", "fly", old_grid(xvals=lambda n: [2.0 * i / (n - 1) for i in range(n)]))
 add("ydat-text", "fly", old_grid(yvals=lambda n: ["y"] * n))
+add("xdat-garbage-bytes", "fly", lambda d: (old_grid()(d), (d / "x.dat").write_bytes(b"\xff\xfe\x00" * 200),
+                                            ("x.dat", 1))[2])
 add("xdat-missing", "fly", lambda d: (edit_deck(d, grid__ioldgrid=1), (deck_file(d).name,
                                                                        deck_line(d, "grid.ioldgrid")))[1])
 
@@ -407,8 +427,16 @@ add("compare-missing-ref", "ex1", lambda d: None, "cmd-error:any", commands=("co
 add("fileproc-missing", "ex1", lambda d: None, "cmd-error:any", commands=("fileproc",))
 add("hga-bad-set", "ex1", lambda d: None, "cmd-error:any", commands=("hga",))
 
+_TF_FIX = ("commands/run.py: parse --tf with an argparse type that accepts only a finite number "
+           "> 0 (e.g. `def _final_time(s): v = float(s); if not (math.isfinite(v) and v > 0): raise "
+           "argparse.ArgumentTypeError(f'--tf must be a finite time > 0 s, got {s!r}'); return v`), "
+           "so that --tf nan/inf/-1 exit 2 with one error line instead of a ValueError/OverflowError "
+           "in simulation/controller.py or a run without steps")
+#: Cases whose fix lies outside the io layer: case id -> the exact fix needed.
 XFAIL = {
-    # filled below, per case id: the exact fix needed outside the io layer
+    "run-tf-nan": _TF_FIX,
+    "run-tf-inf": _TF_FIX,
+    "run-tf-negative": _TF_FIX,
 }
 
 

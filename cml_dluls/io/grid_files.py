@@ -12,7 +12,8 @@ and defect [20]; CML Air writes x.dat/y.dat/geom.dat as ``10000e23.15``
   (defect [20]); the 16n+1 midpoint insertion is done by
   :func:`cml_dluls.geometry.grid.old_grid`, not here.  This reader
   rejects files with fewer values than asked for (the legacy would fail or read
-  garbage) and non-finite values; extra values are ignored with a warning (as the
+  garbage), non-finite values, coordinates that do not increase, and an x grid that does
+  not run from 0 to 1; extra values are ignored with a warning (as the
   legacy READ ignores them) unless ``allow_extra=False``.
 """
 from __future__ import annotations
@@ -25,6 +26,9 @@ import numpy as np
 from ..errors import InputError, log, shown
 from .fortran_format import fortran_format
 from .listdirected import ListDirectedFile, _tokenize_record, parse_fortran_float
+
+#: |x[0]| and |x[-1] - 1| above this are an error (x.dat holds x/L from 0 to 1).
+EDGE_TOLERANCE = 1e-6
 
 __all__ = ["read_grid_file", "read_grid_files", "write_grid_files",
            "write_geometry_file", "read_geometry_file"]
@@ -41,6 +45,7 @@ def read_grid_file(path: str | Path, n: int, what: str = "x", allow_extra: bool 
     if n < 1:
         raise InputError(path, None, f"number of {what} grid points must be >= 1, got {n}", f"n{what}")
     vals: list[float] = []
+    lines: list[int] = []
     extra = 0
     extra_line = None
     while not f.at_end():
@@ -60,9 +65,17 @@ def read_grid_file(path: str | Path, n: int, what: str = "x", allow_extra: bool 
                 raise f.error(f"{what}[{len(vals) + 1}] must be finite, found {shown(t)}", line,
                               f"{what}[{len(vals) + 1}]")
             vals.append(v)
+            lines.append(line)
     if len(vals) < n:
         raise f.error(f"expected n{what} = {n} grid coordinates, the file holds only {len(vals)}",
                       max(1, len(f.lines)), f"n{what}")
+    for k in range(1, len(vals)):
+        if not vals[k] > vals[k - 1]:
+            raise f.error(f"grid coordinates must increase: {what}[{k + 1}] = {vals[k]!r} after "
+                          f"{what}[{k}] = {vals[k - 1]!r}", lines[k], f"{what}[{k + 1}]")
+    if what == "x" and vals and (abs(vals[0]) > EDGE_TOLERANCE or abs(vals[-1] - 1.0) > EDGE_TOLERANCE):
+        raise f.error(f"the x grid runs from {vals[0]:.9g} to {vals[-1]:.9g}; x/L must run from 0 "
+                      "(leading edge) to 1 (trailing edge)", lines[0], "x")
     if extra:
         if not allow_extra:
             raise f.error(f"expected n{what} = {n} grid coordinates, the file holds {n + extra} "

@@ -310,9 +310,66 @@ def _read(f: ListDirectedFile) -> Rail:
                 path=str(f.path))
 
 
+#: A rail vertex further outside the slider than this fraction of L is reported.
+OUTSIDE_TOLERANCE = 0.05
+
+
+def _segments_cross(p1, p2, q1, q2) -> bool:
+    """The open segments p1-p2 and q1-q2 cross (a proper intersection, not a shared end)."""
+    def orient(a, b, c):
+        v = (b[0] - a[0]) * (c[1] - a[1]) - (b[1] - a[1]) * (c[0] - a[0])
+        return (v > 0) - (v < 0)
+    o1, o2 = orient(p1, p2, q1), orient(p1, p2, q2)
+    o3, o4 = orient(q1, q2, p1), orient(q1, q2, p2)
+    return o1 * o2 < 0 and o3 * o4 < 0
+
+
+def rail_warnings(rail: Rail) -> list[str]:
+    """Legal but unusual rail geometry, one message each (``rail.dat:LINE: ...``).
+
+    * a rail whose outline crosses itself: the inside test of a point (even-odd rule)
+      then leaves holes in the rail where the outline overlaps;
+    * a vertex more than :data:`OUTSIDE_TOLERANCE` x L outside the slider ``0..L x 0..W``:
+      the part outside is cut off by the slider edge (usually a unit error, mm for m).
+    """
+    out = []
+    name = Path(rail.path).name if rail.path else "rail.dat"
+    tol = OUTSIDE_TOLERANCE * rail.length
+    for k, r in enumerate(rail.rails, 1):
+        pts = list(zip(r.x, r.y))
+        n = len(pts)
+        for j, (x, y) in enumerate(pts):
+            if not (-tol <= x <= rail.length + tol and -tol <= y <= rail.width + tol):
+                out.append(f"{name}:{(r.line or 0) + 1 + j}: rail {k} vertex {j + 1} ({x:.6g}, {y:.6g}) m "
+                           f"lies outside the slider (0..{rail.length:.6g} x 0..{rail.width:.6g} m); "
+                           "the part of the rail outside is cut off")
+                break
+        crossed = None
+        if n <= 200:
+            edges = [(pts[j], pts[(j + 1) % n]) for j in range(n)]
+            for a in range(n):
+                for b in range(a + 2, n):
+                    if a == 0 and b == n - 1:
+                        continue
+                    if _segments_cross(*edges[a], *edges[b]):
+                        crossed = (a, b)
+                        break
+                if crossed:
+                    break
+        if crossed:
+            a, b = crossed
+            out.append(f"{name}:{r.line}: rail {k} outline intersects itself (edge {a + 1} crosses edge "
+                       f"{b + 1}); where it overlaps, the even-odd inside test leaves holes in the rail")
+    return out
+
+
 def read_rail(path: str | Path) -> Rail:
-    """Read ``rail.dat`` (``docs/file-formats.md`` §4.3).  Raises :class:`InputError` on bad input."""
-    return _read(ListDirectedFile(path))
+    """Read ``rail.dat`` (``docs/file-formats.md`` §4.3).  Raises :class:`InputError` on bad input;
+    unusual geometry (:func:`rail_warnings`) is reported in the run log."""
+    rail = _read(ListDirectedFile(path, name=None))
+    for w in rail_warnings(rail):
+        log.warning("%s", w)
+    return rail
 
 
 def parse_rail_text(text: str, name: str = "rail.dat") -> Rail:

@@ -50,7 +50,7 @@ from typing import Mapping
 import numpy as np
 
 from ..errors import InputError, log
-from .listdirected import ListDirectedFile, _tokenize_record
+from .listdirected import ListDirectedFile, _tokenize_record, check_input_file, read_input_text
 
 #: File names per set, in the order (mass, stiffness, coordinates).
 FILE_SETS: dict[str, tuple[str, str, str]] = {
@@ -123,11 +123,28 @@ def detect_file_set(dirpath: str | Path) -> str:
 
 
 def _count_records(path: Path) -> int:
-    try:
-        text = path.read_text(errors="replace")
-    except FileNotFoundError:
-        raise InputError(path, None, "suspension file not found") from None
+    text = read_input_text(path, "suspension file")
     return sum(1 for line in text.splitlines() if line.strip())
+
+
+def _size_from_files(kpath: Path, mpath: Path, cpath: Path) -> int:
+    """The model size when the caller gives none: the coordinates file's records.
+
+    When the stiffness and mass files agree on another number of one-line rows, the
+    coordinates file is the odd one out and is named in the error (rather than a
+    stiffness row that seems too long)."""
+    size = _count_records(cpath)
+    if size == 0:
+        raise InputError(cpath, None, "empty suspension coordinates file")
+    nk, nm = _count_records(kpath), _count_records(mpath)
+    if nk == nm != size and nk > 0:
+        first = next(ln for ln in read_input_text(kpath).splitlines() if ln.strip())
+        if len(_tokenize_record(first)[0]) == nk:
+            line = size if size > nk else None
+            raise InputError(cpath, line, (
+                f"{size} DOF lines, but {kpath.name} and {mpath.name} hold {nk} x {nk} matrices: "
+                f"the coordinates file has {'extra' if size > nk else 'missing'} lines"), "DOF lines")
+    return size
 
 
 def _check_rest_of_record(f: ListDirectedFile, consumed_on_last: int, what: str, n: int) -> None:
@@ -254,20 +271,68 @@ def read_suspension(dirpath: str | Path = ".", size: int | None = None,
         raise ValueError(f"unknown suspension file set {names!r} (v51 or v64)")
     mpath, kpath, cpath = (d / f for f in FILE_SETS[names])
     for p in (kpath, mpath, cpath):
-        if not p.is_file():
-            raise InputError(p, None, "suspension file not found")
+        check_input_file(p, "suspension file")
     if size is None:
-        size = _count_records(cpath)
-        if size == 0:
-            raise InputError(cpath, None, "empty suspension coordinates file")
+        size = _size_from_files(kpath, mpath, cpath)
     m, k, xyz, types = read_model_files(mpath, kpath, cpath, size, size_label="suspension size",
                                         size_field="i_suspsize", mass_label="mass matrix",
                                         stiffness_first=True)
     rel, i, j = symmetry_defect(k)
     if rel > SYMMETRY_RTOL:
-        log.warning("%s: stiffness matrix not symmetric (worst K(%d,%d), relative defect %.3g)",
+        log.warning("%s: stiffness matrix not symmetric (worst K(%d,%d), relative defect %.3g): "
+                    "the solver factorises it as it is, the energy of the model is not conserved",
                     kpath.name, i + 1, j + 1, rel)
+    check_definiteness(m, k, mpath, kpath)
     return SuspensionMatrices(m, k, xyz, types, names=names, files=(mpath, kpath, cpath))
+
+
+#: Relative tolerance of the definiteness checks (eigenvalues below ``-tol * max|eig|``).
+DEFINITENESS_RTOL = 1e-9
+
+
+def check_definiteness(m: np.ndarray, k: np.ndarray, mpath: Path, kpath: Path, row_lines=None) -> None:
+    """Physical sanity of a reduced model's matrices.
+
+    A negative diagonal entry of M or K (a negative mass or a spring that pushes away)
+    is an InputError at its row; a mass matrix that is not positive semi-definite too.
+    A stiffness matrix with negative eigenvalues (an unstable structure; the symmetric
+    part is tested) is an InputError when all of them are negative, else a warning.
+    """
+    for a, path, sym in ((m, mpath, "M"), (k, kpath, "K")):
+        d = np.diag(a)
+        bad = np.flatnonzero(d < 0.0)
+        if bad.size:
+            i = int(bad[0])
+            what = "mass" if sym == "M" else "stiffness"
+            raise InputError(path, _row_line(path, i), (
+                f"negative diagonal {what} {sym}({i + 1},{i + 1}) = {float(d[i])!r}: a {what} "
+                f"matrix needs diagonal entries >= 0"), f"{sym}({i + 1},{i + 1})")
+    ev = np.linalg.eigvalsh(0.5 * (m + m.T))
+    scale = float(np.max(np.abs(ev))) if ev.size else 0.0
+    if scale > 0.0 and ev[0] < -DEFINITENESS_RTOL * scale:
+        raise InputError(mpath, None, (
+            f"the mass matrix is not positive semi-definite (eigenvalue {float(ev[0]):.6g}, largest "
+            f"{scale:.6g}): no physical mass distribution has it"), "M")
+    ev = np.linalg.eigvalsh(0.5 * (k + k.T))
+    scale = float(np.max(np.abs(ev))) if ev.size else 0.0
+    if scale > 0.0:
+        neg = int(np.sum(ev < -DEFINITENESS_RTOL * scale))
+        if neg == ev.size:
+            raise InputError(kpath, None, (
+                "the stiffness matrix is negative definite (every eigenvalue < 0, largest "
+                f"{float(ev[-1]):.6g}): signs flipped?"), "K")
+        if neg:
+            log.warning("%s: the stiffness matrix has %d negative eigenvalue(s) (lowest %.6g): the "
+                        "structure is unstable in those modes", kpath.name, neg, float(ev[0]))
+
+
+def _row_line(path: Path, i: int) -> int | None:
+    """Line of row ``i`` (0-based) when the file holds one row per non-blank line."""
+    try:
+        lines = [n for n, ln in enumerate(read_input_text(path).splitlines(), 1) if ln.strip()]
+    except InputError:
+        return None
+    return lines[i] if i < len(lines) else None
 
 
 # --------------------------------------------------------------------------- writing
