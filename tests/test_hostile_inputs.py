@@ -148,7 +148,7 @@ class Case:
     corrupt: Callable      # (dir) -> (file name, line or None) of the expected error, or None
     expect: str = "error"  # "error", "warning:<text>", "ok", "numerical"
     commands: tuple = ("validate", "run")
-    xfail: str | None = None
+    says: str | None = None   #: the error line must contain this (case-insensitive)
 
 
 def deck_value(path, token):
@@ -207,6 +207,13 @@ add("deck-shock-vibration-zero-width", "ex4", deck_api("shock.T_sh", shock__T_sh
 add("deck-akmax-negative", "fly", deck_value("solution.akmax", "-1e-6"))
 add("deck-newmark-beta-negative", "fly", deck_value("suspension.susp_nb_1", "-0.25"))
 add("deck-nsp-count-huge", "fly", deck_value("len(start_stop.points)", "99999999"))
+add("deck-crlf", "v51", lambda d: (deck_file(d).write_bytes(deck_file(d).read_bytes().replace(b"\n", b"\r\n")),
+                                   None)[1], "ok", ("validate",))
+add("deck-int-field-real", "fly", deck_value("grid.nx", "66.0"))
+add("deck-directory", "fly", lambda d: ((d / "dynluls.def").unlink(), (d / "dynluls.def").mkdir(),
+                                        ("dynluls.def", None))[2], says="directory")
+add("deck-rpm-zero-fixed-grid", "fly", deck_api(None, grid__iadapt=0, problem__rpm=0.0), "warning:stands still")
+add("disk-ra-outside-disk", "disk", deck_value("disk.ro_disk", "0.02"))
 add("deck-empty", "fly", lambda d: (deck_file(d).write_text(""), (deck_file(d).name, 1))[1])
 add("deck-bom", "fly", lambda d: (deck_file(d).write_bytes(b"\xef\xbb\xbf" + deck_file(d).read_bytes()),
                                   None)[1], "ok", ("validate",))
@@ -229,10 +236,11 @@ def rail_bom(d):
 
 add("rail-bom", "fly", lambda d: rail_bom(d), "ok", ("validate",))
 add("rail-directory", "fly", lambda d: ((d / "rail.dat").unlink(), (d / "rail.dat").mkdir(),
-                                        ("rail.dat", None))[2])
+                                        ("rail.dat", None))[2], says="directory")
 add("rail-symlink-loop", "fly", lambda d: ((d / "rail.dat").unlink(), (d / "rail.dat").symlink_to(d / "rail.dat"),
-                                           ("rail.dat", None))[2])
-add("rail-fifo", "fly", lambda d: ((d / "rail.dat").unlink(), os.mkfifo(d / "rail.dat"), ("rail.dat", None))[2])
+                                           ("rail.dat", None))[2], says="loop")
+add("rail-fifo", "fly", lambda d: ((d / "rail.dat").unlink(), os.mkfifo(d / "rail.dat"), ("rail.dat", None))[2],
+    says="FIFO")
 add("rail-missing", "fly", lambda d: ((d / "rail.dat").unlink(), ("rail.dat", None))[1])
 add("rail-garbage-title", "fly", lambda d: (edit_file_line(d / "rail.dat", 1, "\x7fELF\x02\x01" + "\ufffd" * 300),
                                             ("rail.dat", 1))[1])
@@ -328,7 +336,11 @@ add("susp-stiffness-text", "ex3", susp_edit(1, lambda s, lines: (lines.__setitem
 add("susp-coords-type-real", "fly", susp_edit(2, lambda s, lines: (
     lines.__setitem__(0, " ".join(lines[0].split()[:3] + ["1.0"])), 1)[1]))
 add("susp-mass-directory", "ex1", lambda d: ((d / "mass.txt").unlink(), (d / "mass.txt").mkdir(),
-                                             ("mass.txt", None))[2])
+                                             ("mass.txt", None))[2], says="directory")
+add("susp-stiffness-huge", "ex2", susp_edit(1, lambda s, lines: (lines.__setitem__(
+    0, " ".join(["1e308"] * s.n)), None)[1]))
+add("susp-coords-fifo", "ex3", lambda d: ((d / "coords.txt").unlink(), os.mkfifo(d / "coords.txt"),
+                                          ("coords.txt", None))[2], says="FIFO")
 
 
 # --- x.dat / y.dat
@@ -388,6 +400,9 @@ def track_profile(text, nfx=3):
 
 add("wave-def-not-increasing", "fly", track_profile("0 0\n2e-3 1e-9\n1e-3 0 !\n"))
 add("wave-def-short", "fly", track_profile("0 0\n1e-3 1e-9\n!", nfx=5))
+add("wave-def-garbage", "fly", track_profile("0 0\n\x1b[2J\x07 ! 1\n2e-3 0\n"))
+add("wave-def-directory", "fly", lambda d: (edit_deck(d, track__inwave=1, track__nfx=3), (d / "wave.def").mkdir(),
+                                            ("wave.def", None))[2], says="directory")
 
 
 def disk_wave(text):
@@ -416,7 +431,7 @@ add("convert-out-is-dir-file", "fly", lambda d: ((d / "out").write_text("x"), No
     commands=("convert-to-file-dir",))
 add("geometry-rail-nan", "ex1", lambda d: (edit_file_line(d / "rail.dat", 3, "nan 1e-3 3e-4"),
                                            ("rail.dat", 3))[1], commands=("geometry",))
-add("run-dir-is-file", "fly", lambda d: None, "cmd-error:dynluls.def", commands=("validate-file", "run-file"))
+add("run-dir-is-file", "fly", lambda d: None, "cmd-error:not a directory", commands=("validate-file", "run-file"))
 add("run-tf-nan", "fly", lambda d: None, "cmd-error:--tf", commands=("run-tf-nan",))
 add("run-tf-inf", "fly", lambda d: None, "cmd-error:--tf", commands=("run-tf-inf",))
 add("run-tf-negative", "fly", lambda d: None, "cmd-error:--tf", commands=("run-tf-negative",))
@@ -433,7 +448,19 @@ _TF_FIX = ("commands/run.py: parse --tf with an argparse type that accepts only 
            "so that --tf nan/inf/-1 exit 2 with one error line instead of a ValueError/OverflowError "
            "in simulation/controller.py or a run without steps")
 #: Cases whose fix lies outside the io layer: case id -> the exact fix needed.
+_FILE_FIX = ("case.py read_case: check the file with cml_dluls.io.listdirected.check_input_file(path, what) "
+             "instead of `if not path.is_file(): raise InputError(..., 'is missing')` ({}), so that a "
+             "directory, a FIFO or a symbolic-link loop is named as such (exit 2, never opened)")
 XFAIL = {
+    "rail-directory": _FILE_FIX.format("rail.dat: check_input_file(rail_path, 'rail.dat (slider geometry)')"),
+    "rail-symlink-loop": _FILE_FIX.format("rail.dat: check_input_file(rail_path, 'rail.dat (slider geometry)')"),
+    "rail-fifo": _FILE_FIX.format("rail.dat: check_input_file(rail_path, 'rail.dat (slider geometry)')"),
+    "wave-def-directory": _FILE_FIX.format(
+        "case._need: `if os.path.lexists(f): check_input_file(f, name)` before the is_file test"),
+    "run-dir-is-file": ("case.py read_case: `if d.exists() and not d.is_dir(): raise InputError(d, None, "
+                        "'not a directory: give the run directory that holds the deck, not a file')` "
+                        "before `if not d.is_dir(): ... 'run directory not found'` (find_deck in "
+                        "io/deck/registry.py already says so; read_case tests first)"),
     "run-tf-nan": _TF_FIX,
     "run-tf-inf": _TF_FIX,
     "run-tf-negative": _TF_FIX,
@@ -494,6 +521,8 @@ def test_hostile_input(case: Case, tmp_path, capsys, request):
             assert m.group("file") == fname, line
             if ln is not None:
                 assert m.group("line") == str(ln), line
+            if case.says:
+                assert case.says.lower() in line.lower(), line
         elif case.expect.startswith("warning:"):
             assert rc == 0, f"{cmd}: exit {rc}, stderr {err!r}"
             if cmd == "validate":

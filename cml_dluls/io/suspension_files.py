@@ -112,7 +112,9 @@ def detect_file_set(dirpath: str | Path) -> str:
     if complete:
         return complete[0]
     for key in ("v64", "v51"):
-        present = [f for f in FILE_SETS[key] if (d / f).is_file()]
+        present = [f for f in FILE_SETS[key] if os.path.lexists(d / f)]
+        for f in present:
+            check_input_file(d / f, "suspension file")
         if present:
             missing = [f for f in FILE_SETS[key] if f not in present][0]
             raise InputError(d / missing, None,
@@ -307,6 +309,12 @@ def check_definiteness(m: np.ndarray, k: np.ndarray, mpath: Path, kpath: Path, r
             raise InputError(path, _row_line(path, i), (
                 f"negative diagonal {what} {sym}({i + 1},{i + 1}) = {float(d[i])!r}: a {what} "
                 f"matrix needs diagonal entries >= 0"), f"{sym}({i + 1},{i + 1})")
+    for a, path, sym in ((m, mpath, "M"), (k, kpath, "K")):
+        with np.errstate(over="ignore"):
+            finite = bool(np.all(np.isfinite(a + a.T)))
+        if not finite:
+            raise InputError(path, None, f"values too large (|{sym}| near {float(np.max(np.abs(a))):.3g}): "
+                             "the matrix overflows in double precision", sym)
     ev = np.linalg.eigvalsh(0.5 * (m + m.T))
     scale = float(np.max(np.abs(ev))) if ev.size else 0.0
     if scale > 0.0 and ev[0] < -DEFINITENESS_RTOL * scale:

@@ -312,9 +312,13 @@ def _check_disk(deck, fail) -> None:
         raise fail("disk.no_rad_elem", "must be >= 1 (radial elements of the disk mesh)")
     if dk.no_ang_elem < 1:
         raise fail("disk.no_ang_elem", "must be >= 1 (angular elements of the disk mesh)")
-    if not dk.ri_disk < deck.problem.ra < dk.ro_disk:
-        raise deck.error("problem.ra", (f"{deck.heading('problem.ra') or 'ra'} = {_num(deck.problem.ra)} lies "
-                                        f"outside the disk ({_num(dk.ri_disk)} .. {_num(dk.ro_disk)} m)"))
+    ra = deck.problem.ra
+    if not ra < dk.ro_disk:
+        raise fail("disk.ro_disk", f"does not exceed the slider's radius ra = {_num(ra)} m (the slider must "
+                                   "lie on the disk)")
+    if not dk.ri_disk < ra:
+        raise fail("disk.ri_disk", f"is not below the slider's radius ra = {_num(ra)} m (the slider must "
+                                   "lie on the disk)")
     for path in ("disk.disk_nb_1", "disk.disk_nb_2", "disk.disk_M_damp", "disk.disk_K_damp"):
         from .layout import get_path
         if get_path(deck, path) < 0.0:
