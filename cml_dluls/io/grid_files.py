@@ -73,7 +73,10 @@ def read_grid_file(path: str | Path, n: int, what: str = "x", allow_extra: bool 
         if not vals[k] > vals[k - 1]:
             raise f.error(f"grid coordinates must increase: {what}[{k + 1}] = {vals[k]!r} after "
                           f"{what}[{k}] = {vals[k - 1]!r}", lines[k], f"{what}[{k + 1}]")
-    if what == "x" and vals and (abs(vals[0]) > EDGE_TOLERANCE or abs(vals[-1] - 1.0) > EDGE_TOLERANCE):
+    # the last value read is the trailing edge unless the file holds more (deck nx = 16n+1
+    # with a 16n+2 file: the legacy takes the first nx values)
+    end_bad = vals[-1] - 1.0 > EDGE_TOLERANCE or (not extra and vals[-1] < 1.0 - EDGE_TOLERANCE)
+    if what == "x" and vals and (abs(vals[0]) > EDGE_TOLERANCE or end_bad):
         raise f.error(f"the x grid runs from {vals[0]:.9g} to {vals[-1]:.9g}; x/L must run from 0 "
                       "(leading edge) to 1 (trailing edge)", lines[0], "x")
     if extra:
