@@ -28,8 +28,11 @@ def _copy_inputs(src, dst):
     return dst
 
 
-def test_diverging_suspension_exits_3_naming_the_step(tmp_path, capsys):
-    """Negative stiffness and a tiny mass: the suspension runs away within the first step."""
+def test_diverging_suspension_exits_3_naming_the_step(tmp_path, capsys, monkeypatch):
+    """Negative stiffness and a tiny mass: the suspension runs away within the first step
+    (the reader's definiteness check, which rejects such a K as input, is switched off)."""
+    from cml_dluls.io import suspension_files
+    monkeypatch.setattr(suspension_files, "check_definiteness", lambda *a, **k: None)
     d = _copy_inputs(ORACLE / "flying", tmp_path / "div")
     k = np.loadtxt(ORACLE / "flying" / "susp_K.dat")
     m = np.loadtxt(ORACLE / "flying" / "susp_M.dat")

@@ -2,9 +2,15 @@
 
 :func:`check_deck` is the deck-internal consistency both readers apply after
 the layout is read (DOF indices, grid section ends, type-4 file indices, the
-start/stop table, v5.1 disk stations); :func:`check_vectors` guards a writer
-against grid vectors of the wrong length.  Both take a
-:class:`~cml_dluls.io.deck.schema.Deck`.
+start/stop table, v5.1 disk stations) followed by :func:`check_physics`, the
+physical ranges of the run parameters (finite reals, positive time step,
+viscosity, pressure and moduli, |skew| < 90 deg, the slider inside the flyable
+band and on the disk, shock widths, disk mesh); :func:`check_vectors` guards a
+writer against grid vectors of the wrong length.  All take a
+:class:`~cml_dluls.io.deck.schema.Deck`.  Errors are InputErrors naming the deck
+line and the field as the deck's header names it (``viscosity (Ns/m^2)``);
+legal but unusual values (no gram load, a standing disk, a negative Hamaker
+constant) are warnings in the run log and ``deck.source.warnings``.
 """
 from __future__ import annotations
 
@@ -113,6 +119,14 @@ def check_deck(deck) -> None:
         log.warning("%s", w)
 
 
+def _value(deck, path: str):
+    """The value at a deck path (``problem.rpm``, ``grid.xnt[0]``, ``contact.zones[1].rcte``)."""
+    obj = deck
+    for name, index in re.findall(r"\.?([A-Za-z_]\w*)|\[(\d+)\]", path):
+        obj = obj[int(index)] if index else getattr(obj, name)
+    return obj
+
+
 def _pattern(path: str) -> str:
     return re.sub(r"\[\d+\]", "[*]", path)
 
@@ -139,8 +153,7 @@ def check_physics(deck) -> list[str]:
         warnings.append(f"{where}: {name(path)} = {_num(_get(path))} {what}")
 
     def _get(path):
-        from .layout import get_path
-        return get_path(deck, path)
+        return _value(deck, path)
 
     # non-finite reals (NaN is rejected while reading)
     for path in (deck.source.lines if deck.source else {}):
@@ -320,8 +333,7 @@ def _check_disk(deck, fail) -> None:
         raise fail("disk.ri_disk", f"is not below the slider's radius ra = {_num(ra)} m (the slider must "
                                    "lie on the disk)")
     for path in ("disk.disk_nb_1", "disk.disk_nb_2", "disk.disk_M_damp", "disk.disk_K_damp"):
-        from .layout import get_path
-        if get_path(deck, path) < 0.0:
+        if _value(deck, path) < 0.0:
             raise fail(path, "must be >= 0")
     supp = deck.support.supp_opt
     if supp < 0:

@@ -20,7 +20,11 @@ program would misuse (each an InputError naming the line and the field):
 * DOF indices outside 1..i_suspsize, slider DOFs not consecutive
   (docs/file-formats.md §2.17);
 * ftype/fatype 4 rows whose file index is not 1..10 (docs/file-formats.md §2.7);
-* NaN values (a legal Fortran real, never a meaningful parameter).
+* NaN values (a legal Fortran real, never a meaningful parameter);
+* values outside their physical range (:func:`.checks.check_physics`): a time
+  step that is not a finite positive number, a negative viscosity, |skew| >= 90
+  deg, the slider outside the flyable band, ... (legal but unusual values are
+  warnings).
 
 Decision: a ``/`` that ends a data line early is an InputError (the legacy
 READ leaves the remaining items at their previous, uninitialised values).
