@@ -204,6 +204,7 @@ add("deck-garbage-bytes", "fly", lambda d: (deck_file(d).name,
 add("deck-shock-decaying-sine-zero-tau", "ex3", deck_api("shock.T_cnst", shock__shk_mod=4,
                                                          shock__T_cnst=0.0))
 add("deck-shock-vibration-zero-width", "ex4", deck_api("shock.T_sh", shock__T_sh=0.0))
+add("deck-dtfac-huge", "v51", deck_value("suspension.i_dtfac", "999999999"))
 add("deck-akmax-negative", "fly", deck_value("solution.akmax", "-1e-6"))
 add("deck-newmark-beta-negative", "fly", deck_value("suspension.susp_nb_1", "-0.25"))
 add("deck-nsp-count-huge", "fly", deck_value("len(start_stop.points)", "99999999"))
@@ -440,6 +441,12 @@ add("run-out-unwritable", "fly", lambda d: ((d / "blocker").write_text("x"), Non
 add("plot-no-outputs", "ex1", lambda d: None, "cmd-error:any", commands=("plot",))
 add("compare-missing-ref", "ex1", lambda d: None, "cmd-error:any", commands=("compare",))
 add("fileproc-missing", "ex1", lambda d: None, "cmd-error:any", commands=("fileproc",))
+add("fileproc-garbage-super", "ex1", lambda d: ((d / "Super123.txt").write_bytes(b"\x00\xff garbage\n" * 50),
+                                                (d / "coords123.txt").write_text("1 0 0 0\n"), None)[2],
+    "cmd-error:Super123.txt", commands=("fileproc",))
+add("fileproc-empty-super", "ex1", lambda d: ((d / "Super123.txt").write_text(""),
+                                              (d / "coords123.txt").write_text(""), None)[2],
+    "cmd-error:123.txt", commands=("fileproc",))
 add("hga-bad-set", "ex1", lambda d: None, "cmd-error:any", commands=("hga",))
 
 _TF_FIX = ("commands/run.py: parse --tf with an argparse type that accepts only a finite number "

@@ -207,7 +207,7 @@ def check_physics(deck) -> list[str]:
         raise fail("problem.ra", f"lies outside the flyable band ra_if .. ra_of = "
                                  f"{_num(p.ra_if)} .. {_num(p.ra_of)} m")
     if not abs(a.skeID) < MAX_SKEW:
-        raise fail("actuator.skeID", f"must lie between -{MAX_SKEW:g} and {MAX_SKEW:g} degrees")
+        raise fail("actuator.skeID", f"must lie strictly between -{MAX_SKEW:g} and {MAX_SKEW:g} degrees")
     if a.iact == 1 and not a.xact > 0.0:
         raise fail("actuator.xact", "must be > 0 with the rotary actuator (iact = 1)")
     sol = deck.solution
@@ -251,6 +251,9 @@ def check_physics(deck) -> list[str]:
             raise fail(f"contact.zones[{k}].rcte", f"is below the zone's start radius {_num(z.rcts)} m")
     _check_shock(deck, fail)
     s = deck.suspension
+    if p.dt / s.i_dtfac < MIN_TIME_STEP:
+        raise fail("suspension.i_dtfac", f"makes the fine time step dt / i_dtfac = {p.dt / s.i_dtfac:.3g} s "
+                                         f"(below {MIN_TIME_STEP:g} s)")
     for path, what in (("suspension.susp_nb_1", "Newmark beta"), ("suspension.susp_nb_2", "Newmark gamma"),
                        ("suspension.susp_M_damp", "the mass-proportional damping"),
                        ("suspension.susp_K_damp", "the stiffness-proportional damping")):
