@@ -1,15 +1,13 @@
 """``x.dat`` / ``y.dat`` (saved grid) and CML Air's ``geom.dat`` (sampled recess).
 
-Specification: ``shared/spec/legacy-inputs.md`` section 4, ``legacy-outputs.md``
-(x.dat/y.dat written as ``1500(E16.9,3X)``), ``legacy-numerics.md`` section 5.1
-and defect [20]; CML Air writes x.dat/y.dat/geom.dat as ``10000e23.15``
-(``output.f90: outputGrid``).
+Described in ``docs/file-formats.md`` §6 (the dynamic code writes x.dat/y.dat as
+``1500(E16.9,3X)``, docs/file-formats.md §7) and ``docs/numerics.md`` §5.1; CML Air
+writes x.dat/y.dat/geom.dat as ``10000e23.15`` (``output.f90: outputGrid``).
 
 * x.dat holds the nx node coordinates x/L (0..1), y.dat the ny coordinates y/L
   (0..W/L), read list-directed (values may be spread over lines).
-* Size rules (legacy-numerics 5.1): the dynamic code reads exactly the deck's nx
-  and ny values, **without checking** that they have the 16n+1/16n+2 form
-  (defect [20]); the 16n+1 midpoint insertion is done by
+* Size rules (docs/numerics.md §5.1): the dynamic code reads exactly the deck's nx
+  and ny values, **without checking** that they have the 16n+1/16n+2 form; the 16n+1 midpoint insertion is done by
   :func:`cml_dluls.geometry.grid.old_grid`, not here.  This reader
   rejects files with fewer values than asked for (the legacy would fail or read
   garbage), non-finite values, coordinates that do not increase, and an x grid that does
