@@ -11,7 +11,8 @@ written as ``1500(E16.9,3X)``), ``docs/numerics.md`` §5.1 and the switch
   nx and ny values, **without checking** that they have the 16n+1/16n+2 form; the
   16n+1 midpoint insertion is done by :func:`cml_dluls.geometry.grid.old_grid`, not
   here.  This reader rejects files with fewer values than asked for (the legacy
-  would fail or read garbage) and non-finite values; extra values are ignored with a
+  would fail or read garbage), non-finite values, coordinates that do not increase and an
+  x grid that does not run from 0 to 1; extra values are ignored with a
   warning (as the legacy READ ignores them) unless ``allow_extra=False``.
 * :func:`read_saved_grid` is the run directory's reading (``read_case``): it keeps
   the count and line of extra values in a :class:`SavedGrid`, so that the grid
@@ -26,9 +27,12 @@ from pathlib import Path
 
 import numpy as np
 
-from ..errors import InputError, log
+from ..errors import InputError, log, shown
 from .fortran_format import fortran_format
 from .listdirected import ListDirectedFile, _tokenize_record, parse_fortran_float
+
+#: |x[0]| and |x[-1] - 1| above this are an error (x.dat holds x/L from 0 to 1).
+EDGE_TOLERANCE = 1e-6
 
 __all__ = ["read_grid_file", "read_grid_files", "write_grid_files", "SavedGrid",
            "GridFileExtra", "read_saved_grid", "write_geometry_file", "read_geometry_file"]
@@ -61,6 +65,7 @@ def _read_values(path: str | Path, n: int, what: str) -> tuple[np.ndarray, GridF
     if n < 1:
         raise InputError(path, None, f"number of {what} grid points must be >= 1, got {n}", f"n{what}")
     vals: list[float] = []
+    lines: list[int] = []
     extra = 0
     extra_line = None
     while not f.at_end():
@@ -74,15 +79,26 @@ def _read_values(path: str | Path, n: int, what: str) -> tuple[np.ndarray, GridF
             try:
                 v = parse_fortran_float(t)
             except ValueError:
-                raise f.error(f"{what}[{len(vals) + 1}] must be a number, found {t!r}", line,
+                raise f.error(f"{what}[{len(vals) + 1}] must be a number, found {shown(t)}", line,
                               f"{what}[{len(vals) + 1}]") from None
             if not math.isfinite(v):
-                raise f.error(f"{what}[{len(vals) + 1}] must be finite, found {t!r}", line,
+                raise f.error(f"{what}[{len(vals) + 1}] must be finite, found {shown(t)}", line,
                               f"{what}[{len(vals) + 1}]")
             vals.append(v)
+            lines.append(line)
     if len(vals) < n:
         raise f.error(f"expected n{what} = {n} grid coordinates, the file holds only {len(vals)}",
                       max(1, len(f.lines)), f"n{what}")
+    for k in range(1, len(vals)):
+        if not vals[k] > vals[k - 1]:
+            raise f.error(f"grid coordinates must increase: {what}[{k + 1}] = {vals[k]!r} after "
+                          f"{what}[{k}] = {vals[k - 1]!r}", lines[k], f"{what}[{k + 1}]")
+    # the last value read is the trailing edge unless the file holds more (deck nx = 16n+1
+    # with a 16n+2 file: the legacy takes the first nx values)
+    end_bad = vals[-1] - 1.0 > EDGE_TOLERANCE or (not extra and vals[-1] < 1.0 - EDGE_TOLERANCE)
+    if what == "x" and vals and (abs(vals[0]) > EDGE_TOLERANCE or end_bad):
+        raise f.error(f"the x grid runs from {vals[0]:.9g} to {vals[-1]:.9g}; x/L must run from 0 "
+                      "(leading edge) to 1 (trailing edge)", lines[0], "x")
     info = GridFileExtra(Path(path), f.name, what, n, extra, extra_line) if extra else None
     return np.array(vals), info
 
