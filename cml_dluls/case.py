@@ -2,35 +2,37 @@
 
 A case is the deck (``dynamics.def`` v5.1 or ``dynluls.def`` 6.4), the slider
 geometry (``rail.dat``), the suspension matrices (``mass.txt``... or
-``susp_M.dat``...), and the saved grid (``x.dat``/``y.dat``) when the deck
-asks for it.  :func:`read_case` also checks what the legacy program relies on
-across files (``../shared/spec/legacy-inputs.md`` sections 1.17, 3, 8, 9 and
-10.7), every problem an InputError naming the deck line of the offending
-field:
+``susp_M.dat``...), the saved grid (``x.dat``/``y.dat``) when the deck
+asks for it, and every other file the run reads: the user shock table, the
+track and cross-section profiles (``wave.def``, ``wN.dat``, ``aN.dat``) and the v5.1
+disk matrices (``disk_*.txt``) of a run with the disk in the loop.  The file
+formats are docs/file-formats.md.  :func:`read_case` also checks what the legacy
+program relies on across files (docs/file-formats.md §2.17, §5 and the option/file
+table), every problem an InputError naming the deck line of the offending field:
 
-* the files the options need are present (section 8);
+* the files the options need are present;
 * the suspension files have ``i_suspsize`` rows; the deck's DOF numbers and
-  contact-element rows fit (1.17); gaps "from the coordinates" need
-  translation DOF types;
+  contact-element rows fit (docs/file-formats.md §2.17); gaps "from the coordinates"
+  need translation DOF types;
 * the ramp table of a load/unload run has at least two strictly increasing
-  points, and a load starts on the ramp (1.17, "Tab is off the ramp
-  initially");
-* the slider length/width of the deck agree with rail.dat (1.1, 2);
-* configurations that crash or NaN the legacy program (10.7) are rejected:
+  points, and a load starts on the ramp (docs/file-formats.md §2.17, "Tab is off the
+  ramp initially");
+* the slider length/width of the deck agree with rail.dat (docs/file-formats.md §2.1,
+  §4);
+* configurations that crash or NaN the legacy program are rejected:
   support system 0..3 without the disk model, shock direction (0,0,0),
   no disk-interface rows with the disk model, user shock table without the
   disk model.
 
-Decision: suspension DOFs of type 1/2 with the disk model off (legacy defect 2,
-NaN in the unpatched build) are accepted; the oracle's crash-fixed build, which
-the ``legacy`` profile reproduces, runs them (PATCHES.md B1).  Softer issues
-(slider DOF types, a ramp starting past the actuator position, actuator
-motion disabled by nap <= 1) become ``Case.warnings`` and the run log.
+Suspension DOFs of type 1/2 with the disk model off (NaN in the unpatched legacy build,
+docs/numerics.md §16 item 0) are accepted: the ``legacy`` profile reproduces the build
+with that crash fixed, which runs them.  Softer issues (slider DOF types, a ramp starting
+past the actuator position, actuator motion disabled by nap <= 1) become
+``Case.warnings`` and the run log.
 
-File reading is done by the io layer; this module only looks at which files
-exist.  Files read later by the run (``wave.def``, ``wN.dat``/``aN.dat`` by
-:mod:`cml_dluls.io.topography_files`, the hub/housing/base and v5.1 disk matrices)
-are only checked for presence here and listed in ``Case.files``.
+File reading is done by the io layer (readers of :mod:`cml_dluls.io`); the hub /
+housing / base matrices of the 6.4 disk support are only checked for presence here and
+listed in ``Case.files``.
 """
 from __future__ import annotations
 
@@ -42,6 +44,9 @@ from typing import Any
 
 from .errors import InputError
 from .io.deck import Deck, read_deck
+from .io.disk_files import DiskMatrices, read_disk_files
+from .io.topography_files import (RadialProfileFile, TrackProfileFile, read_radial_profile,
+                                  read_wave_def)
 
 log = logging.getLogger("cml_dluls.case")
 
@@ -49,7 +54,7 @@ log = logging.getLogger("cml_dluls.case")
 #: (a width in metres instead of width/xl gives a factor ~1000) / a warning.
 SIZE_MISMATCH_ERROR = 1.0e-2
 SIZE_MISMATCH_WARN = 1.0e-4
-#: Expected DOF types of the slider and tab DOFs (legacy-inputs.md section 3).
+#: Expected DOF types of the slider and tab DOFs (docs/file-formats.md §5).
 SLIDER_DOF_TYPES = {"i_dofux": 1, "i_dofuy": 2, "i_dofuz": 3, "i_dofrotx": 4, "i_dofroty": 5,
                     "i_dofrotz": 6, "i_doftab": 3}
 V51_DISK_FILES = ("disk_mass.txt", "disk_stiffness.txt", "disk_coords.txt")
@@ -74,6 +79,14 @@ class Case:
             ``wave.def``, ``w1.dat``, ``shock_data.dat``, hub/disk matrices.
         shock_table: the user shock profile (``shock_data.dat``,
             :class:`cml_dluls.io.shock_data.ShockTable`) when ``shk_mod = 5`` uses it.
+        track_profile: ``wave.def`` (:class:`~cml_dluls.io.topography_files.TrackProfileFile`)
+            when ``inwave != 0``, else None.
+        wave_profiles, asperity_profiles: the type-4 cross-section profiles ``wN.dat`` /
+            ``aN.dat`` by file index N
+            (:class:`~cml_dluls.io.topography_files.RadialProfileFile`).
+        disk_matrices: the v5.1 disk matrices (``disk_*.txt``,
+            :class:`~cml_dluls.io.disk_files.DiskMatrices`) when the disk is in the loop
+            and the files are present, else None (the built-in disk).
         warnings: non-fatal findings (also logged).
     """
     directory: Path
@@ -84,6 +97,10 @@ class Case:
     grid: tuple | None = None
     files: dict = field(default_factory=dict)
     shock_table: Any = None
+    track_profile: TrackProfileFile | None = None
+    wave_profiles: dict[int, RadialProfileFile] = field(default_factory=dict)
+    asperity_profiles: dict[int, RadialProfileFile] = field(default_factory=dict)
+    disk_matrices: DiskMatrices | None = None
     warnings: list = field(default_factory=list)
 
     @property
@@ -92,8 +109,17 @@ class Case:
 
 
 # =========================================================================== checks on the deck alone
+def disk_is_modelled(deck: Deck) -> bool:
+    """Disk in the loop: 6.4 ``disk_opt = 1`` or v5.1 ``idmod = 1``, with ``luls_opt = 0``."""
+    if int(deck.luls.luls_opt) != 0:
+        return False
+    if getattr(deck.source, "dialect", "6.4") == "5.1":
+        return int(deck.disk51.idmod) == 1
+    return int(deck.disk.disk_opt) == 1
+
+
 def check_configuration(deck: Deck) -> list[str]:
-    """Reject the configurations that crash or NaN the legacy program (10.7); return warnings."""
+    """Reject the configurations that crash or NaN the legacy program; return warnings."""
     warnings: list[str] = []
     p, s, d = deck.problem, deck.shock, deck.disk
     if not p.xl > 0.0:
@@ -104,7 +130,7 @@ def check_configuration(deck: Deck) -> list[str]:
     if 0 <= deck.support.supp_opt <= 3 and not disk_on:
         raise deck.error("support.supp_opt", (
             f"supp_opt = {deck.support.supp_opt} needs the disk model (disk_opt = 1 with luls_opt = 0); "
-            "without it use supp_opt = -1 (the legacy program crashes, legacy-inputs.md 1.18)"))
+            "without it use supp_opt = -1 (the legacy program crashes, docs/file-formats.md §2.18)"))
     if s.sx == 0.0 and s.sy == 0.0 and s.sz == 0.0:
         raise deck.error("shock.sx", "shock direction (0, 0, 0) cannot be normalised (NaN in the legacy program)",
                          "sx")
@@ -125,7 +151,7 @@ def check_configuration(deck: Deck) -> list[str]:
 
 
 def check_ramp(deck: Deck) -> list[str]:
-    """Ramp table checks for load/unload runs (legacy-inputs.md 1.17)."""
+    """Ramp table checks for load/unload runs (docs/file-formats.md §2.17)."""
     warnings: list[str] = []
     pts = deck.ramp.points
     if deck.luls.luls_opt == 0:
@@ -158,7 +184,7 @@ def _need(deck: Deck, d: Path, name: str, path_in_deck: str, why: str) -> Path:
 
 
 def required_files(deck: Deck, d: Path) -> dict[str, Path]:
-    """The option-dependent input files (legacy-inputs.md section 8), checked for presence."""
+    """The option-dependent input files (docs/file-formats.md), checked for presence."""
     from .io.deck64 import file_index
     files: dict[str, Path] = {}
     if deck.grid.ioldgrid == 1:
@@ -284,11 +310,35 @@ def read_case(dirpath: str | Path = ".") -> Case:
         from .io.shock_data import read_shock_data
         shock_table = read_shock_data(files["shock_data.dat"])
 
+    track, waves, asps = read_surface_files(deck, files)
+    disk_matrices = None
+    if disk_is_modelled(deck) and deck.source.dialect == "5.1" \
+            and all(n in files for n in V51_DISK_FILES):
+        disk_matrices = read_disk_files([files[n] for n in V51_DISK_FILES],
+                                        int(deck.disk51.disksize))
+
     for w in warnings:
         log.warning("%s: %s", deck.file_name, w)
     return Case(directory=d, deck=deck, dialect=deck.source.dialect, rail=rail, suspension=susp,
-                grid=grid, files=files, shock_table=shock_table, warnings=warnings)
+                grid=grid, files=files, shock_table=shock_table, track_profile=track,
+                wave_profiles=waves, asperity_profiles=asps, disk_matrices=disk_matrices,
+                warnings=warnings)
 
 
-__all__ = ["Case", "read_case", "check_configuration", "check_ramp", "required_files",
-           "check_rail_size", "check_suspension"]
+def read_surface_files(deck: Deck, files: dict[str, Path]):
+    """The track profile (``wave.def``, ``inwave != 0``) and the type-4 cross-section
+    profiles (``wN.dat`` of the disk waves, ``aN.dat`` of the disk asperities) the deck
+    asks for: ``(track or None, {N: wave profile}, {N: asperity profile})``."""
+    from .io.deck64 import file_index
+    t = deck.topography
+    waves = {file_index(w.fmag): read_radial_profile(files[f"w{file_index(w.fmag)}.dat"])
+             for w in t.waves if w.ftype == 4.0}
+    asps = {file_index(a.famag): read_radial_profile(files[f"a{file_index(a.famag)}.dat"])
+            for a in t.asperities if a.fatype == 4.0}
+    track = read_wave_def(files["wave.def"], int(deck.track.nfx)) if deck.track.inwave != 0 \
+        else None
+    return track, waves, asps
+
+
+__all__ = ["Case", "read_case", "read_surface_files", "disk_is_modelled", "check_configuration",
+           "check_ramp", "required_files", "check_rail_size", "check_suspension"]

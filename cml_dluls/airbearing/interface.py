@@ -1,23 +1,33 @@
 """The air-bearing interface between the slider air film and the time loop.
 
-An :class:`AirBearing` turns a slider :class:`~.fv.clearance.Attitude` into a pressure
-field and its forces, either steady (``reyneq(1)``) or as one backward-Euler step from
-the previously accepted state (``reyneq(0)``).  The finite-volume solver
-(:class:`~.fv.bearing_fv.FVAirBearing`) implements it; a finite-element solver can sit
-behind the same interface.  States are plain data: the time loop keeps the accepted
-state of the previous step and passes it back to :meth:`AirBearing.step`.
+An :class:`AirBearing` turns a slider :class:`~.types.Attitude` into a pressure field
+and its forces, either steady (``reyneq(1)``) or as one time step from the previously
+accepted state (``reyneq(0)``), at an operating point (:class:`~.bearing.BearingConditions`:
+disk speed, radius, skew, actuator motion, air) whose bearing numbers
+(:class:`~.bearing.BearingNumbers`) it keeps.  The finite-volume solver
+(:class:`~.fv.bearing_fv.FVAirBearing`) and the finite-element solver
+(:class:`~.fe.air_bearing.FEAirBearing`) implement it.  States are plain data: the time
+loop keeps the accepted state of the previous step and passes it back to
+:meth:`AirBearing.step`.
+
+What the time loop uses, and nothing else: the grid ``x``, ``y``; :attr:`conditions`,
+:attr:`numbers` (current radius ``ra`` and internal skew ``ske``), :attr:`disk_moving`;
+:meth:`move` (a new actuator / spindle state); :meth:`clearance`, :meth:`step`,
+:meth:`forces`; the set-up also calls :meth:`solve_steady`.
 """
 from __future__ import annotations
 
 from abc import ABC, abstractmethod
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 from typing import Optional
 
 import numpy as np
 
+from .bearing import BearingConditions, BearingNumbers
 from .forces import ABSForces
-from .fv.clearance import Attitude
-from .fv.reynolds import Clearance
+from .types import Attitude, Clearance
+
+__all__ = ["AirBearing", "AirBearingState", "Attitude", "Clearance"]
 
 
 @dataclass
@@ -48,6 +58,33 @@ class AirBearing(ABC):
     x: np.ndarray
     y: np.ndarray
 
+    # ------------------------------------------------------------ operating point
+    @property
+    @abstractmethod
+    def conditions(self) -> BearingConditions:
+        """The current operating point (disk speed ``omega``, radius, skew, actuator, air)."""
+
+    @property
+    @abstractmethod
+    def numbers(self) -> BearingNumbers:
+        """Bearing numbers of :attr:`conditions`, with the current radius ``ra`` (m) and
+        internal skew ``ske`` (rad)."""
+
+    @abstractmethod
+    def set_conditions(self, conditions: BearingConditions) -> BearingNumbers:
+        """A new operating point; returns its bearing numbers."""
+
+    @property
+    def disk_moving(self) -> bool:
+        """The disk spins (ω ≠ 0): with ω = 0 the legacy skips the Reynolds solve."""
+        return self.conditions.omega != 0.0
+
+    def move(self, omega: float, dact: float, vact: float) -> BearingNumbers:
+        """The operating point after an actuator / spindle advance: disk speed ``omega``
+        (rad/s), actuator angle ``dact`` (rad) and speed ``vact`` (rad/s)."""
+        return self.set_conditions(replace(self.conditions, omega=omega, dact=dact, vact=vact))
+
+    # ------------------------------------------------------------ film and pressure
     @abstractmethod
     def clearance(self, attitude: Attitude, floor: Optional[np.ndarray] = None) -> Clearance:
         """Film clearance for ``attitude`` (and disk floor − slider roughness ``floor``)."""
@@ -62,7 +99,7 @@ class AirBearing(ABC):
     def step(self, attitude: Attitude, dt: float, previous: AirBearingState,
              p_guess: Optional[np.ndarray] = None, *, floor: Optional[np.ndarray] = None,
              clearance: Optional[Clearance] = None) -> AirBearingState:
-        """One backward-Euler step of length ``dt`` from the accepted state ``previous``."""
+        """One time step of length ``dt`` from the accepted state ``previous``."""
 
     @abstractmethod
     def forces(self, p: np.ndarray, clearance: Clearance,

@@ -1,5 +1,5 @@
 """`cml-dluls run [DIR] [--profile corrected|legacy] [--air-bearing fv|fe] [--tf S] [--out OUTDIR]
-[--quiet]` (../shared/spec/cli.md), plus ``--switch NAME=legacy|fixed`` (repeatable) to flip
+[--quiet]` (docs/cli.md), plus ``--switch NAME=legacy|fixed`` (repeatable) to flip
 single numerics switches of the profile.
 
 Exit status: 0 done; 2 input error; 3 numerical failure (time and reason);

@@ -1,6 +1,6 @@
 """`cml-dluls validate [DIR]`: read and check every input file of a run directory.
 
-Contract (``../shared/spec/cli.md``): prints a one-screen summary (dialect,
+Contract (docs/cli.md): prints a one-screen summary (dialect,
 slider, grid, suspension size, options) and exits 0 when the inputs are
 valid; an invalid input prints ``error: FILE:LINE: message`` to stderr (done
 by :mod:`cml_dluls.cli` for the InputError raised by
@@ -85,11 +85,12 @@ def summary(case: Case) -> list[str]:
 
 
 def surface_lines(case: Case) -> list[str]:
-    """Read the topography / roughness / track-profile files the run will read (so that a
-    bad ``wave.def``, ``wN.dat`` or ``aN.dat`` is reported here with its file and line)."""
+    """The disk and slider surfaces the run will build from the deck and the topography /
+    roughness / track-profile files read with the case (a bad ``wave.def``, ``wN.dat`` or
+    ``aN.dat`` is reported by :func:`~cml_dluls.case.read_case` with its file and line)."""
     from ..profiles import CORRECTED
-    from ..simulation.setup import read_surfaces
-    disk, slider, notes = read_surfaces(case, case.deck, CORRECTED)
+    from ..simulation.setup import surfaces_from_case
+    disk, slider, notes = surfaces_from_case(case, CORRECTED)
     t, r = case.deck.topography, case.deck.roughness
     lines = []
     if disk is not None or slider is not None:

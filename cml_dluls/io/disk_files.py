@@ -1,9 +1,9 @@
 """The v5.1 disk matrix files ``disk_mass.txt``, ``disk_stiffness.txt``, ``disk_coords.txt``.
 
-``dynamics-def-v51.md``, disk menu: "the disk matrices are read from
+docs/file-formats.md §3, disk menu: "the disk matrices are read from
 disk_mass.txt, disk_stiffness.txt, disk_coords.txt (formats as the suspension
 files) of size disksize".  So the records are those of ``mass.txt`` /
-``stiffness.txt`` / ``coords.txt`` (``legacy-inputs.md`` section 3): n rows of n
+``stiffness.txt`` / ``coords.txt`` (docs/file-formats.md §5): n rows of n
 reals each, and n lines ``x y z type`` (mm; DOF type 1..6), read list-directed
 with the same checks (wrong size, non-finite values, asymmetric mass) and the
 same :class:`~cml_dluls.errors.InputError` messages naming file, line and field.

@@ -1,7 +1,7 @@
 """Track-profile and roughness-profile files: ``wave.def``, ``wN.dat``, ``aN.dat``.
 
-Specification: ``../shared/spec/legacy-inputs.md`` section 6 (and 1.6, 1.7 for
-the deck rows that ask for them).  Both are read with list-directed ``READ``
+Format: docs/file-formats.md (track profile and roughness files; docs/file-formats.md
+§2.6, §2.7 for the deck rows that ask for them).  Both are read with list-directed ``READ``
 (:class:`~cml_dluls.io.listdirected.ListDirectedFile`), in the file's units
 (metres); the normalisation (x / xl, h / h_m) is the caller's.
 
@@ -12,7 +12,7 @@ the deck rows that ask for them).  Both are read with list-directed ``READ``
   (number of points), then ``n`` records ``r h`` -- radial distance from the
   asperity centre and height.
 
-Decisions for the port (the legacy reads without checks and produces NaN or reads past
+Checks (the legacy reads without checks and produces NaN or reads past
 its arrays): every value must be finite; the abscissae must increase strictly (the
 legacy ``locate`` bisection assumes a monotonic table); ``wave.def`` needs ``nfx >= 2``
 and a positive last x (the period of the profile: ``DMOD`` by zero is NaN); a profile

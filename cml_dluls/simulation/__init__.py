@@ -1,13 +1,13 @@
-"""The coupled time loop (issue 4): state, setup, stepper, controller.
+"""The coupled time loop: state, setup, stepper, controller.
 
 * :mod:`.setup` -- pre-processing (grid, air bearing, suspension, t = 0 state);
 * :mod:`.state` -- the time-varying state (dataclasses);
 * :mod:`.stepper` -- one coarse step with the coupling iteration, fine stepping;
 * :mod:`.controller` -- the loop, output schedules, progress, interruption;
-* :mod:`.disk_coupling` -- the disk in the loop (issue 6); :mod:`.v51_rows` -- v5.1 rows.
+* :mod:`.disk_coupling` -- the disk in the loop; :mod:`.v51_rows` -- v5.1 rows.
 
 ``run(path, profile="corrected", tf=None) -> Results`` is the Python API of
-``../shared/spec/cli.md``.
+docs/cli.md.
 """
 from __future__ import annotations
 

@@ -25,13 +25,13 @@ from typing import Optional
 import numpy as np
 
 from ..errors import NumericalError
-from ..io.outputs import (OutputOptions, OutputSet, write_disktop, write_final_fields,
+from ..io.outputs import (OutputSet, write_disktop, write_final_fields,
                           write_floor_samples, write_grid_files, write_topog)
 from ..profiles import NumericsProfile
 from .setup import Model, build_model
 from .state import FineMaxima, MinClearance, RunState
 from .stepper import Stepper
-from . import v51_rows
+from .v51_rows import attitude_row, cpressures_v51, imf_v51, lultab_v51
 
 __all__ = ["OutputWriter", "Progress", "run_case", "run_model", "resolve_profile"]
 
@@ -51,13 +51,13 @@ class OutputWriter:
         self.io_time = 0.0
         self.rows = 0
         self._press_pending = set()
-        if model.deck.luls.outp_opt == 1:
+        if model.output.pressure_snapshots:
             self._press_pending = {1, 2, 3, 4}
-        self.toutp = [float(v) / 1.0e3 for v in (list(model.deck.luls.toutp) + [0.0] * 4)[:4]]
+        self.toutp = list(model.output.pressure_times)
         self.last_min = (0, 0)
         self.out_dir = Path(out.directory) if hasattr(out, "directory") else None
         # a run read from dynamics.def writes the v5.1 layouts (dynamics-def-v51.md)
-        self.v51 = getattr(model.deck.source, "dialect", "6.4") == "5.1"
+        self.v51 = model.output.v51
 
     # group A: hpoint, hfloor, fhhist, wload, cpressures, contact, impact, imf, electro
     def group_a(self, st: RunState, mc: MinClearance, fine: Optional[FineMaxima]) -> None:
@@ -82,7 +82,7 @@ class OutputWriter:
             o["hfloor"].write(t, -hm * 0.0, -hm * 0.0, -hm * 0.0, -hm * 0.0)
         else:
             # disk elevation under the POI at the new time level (dfx already advanced)
-            b = m.bearing.bearing
+            b = m.bearing.numbers
             hloc = topo.point_floor(m.poi_x, m.poi_y, t, st.dfx, b.ra / xl, b.ske)
             o["hfloor"].write(t, *(-hm * hloc))
         if mc.value < 1.0e30:
@@ -97,11 +97,11 @@ class OutputWriter:
             fn = fn + f.elec.force          # defect 7: N added to kgf
         o["wload"].write(t, ab.f, ab.xf, ab.yf, ab.fp * 9.81, ab.xp, ab.yp, fn * 9.81, ab.xn, ab.yn)
         if self.v51:
-            o["cpressures"].write(*v51_rows.cpressures_v51(t, f.asperity.max_pressure,
+            o["cpressures"].write(*cpressures_v51(t, f.asperity.max_pressure,
                                                            f.impact.max_pressure,
                                                            m.conditions.p0))
             if st.step == 0 and "attitude" in o:
-                o["attitude"].write(*v51_rows.attitude_row(t, m.susp, st.susp))
+                o["attitude"].write(*attitude_row(t, m.susp, st.susp))
         else:
             o["cpressures"].write(t, f.asperity.max_pressure, f.impact.max_pressure)
         if fine is None:
@@ -112,7 +112,7 @@ class OutputWriter:
             o["contact"].write(t, *fine.contact)
             o["impact"].write(t, *fine.impact)
         if self.v51:
-            o["imf"].write(*v51_rows.imf_v51(t, f.imf.force, f.imf.pitch_moment,
+            o["imf"].write(*imf_v51(t, f.imf.force, f.imf.pitch_moment,
                                              f.imf.roll_moment, xl))
         else:
             o["imf"].write(t, f.imf.force, f.imf.pitch_moment, f.imf.roll_moment)
@@ -158,9 +158,9 @@ class OutputWriter:
         row = (st.t, 1 if ss.ramp_on else 0, s.tab_displacement(ss), s.ramp_force(ss),
                st.act.dact, ss.ramp_u - ztab0, ss.ramp_v, ss.ramp_a)
         if self.v51:
-            o["lultab"].write(*v51_rows.lultab_v51(row))
+            o["lultab"].write(*lultab_v51(row))
             if "attitude" in o:
-                o["attitude"].write(*v51_rows.attitude_row(st.t, s, ss))
+                o["attitude"].write(*attitude_row(st.t, s, ss))
         else:
             o["lultab"].write(*row)
         o["beam"].write(st.t, *s.beam_displacements(ss))
@@ -267,15 +267,14 @@ def run_model(model: Model, out_dir: Path, *, quiet: bool = True, max_steps: Opt
     topo = m.topography
     if topo is not None and (topo.disk.waves or topo.disk.asperities):
         # dtopog: sampled disk surfaces (legacy-outputs.md section 2), at t = 0
-        ra = m.bearing.bearing.ra / m.xl
+        ra = m.bearing.numbers.ra / m.xl
         if topo.disk.waves:
             xf, h = topo.wave_samples(ra)
             write_floor_samples(out_dir, "wave", m.xl * xf, -m.hm * h)
         if topo.disk.asperities:
             xf, h = topo.asperity_samples(ra)
             write_floor_samples(out_dir, "asper", m.xl * xf, -m.hm * h)
-    n_disk = int(getattr(getattr(m.disk, "plate", None), "ndof", 0) or 0)
-    outputs = OutputSet(out_dir, OutputOptions.from_deck(m.deck, n_disk_dofs=n_disk))
+    outputs = OutputSet(out_dir, m.output.options)
     writer = OutputWriter(m, outputs)
     stepper = Stepper(m, writer)
     progress = Progress(m, not quiet, progress_stream)

@@ -1,8 +1,8 @@
-"""The disk inside the coupled time loop (issue 6).
+"""The disk inside the coupled time loop.
 
-``legacy-numerics.md`` sections 10, 11 and 12.2-12.3 (``dynamics.f:
-dynamic_solver``, ``dynamic_solver_contact``, ``spin_disk.f: solve_disk``,
-``disk_attitude``, ``intrp_disk_atd``):
+docs/numerics.md §10, §11 and §12.2-§12.3 (``dynamics.f: dynamic_solver``,
+``dynamic_solver_contact``, ``spin_disk.f: solve_disk``, ``disk_attitude``,
+``intrp_disk_atd``):
 
 * the disk is advanced **once per coarse step, before the coupling iteration**,
   to t_{n+1} under the shock body force evaluated at t_{n+1};
@@ -23,15 +23,18 @@ Two disk models:
   annular plate :class:`~cml_dluls.structure.disk.DiskModel` from the deck's disk
   menu;
 * the v5.1 ``idmod = 1`` route: :class:`~cml_dluls.structure.disk_axisymmetric.StationDisk`
-  from ``disk_mass.txt`` / ``disk_stiffness.txt`` / ``disk_coords.txt`` or, without
-  them, the built-in Table 6.1 axisymmetric plate.
+  from the ``disk_mass.txt`` / ``disk_stiffness.txt`` / ``disk_coords.txt`` matrices
+read with the case (:attr:`cml_dluls.case.Case.disk_matrices`) or, without them, the
+built-in Table 6.1 axisymmetric plate.
+
+Nothing here reads a file: the builders take what :func:`cml_dluls.case.read_case` read.
 
 Coupling.  Legacy (and by default every profile): one-way, the air-bearing force
-does not act on the disk (defect 15).  ``reaction=True`` (corrected profile only,
-an option of :func:`cml_dluls.run` / ``build_model``) applies the slider's normal
-reaction to the 2-D plate as a point load at the slider, staggered: the disk step to
-t_{n+1} is loaded by the forces of the last accepted step.  Decision: the load is the
-change of the slider's total normal force (air bearing + asperity contact + impact +
+does not act on the disk (docs/numerics.md, switch `disk_model_defects`).
+``reaction=True`` (corrected profile only, an option of :func:`cml_dluls.run` /
+``build_model``) applies the slider's normal reaction to the 2-D plate as a point load
+at the slider, staggered: the disk step to t_{n+1} is loaded by the forces of the last
+accepted step.  The load is the change of the slider's total normal force (air bearing + asperity contact + impact +
 intermolecular + electrostatic) since t = 0, because the t = 0 steady state is the
 reference configuration of the disk (its static deflection under the steady flying
 load is part of the initial spacing); the v5.1 station disk is axisymmetric, where a
@@ -45,6 +48,7 @@ from typing import Optional
 
 import numpy as np
 
+from ..case import disk_is_modelled
 from ..errors import InputError
 from ..profiles import NumericsProfile
 from ..structure.disk import (TABLE_6_1, DiskModel, DiskParams, disk_params_from_deck,
@@ -83,15 +87,6 @@ class DiskReading:
 ZERO_READING = DiskReading()
 
 
-def disk_is_modelled(deck) -> bool:
-    """Disk in the loop: 6.4 ``disk_opt = 1`` or v5.1 ``idmod = 1``, with ``luls_opt = 0``."""
-    if int(deck.luls.luls_opt) != 0:
-        return False
-    if getattr(deck.source, "dialect", "6.4") == "5.1":
-        return int(deck.disk51.idmod) == 1
-    return int(deck.disk.disk_opt) == 1
-
-
 class DiskCoupling:
     """A disk model advanced by the time loop and read at the slider.
 
@@ -108,15 +103,15 @@ class DiskCoupling:
         self.len_c2c = float(len_c2c)
         self.base_ang = float(base_ang)
         self.pi = pi_value(profile)
-        # defect 15: the legacy plate feels the shock along z at full magnitude whatever the
-        # direction; corrected: the z component of the unit direction
+        # switch `disk_model_defects`: the legacy plate feels the shock along z at full
+        # magnitude whatever the direction; corrected: the z component of the unit direction
         self.shock_scale = 1.0 if profile.disk_model_defects else float(shock_dir_z)
         self.reaction = bool(reaction)
         self.prv = ZERO_READING
         self.cur = ZERO_READING
         self.f0: Optional[float] = None    # slider normal force at t = 0 (reaction reference)
         # disk-ramp limiter (ramp_opt 1, 2): the ramp's lowest point (r, angle in the drive
-        # frame); read on the plate in the same frame as the slider (defect 15)
+        # frame); read on the plate in the same frame as the slider (switch `disk_model_defects`)
         self.limiter = limiter if (limiter is not None and limiter.ramp_opt != 0) else None
         self.ramp_polar = ramp_polar
 
@@ -188,13 +183,12 @@ class DiskCoupling:
 
 
 def _station_disk(case, deck) -> tuple[StationDisk, str]:
-    """The v5.1 disk: from the disk_*.txt files when present, else Table 6.1."""
-    from ..io.disk_files import DISK_FILES, read_disk_files
-    files = getattr(case, "files", {}) or {}
-    paths = [files.get(n) for n in DISK_FILES]
+    """The v5.1 disk: from the disk matrices read with the case (disk_*.txt) when
+    present, else Table 6.1."""
+    from ..io.disk_files import DISK_FILES
+    mats = getattr(case, "disk_matrices", None)
     d51 = deck.disk51
-    if all(p is not None for p in paths):
-        mats = read_disk_files(paths, int(d51.disksize))
+    if mats is not None:
         st = d51.stations
         if len(st) < 3:
             raise InputError(case.deck_path, deck.line_of("disk51.idmod"),
@@ -210,7 +204,7 @@ def _station_disk(case, deck) -> tuple[StationDisk, str]:
                                      field=name)
             rows.append((s.zdof, s.rotx, s.roty))
         zd = np.array([r[0] for r in rows]) - 1
-        # Decision: the station radius is the x coordinate (mm) of the node of its z DOF
+        # The station radius is the x coordinate (mm) of the node of its z DOF
         # ("radial stations on the x axis"); the matrices are taken as already
         # constrained at the clamp (no DOF is held at zero here).
         radius = np.abs(mats.coords[zd, 0]) * 1e-3
@@ -234,7 +228,7 @@ def build_disk_coupling(case, deck, profile: NumericsProfile, *, xact: float, le
     dz = float(shock_dir[2]) if np.isfinite(shock_dir[2]) else 1.0
     if getattr(deck.source, "dialect", "6.4") == "5.1":
         plate, note = _station_disk(case, deck)
-        # v5.1: the shock is along +z in G (dynamics-def-v51.md, shock menu)
+        # v5.1: the shock is along +z in G (docs/file-formats.md §3, shock menu)
         return DiskCoupling(plate, profile, xact=xact, len_c2c=len_c2c, base_ang=base_ang,
                             shock_dir_z=1.0, reaction=False), note
     if int(deck.support.supp_opt) != 0:
@@ -261,15 +255,16 @@ def build_disk_coupling(case, deck, profile: NumericsProfile, *, xact: float, le
 
 def slider_normal_force(forces) -> float:
     """Total normal force (N) of a :class:`~.state.ForceSet` on the slider: air bearing,
-    asperity contact, impact, intermolecular and electrostatic (the F_z of section 9.5)."""
+    asperity contact, impact, intermolecular and electrostatic (the F_z of
+    docs/numerics.md §9.5)."""
     return float(forces.abs.f + forces.asperity.force + forces.impact.force + forces.imf.force
                  + forces.elec.force)
 
 
 def disk_step(coupling: DiskCoupling, st, t_new: float, dt: float, acc_val: float,
               bearing) -> DiskReading:
-    """Section 12.2 item 2: the coarse disk step of the stepper (``bearing``: the current
-    bearing numbers, radius ``ra`` and internal skew ``ske``)."""
+    """docs/numerics.md §12.2 item 2: the coarse disk step of the stepper (``bearing``: the
+    current bearing numbers, radius ``ra`` and internal skew ``ske``)."""
     force = slider_normal_force(st.forces) if coupling.reaction else None
     return coupling.advance(t_new, dt, acc_val, float(bearing.ra), float(bearing.ske), force)
 
@@ -278,8 +273,8 @@ def shock_row(t: float, acc_val: float, d: DiskReading, profile: NumericsProfile
     """One v5.1 ``shock.dat`` row: t; acceleration (G); disk z displacement (mm); disk
     "roll" (rad); disk "pitch" (rad).
 
-    Decisions (dynamics-def-v51.md gives the column names only): the acceleration is
-    -acc_val / 9.81 (the applied acceleration in G, positive for a positive input G, as
+    Column meanings (docs/file-formats.md §3 gives the column names only): the
+    acceleration is -acc_val / 9.81 (the applied acceleration in G, positive for a positive input G, as
     disk_atd.dat column 2 is in m/s^2); the disk z displacement is w_trn in mm (along
     the slider's +z, i.e. towards the slider, the sign disk_atd.dat uses); "roll" is the
     slope along the suspension y axis (Dw_y_susp, it adds to the slider roll hy) and

@@ -1,14 +1,14 @@
-"""Load/unload specifics of the time loop (issue 5): event times of a load/unload run.
+"""Load/unload specifics of the time loop: event times of a load/unload run.
 
 The ramp and actuator physics live in :mod:`cml_dluls.structure` (``suspension.py``
-sections 9.5-9.7 of ``legacy-numerics.md``, ``actuator.py`` section 7, ``ramp.py``
-section 9.6); the stepper advances them with the lags of section 17 item 2 (the
+docs/numerics.md §9.5-§9.7, ``actuator.py`` §7, ``ramp.py`` §9.6); the stepper
+advances them with the lags of docs/numerics.md §17 item 2 (the
 actuator angle, ra/skew and the bearing numbers of a step are those of the previous
 time level; the ramp height of a suspension solve is taken at that lagged angle).
 This module holds what only a load/unload *case* needs on top of that:
 
 * :func:`lift_off_time`, :func:`landing_time`, :func:`ramp_events` -- the event times
-  the oracle READMEs quote (FH passing 100 nm; FH first within 20 % of steady and
+  of a load/unload run (FH passing 100 nm; FH first within 20 % of steady and
   staying there; ramp status changes), computed from the written histories.
 """
 from __future__ import annotations
@@ -32,10 +32,9 @@ def _first_sustained(t: np.ndarray, ok: np.ndarray) -> Optional[float]:
 
 def lift_off_time(t: np.ndarray, fh: np.ndarray, threshold: float = 100e-9) -> Optional[float]:
     """Unload lift-off: the first time the nominal FH (fhhist col 2, m) passes
-    ``threshold`` (the oracle README's definition, FH > 100 nm); None if it never does.
+    ``threshold`` (FH > 100 nm); None if it never does.
 
-    Decision: the first row with FH > threshold (the README quotes the time at which
-    FH "passes 100 nm"), no interpolation between rows."""
+    The first row with FH > threshold, no interpolation between rows."""
     k = np.nonzero(np.asarray(fh) > threshold)[0]
     return None if k.size == 0 else float(np.asarray(t)[k[0]])
 
@@ -43,7 +42,7 @@ def lift_off_time(t: np.ndarray, fh: np.ndarray, threshold: float = 100e-9) -> O
 def landing_time(t: np.ndarray, fh: np.ndarray, steady_fh: float,
                  band: float = 0.20) -> Optional[float]:
     """Load landing: the first time the nominal FH is within ``band`` of ``steady_fh`` and
-    stays there to the end of the run (oracle load-landing README); None otherwise."""
+    stays there to the end of the run; None otherwise."""
     fh = np.asarray(fh, float)
     ok = np.abs(fh - steady_fh) <= band * abs(steady_fh)
     return _first_sustained(np.asarray(t, float), ok)

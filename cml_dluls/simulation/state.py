@@ -1,6 +1,6 @@
 """Time-varying state of a run (PyClaw-like: the solution lives in dataclasses).
 
-``legacy-numerics.md`` section 12: after every accepted (coarse or fine) step
+docs/numerics.md §12: after every accepted (coarse or fine) step
 the legacy keeps the suspension state (u, v, a of the augmented system), the
 accepted air-bearing level (node heights ``h`` and pressure ``pold``), the
 current pressure iterate ``p``, the slider attitude (zc, hx0, hy), the actuator
@@ -16,8 +16,8 @@ from typing import Optional
 import numpy as np
 
 from ..airbearing.forces import ABSForces
-from ..airbearing.fv.clearance import Attitude
 from ..airbearing.interface import AirBearingState
+from ..airbearing.types import Attitude
 from ..contact.asperity import AsperityResult
 from ..contact.impact import ImpactResult
 from ..contact.surface_forces import SurfaceForce
@@ -29,7 +29,8 @@ __all__ = ["SliderAttitude", "ForceSet", "RunState", "MinClearance", "FineMaxima
 
 @dataclass(frozen=True)
 class SliderAttitude:
-    """zc (spacing at the pivot), hx0 (pitch slope), hy (roll slope), units of h_m (section 3)."""
+    """zc (spacing at the pivot), hx0 (pitch slope), hy (roll slope), units of h_m
+    (docs/numerics.md §3)."""
 
     zc: float
     hx0: float
@@ -48,7 +49,7 @@ class SliderAttitude:
 
 @dataclass
 class ForceSet:
-    """The forces of one evaluation on the slider (SI; legacy units of section 2.4)."""
+    """The forces of one evaluation on the slider (SI; legacy units of docs/numerics.md §2.4)."""
 
     abs: ABSForces
     asperity: AsperityResult = field(default_factory=AsperityResult)

@@ -1,23 +1,25 @@
 """One step of the coupled slider / air-bearing / suspension system.
 
-``legacy-numerics.md`` section 12 (``dynamics.f: dynamic_solver``,
-``dynamic_solver_contact``):
+docs/numerics.md §12 (``dynamics.f: dynamic_solver``, ``dynamic_solver_contact``):
 
-* :meth:`Stepper.initial` -- section 12.1, t = 0: forces on the steady pressure,
+* :meth:`Stepper.initial` -- §12.1, t = 0: forces on the steady pressure,
   one suspension solve (its acceleration discarded), the t = 0 log rows;
-* :meth:`Stepper.coarse_step` -- section 12.2: the coupling iteration
+* :meth:`Stepper.coarse_step` -- §12.2: the coupling iteration
   (fixed point, at most 12 passes, relative-change test on zc, hx0, hy), then
   the commit (impact/release conditions, actuator, logs);
-* :meth:`Stepper.fine_steps` -- section 12.3: ``dtfac`` sub-steps after a crash
+* :meth:`Stepper.fine_steps` -- §12.3: ``dtfac`` sub-steps after a crash
   (or a diverging iteration), with the impact model, the film clamp and the
   predictor solve of each sub-step.
 
-What lags one step, as in the legacy (section 17 item 2): the actuator angle,
+The stepper reads only the :class:`~.setup.Model` (internal units) and talks to the air
+bearing through :class:`~cml_dluls.airbearing.interface.AirBearing` alone.
+
+What lags one step, as in the legacy (docs/numerics.md §17 item 2): the actuator angle,
 radius and skew and the bearing numbers (updated after the step), dfx, the IMF
 spacing ``spa``; the air bearing of a step starts from the previous accepted
 level (h, pold) and from the latest pressure iterate.
 
-Disk floor and slider roughness (section 4.5, :mod:`cml_dluls.geometry.topography`):
+Disk floor and slider roughness (docs/numerics.md §4.5, :mod:`cml_dluls.geometry.topography`):
 every film clearance adds hfloor − hsad evaluated at the state's time and travel
 (``st.t``, ``st.dfx``) and the current radius and skew, i.e. at the OLD time level
 during a step (``get_toth`` runs before ``t = t + dt``, dfx advances after the step);
@@ -37,13 +39,13 @@ from typing import Optional
 import numpy as np
 
 from ..airbearing.fv.clearance import clamp_crashed
-from ..airbearing.fv.reynolds import Clearance
 from ..airbearing.interface import AirBearingState
+from ..airbearing.types import Clearance
 from ..contact.asperity import AsperityResult, asperity_contact
 from ..contact.impact import ImpactResult
 from ..contact.surface_forces import SurfaceForce, electrostatic_force, intermolecular_force
 from ..errors import NumericalError
-from ..structure.actuator import actuator_geometry, advance_actuator
+from ..structure.actuator import advance_actuator
 from ..structure.shock import (shock_acceleration, slider_drive_angle,
                                suspension_shock_components)
 from ..structure.suspension import slider_loads_from_forces
@@ -53,13 +55,13 @@ from .state import FineMaxima, ForceSet, MinClearance, RunState, SliderAttitude
 
 __all__ = ["Stepper", "MAX_COUPLING_ITERATIONS", "relative_changes", "not_converged"]
 
-#: at most 12 coupling passes per step (section 12.2 f, 15)
+#: at most 12 coupling passes per step (docs/numerics.md §12.2 f, §15)
 MAX_COUPLING_ITERATIONS = 12
-#: divergence test from the 11th pass (section 12.2 e)
+#: divergence test from the 11th pass (docs/numerics.md §12.2 e)
 DIVERGENCE_TEST_FROM = 10
-#: ... and, in the coarse loop, only after 2 ms (section 12.2 e, defect 3)
+#: ... and, in the coarse loop, only after 2 ms (docs/numerics.md §12.2 e, §16 item 3)
 DIVERGENCE_TEST_AFTER_S = 2.0e-3
-#: over-relaxation of a diverging fine-step iteration (section 12.3 item 2)
+#: over-relaxation of a diverging fine-step iteration (docs/numerics.md §12.3 item 2)
 OVER_RELAXATION = 1.5
 #: a fly height beyond this (m), or a pitch / roll beyond DIVERGED_ANGLE_RAD, is reported as
 #: divergence (exit 3); physical runs stay far inside (load/unload: a few um, a few mrad)
@@ -68,15 +70,15 @@ DIVERGED_ANGLE_RAD = 0.05
 
 
 def relative_changes(pre: SliderAttitude, new: SliderAttitude, legacy: bool) -> np.ndarray:
-    """Coupling error measures e1..e3 = |Δzc/zc|, |Δhx0/hx0|, |Δhy/hy| (section 12.2 d).
+    """Coupling error measures e1..e3 = |Δzc/zc|, |Δhx0/hx0|, |Δhy/hy|
+    (docs/numerics.md §12.2 d).
 
-    Legacy (``coupling_relative_convergence``): IEEE arithmetic, 0/0 = NaN, which
-    :func:`not_converged` counts as converged, x/0 = inf (defect 2).
+    Legacy (docs/numerics.md, switch `coupling_relative_convergence`): IEEE arithmetic,
+    0/0 = NaN, which :func:`not_converged` counts as converged, x/0 = inf.
     Corrected: an unchanged value is converged (0 change, also for an exactly zero
     value), a change of a zero value is not (inf), and a NaN attitude is never
-    "converged" (decision recorded in the report: the relative test itself is kept so
-    that the iteration counts, and hence the O(emax) coupling error, stay those of the
-    reference builds).
+    "converged"; the relative test itself is kept so that the iteration counts, and
+    hence the O(emax) coupling error, stay those of the reference builds.
     """
     a = np.array([pre.zc, pre.hx0, pre.hy])
     b = np.array([new.zc, new.hx0, new.hy])
@@ -105,14 +107,13 @@ class Stepper:
         self.sink = sink
         self.profile = model.profile
         self.legacy_conv = model.profile.coupling_relative_convergence
-        self.imf_on = model.deck.imf.imf_opt == 1
-        self.elecpot = float(model.deck.imf.elecpot)
-        self.frcoe = float(model.deck.contact.frcoe)
+        self.imf_on = model.surface.imf
         self.actuator_moves = (model.actuator.nap != 0 or model.actuator.nsp != 0)
         g = model.grid
         self.x, self.y = g.x, g.y
         self.igp1 = bool(getattr(g, "igp1", 0))
-        # the disk under the slider of the current (sub-)step (section 11; zeros without disk)
+        # the disk under the slider of the current (sub-)step (docs/numerics.md §11; zeros
+        # without disk)
         self.disk = model.disk
         self.disk_now = ZERO_READING
         # disk topography / slider roughness (None: no floor term at all)
@@ -124,10 +125,11 @@ class Stepper:
 
     # ------------------------------------------------------------------ helpers
     def _floor(self, t: float, dfx: float):
-        """hfloor − hsad at the nodes for time ``t`` and travel ``dfx`` (section 4.5), or None."""
+        """hfloor − hsad at the nodes for time ``t`` and travel ``dfx`` (docs/numerics.md
+        §4.5), or None."""
         if self.topo is None:
             return None
-        b = self.m.bearing.bearing
+        b = self.m.bearing.numbers
         hf = self.topo.node_floor(t, dfx, b.ra / self.m.xl, b.ske)
         self.last_hfloor = hf
         return self.topo.film_term(hf)
@@ -136,24 +138,22 @@ class Stepper:
         return self.m.bearing.clearance(att.for_bearing(self.m.xg), self._floor(st.t, st.dfx))
 
     def _disktop_snapshot(self, t: float, dt: float) -> None:
-        """``disktop``: after a converged (sub-)step, at its old time level (legacy-outputs.md 2)."""
+        """``disktop``: after a converged (sub-)step, at its old time level
+        (docs/file-formats.md §7.2)."""
         if self.topo is None or not self.topo.disk_analytic or self.last_hfloor is None:
             return
         write = getattr(self.sink, "disktop_snapshot", None)
         if write is not None:
             write(t, dt, self.last_hfloor)
 
-    def _omega(self) -> float:
-        return self.m.bearing.conditions.omega
-
     def _shock(self, t_new: float, pivot: int = 0):
-        """acc_val at the new time level and the suspension body accelerations (section 10)."""
+        """acc_val at the new time level and the suspension body accelerations
+        (docs/numerics.md §10)."""
         m = self.m
         acc, _ = shock_acceleration(m.shock, t_new, self.profile, pivot)
         if acc == 0.0:
             acc = 0.0   # the legacy assigns 0.0d0 outside the pulse (prints -0.0 in disk_atd)
-        phi = slider_drive_angle(m.bearing.bearing.ra, float(m.deck.actuator.xact), m.len_c2c,
-                                 m.base_ang, self.profile)
+        phi = self._phi()
         comps = suspension_shock_components(acc, m.shock_dir, phi, m.luls_opt, self.profile)
         return acc, comps
 
@@ -161,11 +161,11 @@ class Stepper:
         m = self.m
         if m.asperity is None:
             return AsperityResult()
-        b = m.bearing.bearing
+        b = m.bearing.numbers
         return asperity_contact(m.asperity, x=self.x, y=self.y, h=clr.h, hxl=clr.hxl, hxr=clr.hxr,
                                 hyu=clr.hyu, hyd=clr.hyd, xl=m.xl, hm=m.hm, xg=m.xg, yg=m.yg,
                                 zg=m.zg, yl=m.yl, skew=b.ske, radius=b.ra,
-                                disk_moving=self._omega() != 0.0, p0=m.conditions.p0,
+                                disk_moving=m.bearing.disk_moving, p0=m.conditions.p0,
                                 igp1=self.igp1, profile=self.profile)
 
     def _impact(self, clr: Clearance) -> ImpactResult:
@@ -179,19 +179,20 @@ class Stepper:
     def _surface(self, st: RunState, clr: Clearance, prev_elec: SurfaceForce):
         """IMF (``calc_ABS_force`` with imf_opt = 1, lagged spacing) and electrostatic force."""
         m = self.m
+        sf = m.surface
         imf = SurfaceForce()
         if self.imf_on:
             spa = st.spa if st.spa is not None else np.zeros((self.x.size, self.y.size))
             imf, spa = intermolecular_force(x=self.x, y=self.y, spacing=spa, xl=m.xl, yl=m.yl,
-                                            xg=m.xg, yg=m.yg, hamaker_a=float(m.deck.imf.ahc),
-                                            hamaker_b=float(m.deck.imf.bhc), igp1=self.igp1,
+                                            xg=m.xg, yg=m.yg, hamaker_a=sf.hamaker_a,
+                                            hamaker_b=sf.hamaker_b, igp1=self.igp1,
                                             profile=self.profile)
             st.spa = spa
-        if self._omega() == 0.0:
+        if not m.bearing.disk_moving:
             elec = prev_elec   # the legacy returns before zeroing when omega = 0
         else:
             elec = electrostatic_force(x=self.x, y=self.y, h=clr.h, hm=m.hm, xl=m.xl, yl=m.yl,
-                                       xg=m.xg, yg=m.yg, potential=self.elecpot,
+                                       xg=m.xg, yg=m.yg, potential=sf.potential,
                                        disk_moving=True, igp1=self.igp1)
         return imf, elec
 
@@ -199,12 +200,12 @@ class Stepper:
         a, asp, imp, imf, el = f.abs, f.asperity, f.impact, f.imf, f.elec
         return slider_loads_from_forces(
             f=a.f, xf=a.xf, yf=a.yf, xg=self.m.xg, yg=self.m.yg, xl=self.m.xl,
-            ske=self.m.bearing.bearing.ske, fcr=asp.force, fcont=imp.force, fvdw=imf.force,
+            ske=self.m.bearing.numbers.ske, fcr=asp.force, fcont=imp.force, fvdw=imf.force,
             felecst=el.force, txr=asp.pitch_moment, tyr=asp.roll_moment,
             fsctx=imp.pitch_moment, fscty=imp.roll_moment, tshear=a.tshear, rshear=a.rshear,
             yfvdw=imf.pitch_moment, xfvdw=imf.roll_moment, telecst=el.pitch_moment,
             relecst=el.roll_moment, fshear=a.fshear, zshear=a.zshear, tzr=asp.yaw_moment,
-            frcoe=self.frcoe)
+            frcoe=self.m.friction)
 
     def _solve_bearing(self, st: RunState, att: SliderAttitude, clr: Clearance, dt: float,
                        p_guess: np.ndarray) -> AirBearingState:
@@ -224,7 +225,7 @@ class Stepper:
         return tr
 
     def _attitude_from(self, trial) -> SliderAttitude:
-        # section 9.5 item 7 / 11: zc = zc_susp - w_trn/hm, hx0 = hx0_susp + Dw_x L/hm,
+        # docs/numerics.md §9.5 item 7 / 11: zc = zc_susp - w_trn/hm, hx0 = hx0_susp + Dw_x L/hm,
         # hy = hy_susp + Dw_y L/hm (all zero without a disk model)
         d, m = self.disk_now, self.m
         return SliderAttitude(trial.zc_susp - (d.w / m.hm), trial.hx0_susp + (d.slope_x * m.xl / m.hm),
@@ -247,7 +248,7 @@ class Stepper:
                                      time=t, step=step)
 
     def _spa(self, st: RunState, att: SliderAttitude) -> None:
-        """st.spa for the IMF of the next evaluation (section 12.4: new time level)."""
+        """st.spa for the IMF of the next evaluation (docs/numerics.md §12.4: new time level)."""
         if self.imf_on:
             st.spa = self._spacing(att, st.t, st.dfx)
 
@@ -258,7 +259,7 @@ class Stepper:
                  + att.hy * (self.y[None, :] - 0.5 * m.yl))
         if self.topo is None or not self.topo.disk.active:
             return (m.hxy + plane) * m.hm + 0.12e-9
-        b = m.bearing.bearing
+        b = m.bearing.numbers
         hf = self.topo.node_floor(t, dfx, b.ra / m.xl, b.ske)
         return ((m.hxy + plane) * m.hm + m.hm * hf) + 0.12e-9
 
@@ -279,8 +280,7 @@ class Stepper:
         act = advance_actuator(m.actuator, st.act, st.t, dt)
         self.sink.actuator(act)
         if act.omega != 0.0 and self.actuator_moves:
-            c = replace(m.bearing.conditions, omega=act.omega, dact=act.dact, vact=act.vact)
-            bn = m.bearing.set_conditions(c)
+            bn = m.bearing.move(act.omega, act.dact, act.vact)
             act = replace(act, ra=bn.ra, ske=bn.ske,
                           skeeft=bn.skeeft if bn.skeeft is not None else act.skeeft)
         st.act = act
@@ -297,9 +297,9 @@ class Stepper:
         i, j = divmod(k, h.shape[1])
         return MinClearance(float(h[i, j]), i, j)
 
-    # ------------------------------------------------------------------ 12.1
+    # ------------------------------------------------------------------ §12.1
     def initial(self) -> RunState:
-        """Section 12.1: state and log rows at t = 0."""
+        """docs/numerics.md §12.1: state and log rows at t = 0."""
         m = self.m
         clr0 = m.bearing.clearance(m.attitude0, self._floor(0.0, 0.0))
         ab0 = AirBearingState(m.attitude0, m.p0_steady.copy(), clr0,
@@ -329,19 +329,20 @@ class Stepper:
 
     def _phi(self) -> float:
         m = self.m
-        return slider_drive_angle(m.bearing.bearing.ra, float(m.deck.actuator.xact), m.len_c2c,
-                                  m.base_ang, self.profile)
+        d = m.drive
+        return slider_drive_angle(m.bearing.numbers.ra, d.xact, d.len_c2c, d.base_ang,
+                                  self.profile)
 
-    # ------------------------------------------------------------------ 12.2
+    # ------------------------------------------------------------------ §12.2
     def coarse_step(self, st: RunState) -> RunState:
-        """Section 12.2: one coarse step t_n -> t_n + dt (fine-stepped on a crash)."""
+        """docs/numerics.md §12.2: one coarse step t_n -> t_n + dt (fine-stepped on a crash)."""
         m = self.m
         dt = m.dt
         t_new = st.t + dt
         acc, comps = self._shock(t_new)
         st.acc_val = acc
         if self.disk is not None:
-            self.disk_now = disk_step(self.disk, st, t_new, dt, acc, m.bearing.bearing)
+            self.disk_now = disk_step(self.disk, st, t_new, dt, acc, m.bearing.numbers)
         e = np.full(3, 1.0e4)
         att = st.attitude
         p_iter = st.p
@@ -354,7 +355,7 @@ class Stepper:
             if clr.crash:
                 return self.fine_steps(st, att, p_iter)
             pre, e_pre = att, e
-            if self._omega() != 0.0:
+            if m.bearing.disk_moving:
                 ab = self._solve_bearing(st, att, clr, dt, p_iter)
             else:
                 ab = AirBearingState(att.for_bearing(m.xg), p_iter, clr,
@@ -375,7 +376,7 @@ class Stepper:
         if not np.isfinite(ab.forces.f):
             raise NumericalError("non-finite air-bearing force", time=t_new, step=st.step + 1)
         self._disktop_snapshot(st.t, dt)
-        # ---- commit (section 12.2 item 5)
+        # ---- commit (docs/numerics.md §12.2 item 5)
         st.t = t_new
         st.step += 1
         st.susp, events = m.susp.advance(st.susp, trial)
@@ -391,9 +392,9 @@ class Stepper:
         self.sink.group_a(st, self._min_clearance(clr), None)
         return st
 
-    # ------------------------------------------------------------------ 12.3
+    # ------------------------------------------------------------------ §12.3
     def fine_steps(self, st: RunState, att: SliderAttitude, p_iter: np.ndarray) -> RunState:
-        """Section 12.3: ``dtfac`` sub-steps of dt/dtfac from attitude ``att``."""
+        """docs/numerics.md §12.3: ``dtfac`` sub-steps of dt/dtfac from attitude ``att``."""
         m = self.m
         nsub = m.dtfac
         dtf = m.dt / float(nsub)
@@ -411,7 +412,7 @@ class Stepper:
             acc, comps = self._shock(st.t + dtf)
             st.acc_val = acc
             if self.disk is not None:
-                self.disk_now = self.disk.fine(ksub, nsub, m.bearing.bearing.ske)
+                self.disk_now = self.disk.fine(ksub, nsub, m.bearing.numbers.ske)
                 st.disk = self.disk_now
             trial = None
             ab = None
@@ -440,7 +441,7 @@ class Stepper:
                     break
             self._check(att, "fine sub-step iteration", st.t + dtf, st.step + 1)
             self._disktop_snapshot(st.t, dtf)
-            # ---- commit of the sub-step (section 12.3 item 3)
+            # ---- commit of the sub-step (docs/numerics.md §12.3 item 3)
             st.t = st.t + dtf
             st.fine_steps += 1
             st.susp, events = m.susp.advance(st.susp, trial)
@@ -479,7 +480,8 @@ class Stepper:
 
     def _running_min(self, mc: MinClearance, clr: Clearance) -> MinClearance:
         """Running minimum over node heights, south faces (i = 2..nx-1, j = 2..ny) and
-        west faces (i = 2..nx, j = 2..ny-1), in the legacy scan order (section 12.3 item 3)."""
+        west faces (i = 2..nx, j = 2..ny-1), in the legacy scan order (docs/numerics.md
+        §12.3 item 3)."""
         cands = []
         h = clr.h
         k = int(np.argmin(h))

@@ -5,15 +5,16 @@ solver instead of the finite-volume one (``--air-bearing fe``).  The rest of the
 simulator works on the FV grid (contact, IMF, outputs), so the adapter wraps the
 :class:`~cml_dluls.airbearing.fv.bearing_fv.FVAirBearing` of the case:
 
-* ``x``, ``y``, :meth:`clearance` (crash test, contact models) and the bearing numbers
-  are those of the FV grid;
+* ``x``, ``y``, :meth:`clearance` (crash test, contact models), the operating point
+  (:attr:`conditions`) and the bearing numbers (:attr:`numbers`) are those of the FV
+  bearing; :meth:`set_conditions` moves both solvers to the new operating point;
 * the pressure is solved on the FE mesh of the rail geometry (:mod:`.mesh`); the state's
   ``p`` is that solution interpolated to the grid nodes (outputs), the FE nodal solution
   rides along in :attr:`FEAirBearingState.fe` and is what the next step starts from;
 * forces are the FE element integrals (:meth:`FEBearing.forces`);
 * :meth:`step` is the trapezoidal rule (dissertation section 5.3), not backward Euler.
 
-Limitations (recorded): the disk floor (``floor``) enters the grid clearance only, not
+Limitations: the disk floor (``floor``) enters the grid clearance only, not
 the FE film; the old-grid inserted point (``igp1``) has no meaning on the mesh.
 """
 from __future__ import annotations
@@ -23,10 +24,10 @@ from typing import Optional
 
 import numpy as np
 
-from ..interface import AirBearing, AirBearingState
+from ..bearing import BearingConditions, BearingNumbers
 from ..fv.bearing_fv import FVAirBearing
-from ..fv.clearance import Attitude
-from ..fv.reynolds import Clearance
+from ..interface import AirBearing, AirBearingState
+from ..types import Attitude, Clearance
 from .bearing_fe import FEBearing, FESolution
 from .mesh import FEMesh, MeshOptions, locate, mesh_slider
 
@@ -57,24 +58,16 @@ class FEAirBearing(AirBearing):
         self._bary = bary / bary.sum(1, keepdims=True)
         self._last: Optional[FESolution] = None
 
-    # delegation of what the time loop reads from the FV bearing
+    # the operating point is the FV bearing's (AirBearing interface)
     @property
-    def conditions(self):
+    def conditions(self) -> BearingConditions:
         return self.fv.conditions
 
     @property
-    def bearing(self):
-        return self.fv.bearing
+    def numbers(self) -> BearingNumbers:
+        return self.fv.numbers
 
-    @property
-    def settings(self):
-        return self.fv.settings
-
-    @property
-    def omega0(self) -> float:
-        return self.fv.omega0
-
-    def set_conditions(self, conditions):
+    def set_conditions(self, conditions: BearingConditions) -> BearingNumbers:
         self.fe.set_conditions(conditions)
         return self.fv.set_conditions(conditions)
 
@@ -110,9 +103,9 @@ class FEAirBearing(AirBearing):
         prev = getattr(previous, "fe", None)
         if prev is None:            # a grid state (e.g. the FV steady start): re-solve
             prev = self.fe.solve(previous.attitude)
-        if self.conditions.omega == 0.0:
+        if not self.disk_moving:
             return FEAirBearingState(attitude, previous.p.copy(), clr,
                                      self.forces(previous.p, clr, previous.forces),
                                      previous.residual, 0, dt, fe=prev)
-        sol = self.fe.step(attitude, dt, prev, self.omega0, method=self.method)
+        sol = self.fe.step(attitude, dt, prev, self.fv.omega0, method=self.method)
         return self._state(attitude, sol, clr, dt)

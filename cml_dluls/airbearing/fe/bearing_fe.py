@@ -5,12 +5,12 @@
 operating point (:class:`~cml_dluls.airbearing.bearing.BearingConditions`, the same
 bearing-number formula as the FV solver: Λx is affine in y and Λy affine in x, so they
 are reconstructed exactly from :func:`calc_bearing_number` at two x and two y values) and
-the shared flow-factor model.  The clearance plane is that of the FV solver (§3):
-H = recess + hmin − hx0·(1 − x) + hy·(y − yl/2) (+ optional floor).
+the shared flow-factor model.  The clearance plane is that of the FV solver
+(docs/numerics.md §3): H = recess + hmin − hx0·(1 − x) + hy·(y − yl/2) (+ optional floor).
 
-Forces follow ``calc_ABS_force`` (§8.1) with the element integrals instead of the
-midpoint rule: f = p0 L² ∫(P − 1) dA (N), centres xf (from the leading edge) and yf
-(from the centre line) in units of L, positive/negative parts in kgf as
+Forces follow ``calc_ABS_force`` (docs/numerics.md §8.1) with the element integrals
+instead of the midpoint rule: f = p0 L² ∫(P − 1) dA (N), centres xf (from the leading
+edge) and yf (from the centre line) in units of L, positive/negative parts in kgf as
 :class:`~cml_dluls.airbearing.forces.ABSForces` holds them.  The integrand is quadratic
 on each element and the 3-point Gauss rule integrates it exactly.
 """
@@ -26,7 +26,7 @@ from ...geometry.recess import point_recess
 from ..bearing import BearingConditions, calc_bearing_number
 from ..flow_factors import FlowModel
 from ..forces import G_LEGACY, ABSForces
-from ..fv.clearance import Attitude
+from ..types import Attitude
 from .mesh import FEMesh
 from .reynolds import GAUSS_B, FEClearance, FEReynolds, NewtonStats
 
@@ -34,8 +34,8 @@ from .reynolds import GAUSS_B, FEClearance, FEReynolds, NewtonStats
 def bearing_numbers_at(points: np.ndarray, c: BearingConditions) -> np.ndarray:
     """(…, 2) bearing numbers (Λx, Λy) at points (…, 2) from :func:`calc_bearing_number`.
 
-    Λx depends on y only and Λy on x only (rigid rotation + actuator velocity, §7.1), so
-    two nodes per direction determine them exactly."""
+    Λx depends on y only and Λy on x only (rigid rotation + actuator velocity,
+    docs/numerics.md §7.1), so two nodes per direction determine them exactly."""
     bn = calc_bearing_number(np.array([0.0, 1.0]), np.array([0.0, 1.0]), c)
     bx0, bx1 = bn.bx[0, 0], bn.bx[0, 1]
     by0, by1 = bn.by[0, 0], bn.by[1, 0]
@@ -113,7 +113,7 @@ class FEBearing:
         return FESolution(att, P, clr, self.forces(P, clr), st)
 
     def forces(self, P: np.ndarray, clr: FEClearance) -> ABSForces:
-        """Force, centres, positive/negative parts and Couette shear (§8.1)."""
+        """Force, centres, positive/negative parts and Couette shear (docs/numerics.md §8.1)."""
         c = self.conditions
         w = self.solver.w[:, None]
         pq = P[self.mesh.tris] @ GAUSS_B.T
@@ -209,7 +209,7 @@ class FEBearing:
         return (np.ones_like(x), -(1.0 - x), y - 0.5 * self.yl)
 
     def squeeze_number(self, omega0: float) -> float:
-        """σ = 12 μ ω0 L² / (p0 h_m²) (§2.2)."""
+        """σ = 12 μ ω0 L² / (p0 h_m²) (docs/numerics.md §2.2)."""
         c = self.conditions
         return 12.0 * c.amu * omega0 * c.xl * c.xl / (c.p0 * c.hm * c.hm)
 

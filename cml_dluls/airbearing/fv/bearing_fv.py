@@ -8,12 +8,13 @@ import numpy as np
 from ..bearing import BearingConditions, BearingNumbers, calc_bearing_number
 from ..forces import ABSForces, abs_force
 from ..interface import AirBearing, AirBearingState
-from .clearance import Attitude, film_clearance
-from .reynolds import Clearance, ReynoldsSettings, ReynoldsSolver
+from ..types import Attitude, Clearance
+from .clearance import film_clearance
+from .reynolds import ReynoldsSettings, ReynoldsSolver
 
 
 def squeeze_number(amu: float, omega0: float, xl: float, p0: float, hm: float = 1.0e-8) -> float:
-    """σ = 12 μ ω0 L² / (p0 h_m²) (§2.2)."""
+    """σ = 12 μ ω0 L² / (p0 h_m²) (docs/numerics.md §2.2)."""
     return 12.0 * amu * omega0 * xl * xl / (p0 * hm * hm)
 
 
@@ -24,7 +25,8 @@ class FVAirBearing(AirBearing):
     h_m; ``conditions`` the operating point (disk speed, radius, skew, actuator, air);
     ``omega0`` the reference speed of the squeeze number (default ``conditions.omega``);
     ``zg`` the dimensionless pivot height (shear moments); ``igp1`` the old-grid inserted
-    point flag (force integration skips it).
+    point flag (force integration skips it).  ``bearing`` holds the current bearing
+    numbers (the interface's :attr:`numbers`).
     """
 
     def __init__(self, x, y, hxy, faces, conditions: BearingConditions,
@@ -39,14 +41,22 @@ class FVAirBearing(AirBearing):
         self.igp1 = igp1
         self.omega0 = conditions.omega if omega0 is None else omega0
         self.solver = ReynoldsSolver(self.x, self.y, settings)
-        self.conditions = conditions
+        self._conditions = conditions
         self.bearing: BearingNumbers = calc_bearing_number(self.x, self.y, conditions)
         c = conditions
         self.sigma = squeeze_number(c.amu, self.omega0, c.xl, c.p0, c.hm)
 
+    @property
+    def conditions(self) -> BearingConditions:
+        return self._conditions
+
+    @property
+    def numbers(self) -> BearingNumbers:
+        return self.bearing
+
     def set_conditions(self, conditions: BearingConditions) -> BearingNumbers:
         """New operating point (disk speed, actuator motion): recompute the bearing numbers."""
-        self.conditions = conditions
+        self._conditions = conditions
         self.bearing = calc_bearing_number(self.x, self.y, conditions)
         return self.bearing
 

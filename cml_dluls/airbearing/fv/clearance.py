@@ -1,13 +1,16 @@
 """Clearance of the film from recesses and slider attitude (``grid.f: gethx``, ``get_toth``).
 
-Inputs are the node/face recesses of the slider on the grid (§4.2-§4.3, produced by
-the geometry layer, ``gethx1``): the node array ``hxy`` and any object with attributes
-``hyd``, ``hyu``, ``eta`` (west faces), ``hxl``, ``hxr``, ``zta`` (south faces) in the layout of
-:mod:`.discretisation`, units of h_m.  The reference plane (§3)
-z(x, y) = hmin − hx0·(1 − x) + hy·(y − yl/2) is added at the face mid-points and at the
-nodes (§4.4); the optional disk floor minus slider roughness (``hfloor − hsad`` at the
-nodes) is added at interior nodes and, averaged over the two nodes across each face, at
-the faces (§4.5).
+Inputs are the node/face recesses of the slider on the grid (docs/numerics.md
+§4.2-§4.3, produced by the geometry layer, ``gethx1``): the node array ``hxy`` and any
+object with attributes ``hyd``, ``hyu``, ``eta`` (west faces), ``hxl``, ``hxr``, ``zta``
+(south faces) in the layout of :mod:`.discretisation`, units of h_m.  The reference plane
+(docs/numerics.md §3) z(x, y) = hmin − hx0·(1 − x) + hy·(y − yl/2) is added at the face
+mid-points and at the nodes (docs/numerics.md §4.4); the optional disk floor minus slider
+roughness (``hfloor − hsad`` at the nodes) is added at interior nodes and, averaged over
+the two nodes across each face, at the faces (docs/numerics.md §4.5).
+
+:class:`~cml_dluls.airbearing.types.Attitude` and
+:class:`~cml_dluls.airbearing.types.Clearance` are defined in :mod:`..types`.
 """
 from __future__ import annotations
 
@@ -17,7 +20,10 @@ from typing import Optional
 import numpy as np
 
 from ...profiles import CORRECTED, NumericsProfile
-from .reynolds import Clearance
+from ..types import Attitude, Clearance
+
+__all__ = ["Attitude", "Clearance", "FaceRecess", "film_clearance", "clamp_crashed",
+           "CLAMP_BELOW_M", "CLAMP_TO_M"]
 
 
 @dataclass
@@ -31,26 +37,6 @@ class FaceRecess:
     hxl: np.ndarray
     hxr: np.ndarray
     zta: np.ndarray
-
-
-@dataclass(frozen=True)
-class Attitude:
-    """Air-bearing attitude (§3): ``hmin`` nominal spacing at the trailing-edge centre,
-    ``hx0`` = −pitch·L/h_m, ``hy`` = internal roll·L/h_m (all in units of h_m)."""
-
-    hmin: float
-    hx0: float
-    hy: float
-
-    @classmethod
-    def from_physical(cls, fh: float, pitch: float, roll_idema: float, xl: float,
-                      hm: float = 1.0e-8) -> "Attitude":
-        """From nominal FH (m), pitch (rad) and IDEMA roll (rad)."""
-        return cls(fh / hm, -pitch * xl / hm, -roll_idema * xl / hm)
-
-    def zc(self, xg: float) -> float:
-        """Spacing at the pivot x = xg on the centre line."""
-        return self.hmin - self.hx0 * (1.0 - xg)
 
 
 def _plane(att: Attitude, xv, yv, yl):
@@ -67,7 +53,7 @@ def film_clearance(hxy: np.ndarray, recess, x: np.ndarray, y: np.ndarray, att: A
 
     ``floor`` (nx, ny) is hfloor − hsad at the nodes (units of h_m) or None.  Boundary
     nodes receive the floor only when ``profile.boundary_nodes_without_floor`` is off
-    (legacy: never, §16 item 10).
+    (legacy: never; docs/numerics.md, switch `boundary_nodes_without_floor`).
     """
     x = np.asarray(x, float)
     y = np.asarray(y, float)
@@ -127,16 +113,18 @@ def film_clearance(hxy: np.ndarray, recess, x: np.ndarray, y: np.ndarray, att: A
                      np.asarray(recess.zta, float).copy(), crash, crash_at)
 
 
-#: fine-stepping clamp of crashed heights (``dynamics.f: dynamic_solver_contact``, §12.3)
+#: fine-stepping clamp of crashed heights (``dynamics.f: dynamic_solver_contact``,
+#: docs/numerics.md §12.3)
 CLAMP_BELOW_M = 1.0e-10
 CLAMP_TO_M = 2.0e-6
 
 
 def clamp_crashed(clr: Clearance, hm: float = 1.0e-8, single_precision: bool = False) -> Clearance:
-    """Every node/face height < 1e-10 m/h_m set to 2e-6 m/h_m (removes the air film, §12.3).
+    """Every node/face height < 1e-10 m/h_m set to 2e-6 m/h_m (removes the air film,
+    docs/numerics.md §12.3).
 
     The second clamp of a fine sub-step uses the single-precision literal 2e-6
-    (``single_precision=True``, §14).  Returns a new :class:`Clearance`.
+    (``single_precision=True``, docs/numerics.md §14).  Returns a new :class:`Clearance`.
     """
     lo = CLAMP_BELOW_M / hm
     to = (float(np.float32(CLAMP_TO_M)) if single_precision else CLAMP_TO_M) / hm

@@ -23,36 +23,12 @@ import numpy as np
 
 from ...profiles import CORRECTED, NumericsProfile
 from ..flow_factors import FlowModel
+from ..types import Clearance
 from .discretisation import Coefficients, coefficients, residual_norm
 from .solver_legacy import make_levels, reyneq_legacy, sweep_factor_arrays, sweep_work
 from .solver_newton import NewtonSolver
 
 SOLVERS = ("newton", "legacy")
-
-
-@dataclass
-class Clearance:
-    """Node and face clearances (units of h_m) in the legacy layout (0-based, (nx, ny)).
-
-    ``h`` nodes; ``hyd``/``hyu``/``eta`` west faces (min, max height, fraction at the min);
-    ``hxl``/``hxr``/``zta`` south faces.  ``crash`` is set when an interior node or face
-    height is ≤ 0 (§4.5), ``crash_at`` the (i, j) of the last offending CV (0-based).
-    """
-
-    h: np.ndarray
-    hyd: np.ndarray
-    hyu: np.ndarray
-    eta: np.ndarray
-    hxl: np.ndarray
-    hxr: np.ndarray
-    zta: np.ndarray
-    crash: bool = False
-    crash_at: Optional[tuple] = None
-
-    def copy(self) -> "Clearance":
-        return Clearance(self.h.copy(), self.hyd.copy(), self.hyu.copy(), self.eta.copy(),
-                         self.hxl.copy(), self.hxr.copy(), self.zta.copy(), self.crash,
-                         self.crash_at)
 
 
 @dataclass(frozen=True)
