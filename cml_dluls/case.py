@@ -25,7 +25,7 @@ table), every problem an InputError naming the deck line of the offending field:
   disk model.
 
 Suspension DOFs of type 1/2 with the disk model off (NaN in the unpatched legacy build,
-docs/numerics.md §16 item 0) are accepted: the ``legacy`` profile reproduces the build
+docs/numerics.md, switch `pivot_angle_zero_without_disk`) are accepted: the ``legacy`` profile reproduces the build
 with that crash fixed, which runs them.  Softer issues (slider DOF types, a ramp starting
 past the actuator position, actuator motion disabled by nap <= 1) become
 ``Case.warnings`` and the run log.
@@ -146,7 +146,8 @@ def check_configuration(deck: Deck) -> list[str]:
         warnings.append(f"shock (shk_mod = {s.shk_mod}) is switched off during load/unload (luls_opt != 0)")
     if deck.luls.luls_opt == 1 and deck.grid.iadapt == 0:
         warnings.append("load (luls_opt = 1) with iadapt = 0: the legacy initial attitude uses the slider z "
-                        "DOF before it is set (defect 5); the initial crash check may stop the legacy run")
+                        "DOF before it is set (docs/numerics.md, switch `load_attitude_from_unsolved_dofs`); "
+                        "the initial crash check may stop the legacy run")
     return warnings
 
 
