@@ -32,9 +32,7 @@ The stepper writes nothing itself: it hands rows to a ``sink``
 """
 from __future__ import annotations
 
-import math
 from dataclasses import replace
-from typing import Optional
 
 import numpy as np
 
