@@ -27,7 +27,7 @@ import numpy as np
 
 from ..errors import NumericalError
 from ..io.grid_files import write_grid_files
-from ..io.outputs import (OutputOptions, OutputSet, write_final_fields, write_floor_samples,
+from ..io.outputs import (OutputSet, write_final_fields, write_floor_samples,
                           write_topog)
 from ..profiles import NumericsProfile
 from .output_rows import CommonRows, Rows64, disktop_rows
@@ -174,15 +174,14 @@ def run_model(model: Model, out_dir: Path, *, quiet: bool = True, max_steps: Opt
     topo = m.topography
     if topo is not None and (topo.disk.waves or topo.disk.asperities):
         # dtopog: sampled disk surfaces (docs/file-formats.md §7.2), at t = 0
-        ra = m.bearing.bearing.ra / m.xl
+        ra = m.bearing.numbers.ra / m.xl
         if topo.disk.waves:
             xf, h = topo.wave_samples(ra)
             write_floor_samples(out_dir, "wave", m.xl * xf, -m.hm * h)
         if topo.disk.asperities:
             xf, h = topo.asperity_samples(ra)
             write_floor_samples(out_dir, "asper", m.xl * xf, -m.hm * h)
-    n_disk = int(getattr(getattr(m.disk, "plate", None), "ndof", 0) or 0)
-    outputs = OutputSet(out_dir, OutputOptions.from_deck(m.deck, n_disk_dofs=n_disk))
+    outputs = OutputSet(out_dir, m.output.options)
     writer = output_writer(m, outputs)
     stepper = Stepper(m, writer)
     progress = Progress(m, not quiet, progress_stream)

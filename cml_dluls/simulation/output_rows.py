@@ -77,9 +77,9 @@ class CommonRows(RowSet):
     def __init__(self, model: Model, out: OutputSet):
         super().__init__(model, out)
         self._press_pending = set()
-        if model.deck.luls.outp_opt == 1:
+        if model.output.pressure_snapshots:
             self._press_pending = {1, 2, 3, 4}
-        self.toutp = [float(v) / 1.0e3 for v in (list(model.deck.luls.toutp) + [0.0] * 4)[:4]]
+        self.toutp = list(model.output.pressure_times)
         self.last_min = (0, 0)
         self.out_dir = Path(out.directory) if hasattr(out, "directory") else None
 
@@ -104,7 +104,7 @@ class CommonRows(RowSet):
             o["hfloor"].write(t, -hm * 0.0, -hm * 0.0, -hm * 0.0, -hm * 0.0)
         else:
             # disk elevation under the POI at the new time level (dfx already advanced)
-            b = m.bearing.bearing
+            b = m.bearing.numbers
             hloc = topo.point_floor(m.poi_x, m.poi_y, t, st.dfx, b.ra / xl, b.ske)
             o["hfloor"].write(t, *(-hm * hloc))
         if mc.value < 1.0e30:
