@@ -1,17 +1,18 @@
-"""Numerics profiles: ``corrected`` (default) and ``legacy``.
+"""Numerics profiles: ``corrected`` (default), ``legacy`` and ``oracle-corrected``.
 
 Every place where the public legacy Fortran's numbers differ from the methods
 as the dissertation describes them is ONE named switch here (a field of
 :class:`NumericsProfile`, ``True`` = reproduce the legacy behaviour).  Physics
 code receives the profile object and asks for the switch by name; nothing
-else decides legacy-versus-corrected.  The numbers in brackets refer to
-``legacy-numerics.md`` section 16 (the defect list), where each is described.
+else decides legacy-versus-corrected.  Each switch is described in
+``docs/numerics.md`` under its exact name (the defect list of section 16).
 
-``legacy`` reproduces the crash-fixed legacy build of ``../shared/oracle``
-(``PATCHES.md`` B1-B3): it has every switch on.  ``corrected`` has every switch
-off.  A user may start from either and flip single switches
+``legacy`` reproduces the crash-fixed legacy build (its pivot-angle, impact
+and out-of-bounds fixes are part of the switches' legacy behaviour): it has
+every switch on.  ``corrected`` has every switch off.  A user may start from
+either and flip single switches
 (``NumericsProfile.from_name("legacy").with_(newmark_drops_acceleration=False)``),
-which is how the oracle's ``expected-corrected`` build (legacy + C1 only) is
+which is how the legacy numerics with only the textbook Newmark update are
 reproduced: see :data:`ORACLE_CORRECTED`.
 """
 from __future__ import annotations
@@ -22,59 +23,61 @@ from dataclasses import dataclass, fields, replace
 @dataclass(frozen=True)
 class NumericsProfile:
     name: str = "corrected"
-    #: [1] Newmark displacement update multiplies the dt^2/2 term by integer 1/2 = 0.
+    #: the Newmark displacement update multiplies its dt^2/2 term by the integer 1/2 = 0
     newmark_drops_acceleration: bool = False
-    #: [0]/B1 actuator pivot angle set to 0 when the disk-centre distance is 0
-    #: (shock direction then read in the suspension frame rotated by base_ang).
+    #: the actuator pivot angle is 0 when the disk-centre distance is 0 (shock read in the suspension frame)
     pivot_angle_zero_without_disk: bool = False
-    #: [2] coupling convergence by relative changes of zc, hx0, hy (NaN = converged).
+    #: the coupling iteration converges on relative changes of zc, hx0, hy (a NaN counts as converged)
     coupling_relative_convergence: bool = False
-    #: [3] fine-step force factor f_fac = 10/dt^2 not rescaled for the sub-step.
+    #: the contact force factor f_fac = 10/dt^2 is not rescaled for the fine sub-steps
     fine_step_ffac_unscaled: bool = False
-    #: [4] elastic-plastic asperity model: Romberg routine never assigns its output.
+    #: the elastic-plastic asperity model's Romberg routine never assigns its output
     elastic_plastic_qromb_defect: bool = False
-    #: [5] GW local spacing scaled by h_m/sigma twice when the face height is the minimum.
+    #: the GW local spacing is scaled by h_m/sigma twice where the face height is the minimum
     gw_double_scaling: bool = False
-    #: [6] impact (bulk interference) model defects (stencil, accumulating compliance, moments).
+    #: the impact model accumulates its compliance matrix, uses a one-sided stencil and mixed-unit moments
     impact_model_defects: bool = False
-    #: [7] electrostatic force (N) added to the negative ABS force (kgf).
+    #: the electrostatic force (N) is added to the negative air-bearing force (kgf)
     electrostatic_in_negative_force: bool = False
-    #: [8] intermolecular force defects (moment references, h^9 average, lagged spacing).
+    #: the intermolecular force takes moments about the wrong points, one h^3 term and a lagged spacing
     imf_defects: bool = False
-    #: [9] shear with hard-coded mu = 1.85e-5, U = omega*ra and (y - 0.5).
+    #: the shear uses a hard-coded mu = 1.85e-5, U = omega*ra and (y - 0.5)
     shear_hardcoded: bool = False
-    #: [10] boundary nodes never receive the disk floor / slider roughness.
+    #: the boundary nodes never receive the disk floor or the slider roughness
     boundary_nodes_without_floor: bool = False
-    #: [11] slider roughness not recomputed after adaptive re-gridding.
+    #: the slider roughness is not recomputed after adaptive re-gridding
     roughness_not_regridded: bool = False
-    #: [12] actuator: ramp height and bearing numbers lag one step; reference skew in velocity.
+    #: the ramp height and bearing numbers lag one step; the actuator velocity uses the reference skew
     actuator_lags: bool = False
-    #: [13] user shock profile: pivot index starting before the table (the m/s^2 table is used
-    #: without a 9.81 factor in both profiles, as shock_data.dat is documented in m/s^2).
+    #: the user shock table's pivot index starts before the first row (the table is m/s^2 in both profiles)
     user_shock_defects: bool = False
-    #: [14] decaying sine decays with absolute t instead of t - T_start.
+    #: the decaying sine decays with the absolute t instead of t - T_start
     decaying_sine_absolute_time: bool = False
-    #: [15] fixed-disk model: shock ignores direction; ABS force not applied to the disk.
+    #: the fixed-disk model's shock ignores the direction and the air-bearing force is not applied to the disk
     disk_model_defects: bool = False
-    #: [16] susp_0 for loading computes the initial zc/hx0/hy from the slider DOFs
-    #: before they are solved (zero), i.e. zc = -zslider0 (section 13).
+    #: susp_0 for loading forms the initial zc/hx0/hy from the slider DOFs before they are solved (zero)
     load_attitude_from_unsolved_dofs: bool = False
-    #: [17] Gauss-Jordan pivot search keeps the signed value.
+    #: the Gauss-Jordan pivot search keeps the signed value of the running largest element
     gauss_jordan_signed_pivot: bool = False
-    #: [18] Reynolds: negative pressures clipped to 0.05 only in the post-multigrid sweep.
+    #: the Reynolds iteration clips negative pressures to 0.05, only in the sweep after the V-cycle
     reynolds_clip_post_multigrid: bool = False
-    #: [20] old grid (x.dat/y.dat) sizes not checked; last point overwritten by a midpoint.
+    #: the exponential scheme divides 0/0 (NaN) at Peclet number 0 instead of taking the limit A = 1
+    exponential_scheme_pe0_nan: bool = False
+    #: the Reynolds tridiagonal work arrays sized by nx serve the y lines, so the solver refuses ny > nx
+    reynolds_ny_le_nx: bool = False
+    #: the Reynolds equation is solved by the ADI/multigrid iteration to O(akmax), not by Newton to round-off
+    reynolds_legacy_iteration: bool = False
+    #: the old grid (x.dat/y.dat) sizes are not checked and the last point is overwritten by a midpoint
     oldgrid_midpoint_quirk: bool = False
-    #: [19] adaptive taper loop: a round with taper index < nx/12 is not counted (may not end).
+    #: the adaptive taper loop does not count a round with taper index < nx/12 (it may not end)
     adaptive_taper_round_quirk: bool = False
-    #: [21] colinear-vertex scan starts at the third vertex.
+    #: the colinear-vertex scan starts at the third vertex
     colinear_scan_quirk: bool = False
-    #: [22] taper height ht read but never applied.
+    #: the taper height ht is read but never applied
     taper_height_ignored: bool = False
-    #: [23] track profile: the deck's dfinit (m) is added to the nondimensional track
-    #: coordinate without dividing by xl (corrected: dfinit / xl).
+    #: the track profile adds dfinit (m) to the nondimensional track coordinate without dividing by xl
     track_dfinit_unnormalised: bool = False
-    #: section 14: single-precision literals where the Fortran has them.
+    #: the constants the Fortran writes as single-precision literals (9.81, pi, ...) keep float32 values
     single_precision_literals: bool = False
 
     # ------------------------------------------------------------------
@@ -123,5 +126,5 @@ class NumericsProfile:
 
 CORRECTED = NumericsProfile()
 LEGACY = NumericsProfile(name="legacy", **{n: True for n in NumericsProfile.switch_names()})
-#: The oracle's ``expected-corrected`` build: legacy numerics plus the Newmark fix (PATCHES.md C1).
+#: The legacy numerics with only the textbook Newmark displacement update.
 ORACLE_CORRECTED = LEGACY.with_(name="oracle-corrected", newmark_drops_acceleration=False)

@@ -220,7 +220,7 @@ def build_model(case, profile: NumericsProfile, *, air_bearing: str = "fv",
         # the legacy ADI/multigrid iteration wherever the profile keeps the legacy Reynolds
         # numerics (legacy, oracle-corrected): its O(akmax) result is what the oracle holds
         # (section 17 item 4); Newton (fast, converged to akmax/100) otherwise
-        solver = "legacy" if profile.reynolds_clip_post_multigrid else "newton"
+        solver = ReynoldsSettings.default_solver(profile)
     p0, mfp, amu = air_properties(deck, profile)
 
     # ---- geometry and grid (section 1 steps 5-9)

@@ -1,4 +1,4 @@
-"""Steady and transient entry points of the finite-volume Reynolds solver (§6).
+"""Steady and transient entry points of the finite-volume Reynolds solver (docs/numerics.md §6).
 
 Everything here takes plain arrays (see :mod:`.discretisation` for the layout):
 grid ``x[nx]``, ``y[ny]`` (units of L), a :class:`Clearance` (node and face
@@ -6,8 +6,9 @@ clearances in units of h_m), nodal bearing numbers, the previous pressure; it re
 the new pressure.  Two linear solvers give the same discrete solution:
 
 * ``"legacy"`` -- the legacy Picard + ADI/block-correction + additive-correction
-  multigrid with the legacy counts and stopping rules (:mod:`.solver_legacy`);
-* ``"newton"`` (default for the corrected profile) -- Newton's method with a sparse
+  multigrid with the legacy counts and stopping rules (:mod:`.solver_legacy`); the
+  default where the profile has ``reynolds_legacy_iteration``;
+* ``"newton"`` (the default otherwise) -- Newton's method with a sparse
   direct solve (:mod:`.solver_newton`), converged to ``akmax * newton_tol_factor`` in
   the legacy norm; faster than the legacy iteration on TFC3 (steady 0.6-0.75x the CPU
   time at 194², transient calls ~0.55x at 66²-98², see benchmarks/bench_steady_fv.py).
@@ -62,9 +63,7 @@ class ReynoldsSettings:
     flow: FlowModel
     idisc: int = 1
     akmax: float = 1.0e-6
-    #: "newton", "legacy", or None = by profile: the legacy profile uses the legacy
-    #: iteration (its 0.05 clip after the V-cycle is defect 18's switch, and only the
-    #: legacy iterate reproduces legacy outputs beyond O(akmax)); otherwise Newton.
+    #: "newton", "legacy", or None = by profile (:meth:`default_solver`)
     solver: Optional[str] = None
     profile: NumericsProfile = CORRECTED
     #: the Newton solver stops at akmax * newton_tol_factor (legacy norm)
@@ -72,10 +71,16 @@ class ReynoldsSettings:
 
     def __post_init__(self):
         if self.solver is None:
-            object.__setattr__(self, "solver", "legacy" if self.profile.reynolds_clip_post_multigrid
-                               else "newton")
+            object.__setattr__(self, "solver", self.default_solver(self.profile))
         if self.solver not in SOLVERS:
             raise ValueError(f"unknown Reynolds solver {self.solver!r} ({', '.join(SOLVERS)})")
+
+    @staticmethod
+    def default_solver(profile: NumericsProfile) -> str:
+        """The solver a profile uses unless one is named: the legacy iteration with
+        ``reynolds_legacy_iteration`` (only its O(akmax) iterate reproduces legacy outputs
+        beyond O(akmax)), Newton otherwise."""
+        return "legacy" if profile.reynolds_legacy_iteration else "newton"
 
     @property
     def scheme(self) -> int:
@@ -84,9 +89,15 @@ class ReynoldsSettings:
 
     @property
     def exp_limit(self) -> bool:
-        """Exponential scheme at Pe = 0: the legacy divides 0/0 (NaN, §16 item 18);
-        the corrected profile takes the limit A = 1.  Decided under the switch of item 18."""
-        return not self.profile.reynolds_clip_post_multigrid
+        """Exponential scheme at Pe = 0: the limit A = 1, or the legacy's 0/0 (NaN) with
+        ``exponential_scheme_pe0_nan`` (docs/numerics.md, switch ``exponential_scheme_pe0_nan``)."""
+        return not self.profile.exponential_scheme_pe0_nan
+
+    @property
+    def clip(self) -> bool:
+        """The legacy iteration's P < 0 -> 0.05 clip after the V-cycle
+        (docs/numerics.md, switch ``reynolds_clip_post_multigrid``)."""
+        return self.profile.reynolds_clip_post_multigrid
 
 
 @dataclass
@@ -130,8 +141,8 @@ class ReynoldsSolver:
         self.x = np.ascontiguousarray(x, dtype=float)
         self.y = np.ascontiguousarray(y, dtype=float)
         if (self.y.size > self.x.size and settings.solver == "legacy"
-                and settings.profile.reynolds_clip_post_multigrid):
-            # §16 item 18: the legacy work arrays sized by nx are reused for y lines
+                and settings.profile.reynolds_ny_le_nx):
+            # the legacy work arrays sized by nx serve the y lines (switch reynolds_ny_le_nx)
             raise ValueError("the legacy Reynolds solver requires ny <= nx")
         self.settings = settings
         self._ws = _Workspace(self.x.size, self.y.size)
@@ -152,7 +163,7 @@ class ReynoldsSolver:
                   p_old)
         if solver == "legacy":
             c = self._ws.coeffs
-            ak, nre, inner = reyneq_legacy(*common, float(s.akmax), self._ws.legacy_levels(),
+            ak, nre, inner = reyneq_legacy(*common, float(s.akmax), s.clip, self._ws.legacy_levels(),
                                            *c.arrays(), c.face_work(), self._ws.sweep_work,
                                            *self._ws.fine_factors)
             return ReynoldsResult(p, float(ak), int(nre), int(inner), "legacy")

@@ -1,4 +1,4 @@
-"""The legacy Reynolds iteration (``reynolds.f: reyneq``, ``acmdn``, ``acmup``; §6.5-§6.6).
+"""The legacy Reynolds iteration (``reynolds.f: reyneq``, ``acmdn``, ``acmup``; docs/numerics.md §6.5-§6.6).
 
 Picard outer loop with lagged coefficients; inside, ADI line sweeps with block
 corrections, switching to one additive-correction multigrid V-cycle (2x2 aggregation,
@@ -9,7 +9,8 @@ stopping rules are the legacy ones:
   evaluated the coefficients more than once and (R < akmax or more than 100 times);
 * inner loop: ADI sweep; ratio ≤ 0.5 → another sweep; otherwise V-cycle
   (2 sweeps per coarse level going down, 16/16/2 going up) + one fine sweep that clips
-  P < 0 to 0.05; stop the inner loop when R ≤ akmax or after 100 passes.
+  P < 0 to 0.05 (switch ``reynolds_clip_post_multigrid``); stop the inner loop when
+  R ≤ akmax or after 100 passes.
 
 One ADI sweep = x-line Gauss-Seidel (rows ascending), x block correction (one
 unknown per column), y-line Gauss-Seidel (columns ascending), y block correction.
@@ -307,8 +308,9 @@ def _coarsen(aw, ae, as_, an, ap, b, u, lev, sw):
 
 
 @njit(cache=True, error_model="numpy")
-def v_cycle(aw, ae, as_, an, ap, b, p, levels, sw, lf, bf):
-    """One additive-correction V-cycle followed by the fine sweep with the 0.05 clip.
+def v_cycle(aw, ae, as_, an, ap, b, p, levels, sw, lf, bf, clip):
+    """One additive-correction V-cycle followed by the fine sweep (with ``clip``: the
+    legacy's P < 0 -> 0.05 clip after its final y block correction).
 
     ``levels`` is a tuple of per-level work arrays (aw, ae, as, an, ap, b, du, pivots,
     block systems) for the 4 coarse levels, preallocated by :func:`make_levels`; ``lf``,
@@ -328,7 +330,7 @@ def v_cycle(aw, ae, as_, an, ap, b, p, levels, sw, lf, bf):
     prolong_add(l2[6], l1[6])
     _smooth(l1, SWEEPS_UP[2], sw)
     prolong_add(levels[0][6], p)
-    adi_sweep(aw, ae, as_, an, ap, b, p, True, True, sw, lf, bf)
+    adi_sweep(aw, ae, as_, an, ap, b, p, clip, True, sw, lf, bf)
 
 
 def make_levels(nx: int, ny: int):
@@ -349,7 +351,7 @@ def make_levels(nx: int, ny: int):
 
 @njit(cache=True, error_model="numpy")
 def reyneq_legacy(x, y, p, hyd, hyu, eta, hxl, hxr, zta, bx, by, idisc, exp_limit, flow,
-                  transient, sq, h_new, h_old, p_old, akmax, levels,
+                  transient, sq, h_new, h_old, p_old, akmax, clip, levels,
                   aw, ae, as_, an, ap, b, work, sw, lf, bf):
     """The legacy ``reyneq`` iteration on ``p`` (in place).
 
@@ -379,7 +381,7 @@ def reyneq_legacy(x, y, p, hyd, hyu, eta, hxl, hxr, zta, bx, by, idisc, exp_limi
             rakpre = rak
             if ratio <= 0.5:
                 continue
-            v_cycle(aw, ae, as_, an, ap, b, p, levels, sw, lf, bf)
+            v_cycle(aw, ae, as_, an, ap, b, p, levels, sw, lf, bf, clip)
             rak = residual_norm(aw, ae, as_, an, ap, b, p)
             rakpre = rak
             if rak > akmax and kint < NITMAX:
