@@ -17,9 +17,10 @@ from cml_dluls.structure.actuator import (TWOPI, ActuatorParams, actuator_geomet
                                           advance_actuator, disk_relative_velocity, effective_skew,
                                           initial_actuator_state, spindle_speed)
 from cml_dluls.structure.ramp import DiskRampLimiter, RampProfile, ramp_height
-from cml_dluls.structure.suspension import (ContactElementSpec, InitialAttitude, LulsMode,
-                                            NewmarkParams, SliderDofMap, SliderLoads,
-                                            SuspensionModel, SuspensionParams)
+from cml_dluls.structure.suspension import SuspensionModel
+from cml_dluls.structure.suspension_params import (ContactElementSpec, InitialAttitude, LulsMode,
+                                                   NewmarkParams, SliderDofMap, SliderLoads,
+                                                   SuspensionParams)
 
 XACT = 0.0135
 

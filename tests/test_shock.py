@@ -170,7 +170,8 @@ def test_legacy_shock_case_z_history_reproduced():
     from cml_dluls.io.tables import read_table
     from cml_dluls.structure.from_deck import (actuator_params_from_deck, initial_attitude_from_deck,
                                                shock_params_from_deck, suspension_params_from_deck)
-    from cml_dluls.structure.suspension import SliderLoads, SuspensionModel
+    from cml_dluls.structure.suspension import SuspensionModel
+    from cml_dluls.structure.suspension_params import SliderLoads
     d = LEGACY_CASES / "shock"
     deck = read_dynluls_def(d / "dynluls.def")
     model = SuspensionModel(read_suspension(d, size=deck.suspension.i_suspsize),

@@ -16,10 +16,10 @@ from cml_dluls.profiles import CORRECTED, LEGACY, ORACLE_CORRECTED
 from cml_dluls.structure.linalg import gauss_jordan_inverse_legacy, solve_static
 from cml_dluls.structure.shock import (G_SINGLE, ShockParams, normalised_direction,
                                        shock_acceleration, suspension_shock_components)
-from cml_dluls.structure.suspension import (ContactElementSpec, InitialAttitude, LulsMode,
-                                            NewmarkParams, NewmarkSolver, SliderDofMap,
-                                            SliderLoads, SuspensionModel, SuspensionParams,
-                                            slider_loads_from_forces)
+from cml_dluls.structure.suspension import NewmarkSolver, SuspensionModel, slider_loads_from_forces
+from cml_dluls.structure.suspension_params import (ContactElementSpec, InitialAttitude, LulsMode,
+                                                   NewmarkParams, SliderDofMap, SliderLoads,
+                                                   SuspensionParams)
 
 
 # ---------------------------------------------------------------- helpers

@@ -1,4 +1,4 @@
-"""`cml-dluls hga --out DIR [--set NAME=VALUE ...]` (../shared/spec/cli.md).
+"""`cml-dluls hga --out DIR [--set NAME=VALUE ...]` (docs/cli.md).
 
 Builds the parametric head-gimbal-assembly model of
 :mod:`cml_dluls.suspension_models.hga`, Guyan-reduces it and writes, all or
@@ -24,8 +24,8 @@ import numpy as np
 from ..errors import InputError
 from ..io.suspension_files import FILE_SETS, coords_text, matrix_text, write_texts_atomically
 from ..suspension_models.fileproc import check_definiteness
-from ..suspension_models.hga import (
-    HgaParameters, build_hga, deck_values, dofmap_dict, frequency_table, menu_text, static_properties)
+from ..suspension_models.hga import HgaParameters, build_hga, deck_values, static_properties
+from ..suspension_models.hga_text import dofmap_dict, frequency_table, menu_text
 
 TARGETS = {"bending1": 320.0, "torsion1": 2700.0, "bending2": 3120.0}
 

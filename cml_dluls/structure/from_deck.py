@@ -14,8 +14,8 @@ import numpy as np
 from .actuator import ActuatorParams
 from .ramp import RampProfile
 from .shock import ShockParams
-from .suspension import (ContactElementSpec, LulsMode, NewmarkParams, SliderDofMap,
-                         SuspensionParams)
+from .suspension_params import (ContactElementSpec, LulsMode, NewmarkParams, SliderDofMap,
+                                SuspensionParams)
 
 __all__ = ["suspension_params_from_deck", "actuator_params_from_deck", "shock_params_from_deck",
            "ramp_profile_from_deck", "base_angle_rad", "initial_attitude_from_deck"]
@@ -94,13 +94,13 @@ def base_angle_rad(deck, pi: float = math.pi) -> float:
 
 
 def initial_attitude_from_deck(deck):
-    """:class:`~cml_dluls.structure.suspension.InitialAttitude` from the initial-condition line.
+    """:class:`~cml_dluls.structure.suspension_params.InitialAttitude` from the initial-condition line.
 
     hmin = hm / 1e-8, hx0 = -hp L / h_m, hy = hs L / h_m with hs = -hsID (IDEMA
     roll negated), zc = hmin - hx0 (1 - xg) (spacing at the pivot,
     legacy-numerics.md section 3); xdisp, ydisp m -> mm.
     """
-    from .suspension import HEIGHT_SCALE, InitialAttitude
+    from .suspension_params import HEIGHT_SCALE, InitialAttitude
     ic, p = deck.initial, deck.problem
     hm = HEIGHT_SCALE
     hmin = ic.hm / hm

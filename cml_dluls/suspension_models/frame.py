@@ -149,3 +149,33 @@ def rigid_link(r: np.ndarray) -> np.ndarray:
     t = np.eye(6)
     t[:3, 3:] = -skew(r)
     return t
+
+
+class FrameBuilder:
+    """Nodes (with a part label and optional name) and frame elements of a model."""
+
+    def __init__(self):
+        self.xyz: list[np.ndarray] = []
+        self.part: list[str] = []
+        self.names: dict[str, int] = {}
+        self.elems: list[tuple[int, int, Section]] = []
+
+    def node(self, p, part, name=None) -> int:
+        self.xyz.append(np.asarray(p, float))
+        self.part.append(part)
+        i = len(self.xyz) - 1
+        if name:
+            self.names[name] = i
+        return i
+
+    def line(self, a: int, b: int, n: int, sec_at, part) -> list[int]:
+        """n elements from node a to node b; ``sec_at(s)`` gives the section at
+        the element mid-point (s in 0..1).  Returns the node chain."""
+        pa, pb = self.xyz[a], self.xyz[b]
+        chain = [a]
+        for k in range(1, n):
+            chain.append(self.node(pa + (pb - pa) * k / n, part))
+        chain.append(b)
+        for k in range(n):
+            self.elems.append((chain[k], chain[k + 1], sec_at((k + 0.5) / n)))
+        return chain

@@ -59,14 +59,14 @@ Modelling decisions:
 from __future__ import annotations
 
 import math
-from dataclasses import asdict, dataclass, field, fields, replace
+from dataclasses import dataclass, field, fields, replace
 
 import numpy as np
 import scipy.linalg
 
 from ..errors import InputError
 from ..io.suspension_files import SuspensionMatrices
-from .frame import Section, global_matrices, rigid_body_mass, rigid_link
+from .frame import FrameBuilder, Section, global_matrices, rigid_body_mass, rigid_link
 
 
 @dataclass(frozen=True)
@@ -224,41 +224,13 @@ class HgaModel:
 
 
 # --------------------------------------------------------------------------- building
-class _Builder:
-    def __init__(self):
-        self.xyz: list[np.ndarray] = []
-        self.part: list[str] = []
-        self.names: dict[str, int] = {}
-        self.elems: list[tuple[int, int, Section]] = []
-
-    def node(self, p, part, name=None) -> int:
-        self.xyz.append(np.asarray(p, float))
-        self.part.append(part)
-        i = len(self.xyz) - 1
-        if name:
-            self.names[name] = i
-        return i
-
-    def line(self, a: int, b: int, n: int, sec_at, part) -> list[int]:
-        """n elements from node a to node b; ``sec_at(s)`` gives the section at
-        the element mid-point (s in 0..1).  Returns the node chain."""
-        pa, pb = self.xyz[a], self.xyz[b]
-        chain = [a]
-        for k in range(1, n):
-            chain.append(self.node(pa + (pb - pa) * k / n, part))
-        chain.append(b)
-        for k in range(n):
-            self.elems.append((chain[k], chain[k + 1], sec_at((k + 0.5) / n)))
-        return chain
-
-
 def build_fe_model(p: HgaParameters, clamp: bool = True) -> FEModel:
     """Nodes, elements, clamp and slider rigid body; returns the constrained K, M.
 
     ``clamp=False`` leaves the mount free (a check: K then has exactly the six
     rigid-body modes)."""
     E, G, R = p.e_steel, p.g_steel, p.rho_steel
-    b = _Builder()
+    b = FrameBuilder()
     xs = p.slider_x
     z_f = p.slider_thickness + p.bond_gap            # flexure / tongue plane
     z_lb = z_f + p.dimple_height                     # load-beam plane
@@ -546,67 +518,6 @@ def deck_values(model: HgaModel) -> dict:
     }
 
 
-def _e(v: float) -> str:
-    return f"{v:.6E}"
-
-
-def menu_text(model: HgaModel) -> str:
-    """Ready-to-paste menu lines for both deck dialects."""
-    d = deck_values(model)
-    c = d["contacts"]
-    o = d["output_dofs"]
-    lines = [
-        "# Suspension-menu values for the HGA model written by cml-dluls hga",
-        f"# gram load f0 = {_e(d['gram_load_kg'])} kg (problem definition menu); "
-        f"xact = {_e(d['xact_m'])} m (pivot to slider centre)",
-    ]
-    if model.params.inplane_types == 1:
-        lines += ["# slider ux/uy are written with types 1/2; the unpatched legacy program turns every type-1/2",
-                  "# DOF into NaN when the disk model is off or during load/unload (legacy-inputs.md section 3):",
-                  "# for such runs rebuild with --set inplane_types=0"]
-    else:
-        lines += ["# slider ux/uy are written with type 0 (inplane_types=0): no in-plane inertia loads"]
-    lines += [
-        "",
-        "## dynluls.def (6.4): '*** Suspension model' menu",
-        "*** Suspension model",
-        "i_suspsize i_dtfac pitch_static(rad) roll_static(rad,IDEMA)",
-        f"{d['suspsize']}  10  {_e(d['pitch_static_rad'])}  {_e(d['roll_static_rad'])}",
-        "DOF: ux uy uz rotx roty rotz tab",
-        "  ".join(str(d[k]) for k in ("dof_ux", "dof_uy", "dof_uz", "dof_rotx", "dof_roty", "dof_rotz",
-                                       "dof_tab")),
-        "n_contact flex_x flex_y lb_x lb_y (output DOFs)",
-        f"{d['n_contact']}  {o['flex_x']}  {o['flex_y']}  {o['lb_x']}  {o['lb_y']}",
-        "upper_dof lower_dof status gap(mm) preload(mN)",
-    ]
-    lines += [f"{e['cu']}  {e['cd']}  {e['status']}  {_e(e['gap_mm'])}  {_e(e['preload_mN'])}" for e in c]
-    lines += [
-        "Newmark beta, gamma/2",
-        f"{_e(d['newmark_beta'])}  {_e(d['newmark_gamma'] / 2)}",
-        "Rayleigh alpha(1/s) beta(s)",
-        f"{_e(d['rayleigh_alpha'])}  {_e(d['rayleigh_beta'])}",
-        "",
-        "## dynamics.def (v5.1): lines of the '*** Dynamic L/UL' menu",
-        "S.pitch(rad)  S.roll(rad)  I_ey(Pa)  I_ydst(Pa)",
-        f"{_e(d['pitch_static_rad'])}  {_e(d['roll_static_rad'])}  1.000000E+11  1.000000E+10",
-        "suspsz  dofux  dofuy  dofuz  dofrotx  dofroty  dofrotz  dofstab  dtfac",
-        f"{d['suspsize']}  " + "  ".join(str(d[k]) for k in ("dof_ux", "dof_uy", "dof_uz", "dof_rotx",
-                                                             "dof_roty", "dof_rotz", "dof_tab")) + "  10",
-        "nocele",
-        f"{d['n_contact']}",
-        "dofcu  dofcd  constat  preload(mN)  gap(mm)",
-    ]
-    lines += [f"{e['cu']}  {e['cd']}  {e['status']}  {_e(e['preload_mN'])}  {_e(e['gap_mm'])}" for e in c]
-    lines += [
-        "# (the deck's nrp line and ramp table stay here, between the contact rows and beta gamma)",
-        "beta  gamma",
-        f"{_e(d['newmark_beta'])}  {_e(d['newmark_gamma'])}",
-        "alpha(1/s)  betad(s)",
-        f"{_e(d['rayleigh_alpha'])}  {_e(d['rayleigh_beta'])}",
-    ]
-    return "\n".join(lines) + "\n"
-
-
 def static_properties(model: HgaModel) -> dict:
     """Static stiffnesses a suspension designer quotes (mN/mm = N/m; mN mm/rad).
 
@@ -635,32 +546,3 @@ def static_properties(model: HgaModel) -> dict:
         rhs[j] = 1.0
         out[name] = float(1.0 / np.linalg.solve(kf, rhs)[j])
     return out
-
-
-def dofmap_dict(model: HgaModel) -> dict:
-    """The DOF map and model summary (written as JSON)."""
-    labels = ("UX", "UY", "UZ", "ROTX", "ROTY", "ROTZ")
-    rows = []
-    for i, ms in enumerate(model.masters, start=1):
-        x, y, z = (float(v) for v in model.fe.coords[ms.node])
-        rows.append({"row": i, "role": ms.role, "node": int(ms.node), "label": labels[ms.comp],
-                     "type": int(ms.dof_type), "x": x, "y": y, "z": z})
-    n = len(model.reduced_freqs)
-    return {
-        "units": "mm, kg, s, mN; origin at the actuator pivot, +z away from the disk",
-        "parameters": asdict(model.params),
-        "slider_mass_kg": model.params.slider_mass,
-        "static": static_properties(model),
-        "dofs": rows,
-        "deck": deck_values(model),
-        "modes": [{"mode": k + 1, "name": model.mode_names[k], "full_hz": float(model.full_freqs[k]),
-                   "reduced_hz": float(model.reduced_freqs[k])} for k in range(min(n, len(model.full_freqs)))],
-    }
-
-
-def frequency_table(model: HgaModel, count: int = 6) -> str:
-    out = ["mode  name        unreduced (Hz)   reduced (Hz)   difference"]
-    for k in range(count):
-        f, g = model.full_freqs[k], model.reduced_freqs[k]
-        out.append(f"{k + 1:4d}  {model.mode_names[k]:<10s}  {f:14.2f}  {g:13.2f}  {100 * (g - f) / f:+9.3f} %")
-    return "\n".join(out)
