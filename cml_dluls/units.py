@@ -16,7 +16,8 @@ Sign conventions
 * Initial roll: file ``hsID`` (IDEMA), internal ``hs = -hsID``.
 * Roll static angle: file ``cr00`` (IDEMA), internal ``-cr00``.
 * Shock amplitude: file ``acc_amp`` (G), internal ``-acc_amp`` ("LULS
-  convention"); the acceleration is ``G_SHOCK * (-acc_amp) * pulse(t)``.
+  convention"); the acceleration is ``G_SHOCK * (-acc_amp) * pulse(t)``
+  (:func:`cml_dluls.structure.shock.shock_acceleration`).
 * The user shock table (``shock_data.dat``) is negated when used.
 
 Scales
@@ -85,11 +86,6 @@ def roll_static_internal(cr00: float) -> float:
 def shock_amplitude_internal(acc_amp: float) -> float:
     """Shock amplitude (G, file) -> internal ``-acc_amp`` (LULS convention)."""
     return -acc_amp
-
-
-def shock_acceleration(acc_amp: float, pulse: float) -> float:
-    """Shock acceleration (m/s^2) = 9.81 * (-acc_amp) * pulse(t) for the file amplitude in G."""
-    return G_SHOCK * shock_amplitude_internal(acc_amp) * pulse
 
 
 # --------------------------------------------------------------------------- lengths, heights

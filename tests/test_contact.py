@@ -7,9 +7,9 @@ from scipy import integrate, stats
 
 from cml_dluls.contact.asperity import (GW_D, GW_F1, GW_F32, AsperityParams, ContactZone,
                                         asperity_contact, gw_integrals)
-from cml_dluls.contact.impact import (BulkImpactModel, _flog_legacy, cell_coefficients,
-                                      gauss_jordan_inverse_legacy)
+from cml_dluls.contact.impact import BulkImpactModel, _flog_legacy, cell_coefficients
 from cml_dluls.contact.surface_forces import electrostatic_force, intermolecular_force
+from cml_dluls.numerics.gauss_jordan import gauss_jordan_inverse_legacy
 from cml_dluls.profiles import CORRECTED, LEGACY
 
 
@@ -143,7 +143,7 @@ def test_cell_integral_of_one_over_r_on_a_square():
 def test_legacy_gauss_jordan_inverse():
     rng = np.random.default_rng(1)
     a = rng.normal(size=(7, 7)) + 7 * np.eye(7)
-    assert np.allclose(gauss_jordan_inverse_legacy(a) @ a, np.eye(7), atol=1e-12)
+    assert np.allclose(gauss_jordan_inverse_legacy(a, reset_pivot=True) @ a, np.eye(7), atol=1e-12)
 
 
 @pytest.mark.parametrize("profile", [CORRECTED, LEGACY])

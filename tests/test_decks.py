@@ -390,7 +390,10 @@ def test_units_by_hand():
     assert units.skew_internal_rad(90.0) == pytest.approx(-math.pi / 2, rel=1e-15)
     assert units.roll_internal(-1.0e-5) == 1.0e-5 and units.roll_static_internal(0.01) == -0.01
     assert units.shock_amplitude_internal(150.0) == -150.0
-    assert units.shock_acceleration(100.0, 0.5) == pytest.approx(-490.5)
+    from cml_dluls.profiles import CORRECTED
+    from cml_dluls.structure.shock import ShockParams, shock_acceleration
+    half_sine = ShockParams(1, t_start=0.0, t_shock=1.0, amplitude_g=100.0)
+    assert shock_acceleration(half_sine, 1.0 / 6.0, CORRECTED)[0] == pytest.approx(-490.5)
     assert units.height_nd(8.254895e-09) == pytest.approx(0.8254895)
     assert units.m_to_mm(7.132584e-07) == pytest.approx(7.132584e-04)
     assert units.ms_to_s(0.1) == 1.0e-4

@@ -13,7 +13,8 @@ import pytest
 from conftest import ORACLE
 from cml_dluls.errors import InputError
 from cml_dluls.profiles import CORRECTED, LEGACY, ORACLE_CORRECTED
-from cml_dluls.structure.linalg import gauss_jordan_inverse_legacy, solve_static
+from cml_dluls.numerics.gauss_jordan import gauss_jordan_inverse_legacy
+from cml_dluls.structure.linalg import solve_static
 from cml_dluls.structure.shock import (G_SINGLE, ShockParams, normalised_direction,
                                        shock_acceleration, suspension_shock_components)
 from cml_dluls.structure.suspension import NewmarkSolver, SuspensionModel, slider_loads_from_forces

@@ -1,4 +1,5 @@
-"""Bearing numbers from disk speed, radius, skew and actuator motion (§7.1, §2.2).
+"""Bearing numbers from disk speed, radius, skew and actuator motion, and the squeeze
+number (docs/numerics.md §7.1, §2.2).
 
 ``reynolds.f: calc_bearing_number``: the local disk-relative velocity of every node
 (rigid rotation of the disk about its centre, seen from the slider, plus the
@@ -102,3 +103,8 @@ def calc_bearing_number(x: np.ndarray, y: np.ndarray, c: BearingConditions) -> B
     if c.iact == 1:
         skeeft = math.atan2(c.omega * ra * ssk + uay, c.omega * ra * csk - uax)
     return BearingNumbers(np.ascontiguousarray(bx), np.ascontiguousarray(by), ra, ske, skeeft)
+
+
+def squeeze_number(amu: float, omega0: float, xl: float, p0: float, hm: float = 1.0e-8) -> float:
+    """σ = 12 μ ω0 L² / (p0 h_m²) (§2.2)."""
+    return 12.0 * amu * omega0 * xl * xl / (p0 * hm * hm)

@@ -1,4 +1,4 @@
-"""Poiseuille flow factors of the generalised Reynolds equation (legacy-numerics.md §6.3).
+"""Poiseuille flow factors of the generalised Reynolds equation (docs/numerics.md §6.3).
 
 The legacy routine ``reynolds.f: flow`` returns ``qn = Q(D) * pn`` for the face
 argument ``pn = P_f * H`` (dimensionless pressure times dimensionless spacing), so

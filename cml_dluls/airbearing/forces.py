@@ -1,4 +1,4 @@
-"""Air-bearing force, its positive/negative parts and centres, shear (§8.1, §2.4, §14).
+"""Air-bearing force, its positive/negative parts and centres, shear (docs/numerics.md §8.1, §2.4, §14).
 
 ``force.f: calc_ABS_force`` (the ``imf_opt = 0`` branch; the intermolecular force of
 ``imf_opt = 1`` belongs to the contact layer): midpoint rule over the interior nodes
@@ -78,7 +78,7 @@ def abs_force(x: np.ndarray, y: np.ndarray, p: np.ndarray, h: np.ndarray, *, yl:
     """Integrate the pressure ``p`` (P = p/p0, (nx, ny)) as ``calc_ABS_force`` does.
 
     ``h`` is the node clearance (units of h_m) used by the Couette shear.  With
-    ``profile.shear_hardcoded`` (legacy, §16 item 9) the shear uses μ = 1.85e-5
+    ``profile.shear_hardcoded`` (legacy) the shear uses μ = 1.85e-5
     (single precision) and the lever (y − 0.5); otherwise μ = ``amu`` and (y − yl/2).
     Decision (both profiles): the Couette velocity is the disk speed at the slider centre,
     U = ω·ra, along the centre skew; the local disk speed differs from it by at most

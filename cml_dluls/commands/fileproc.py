@@ -1,4 +1,4 @@
-"""`cml-dluls fileproc NNN [--dir DIR]` (../shared/spec/cli.md, ansys-substructure.md).
+"""`cml-dluls fileproc NNN [--dir DIR]` (docs/cli.md; formats: docs/file-formats.md §8).
 
 Converts ``SuperNNN.txt`` + ``coordsNNN.txt`` (ANSYS substructure printout and
 NLIST listing) into ``mass.txt``, ``stiffness.txt`` and ``coords.txt``;

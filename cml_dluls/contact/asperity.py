@@ -1,4 +1,4 @@
-"""Asperity contact between slider and disk (legacy-numerics.md section 8.4).
+"""Asperity contact between slider and disk (docs/numerics.md §8.4).
 
 Two statistical models of a rough disk against the smooth slider, both per
 contact zone (a radial band of the disk with its own roughness parameters):
@@ -9,12 +9,13 @@ contact zone (a radial band of the disk with its own roughness parameters):
   real contact area ``pi eta R sigma F_1(d) dA``, with ``d`` the local
   separation over sigma.  The legacy code interpolates F_1 and F_{3/2} in a
   110-point table; both profiles use that table (the numbers the legacy users
-  know), ``corrected`` only fixes defect 5.
+  know), ``corrected`` only fixes the double scaling of the local spacing
+  (switch ``gw_double_scaling``).
 * Elastic-plastic (``icmod = 2``, Chang-Etsion-Bogy as the legacy sets it up):
   summits deform elastically up to the critical interference
   ``w_c = R (pi K Y / (2 E))^2`` and plastically beyond.  The legacy code is
-  broken (defect 4: its Romberg routine never assigns its result, the output is
-  undefined).  ``corrected`` evaluates the integrals properly (adaptive
+  broken (switch ``elastic_plastic_qromb_defect``: its Romberg routine never
+  assigns its result, the output is undefined).  ``corrected`` evaluates the integrals properly (adaptive
   Gauss-Kronrod via scipy on a 1-D table, then interpolation).  ``legacy``
   refuses to run it with a clear message, because the legacy numbers are
   undefined and cannot be reproduced.
@@ -208,7 +209,7 @@ def asperity_contact(params: AsperityParams, *, x, y, h, hxl, hxr, hyu, hyd, xl:
         if profile.elastic_plastic_qromb_defect:
             raise InputError(None, None,
                              "the elastic-plastic asperity model (icmod = 2) is undefined in the "
-                             "legacy code (defect 4) and cannot be reproduced with --profile legacy; "
+                             "legacy code and cannot be reproduced with --profile legacy; "
                              "use the corrected profile", field="icmod")
         wc = zone.radius * (np.pi * params.yield_coefficient * params.yield_strength / (2 * E)) ** 2 / sig
         d = hm / sig * np.asarray(h[sl], dtype=float)

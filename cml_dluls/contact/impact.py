@@ -1,19 +1,20 @@
 """Bulk-interference (impact) force when the slider penetrates the disk.
 
-legacy-numerics.md section 8.5; called by the time loop only during fine stepping
+docs/numerics.md §8.5; called by the time loop only during fine stepping
 after a crash (a non-positive clearance).  The interference field is sampled on
 a coarse 10 x 10 grid over the slider; an elastic half-space compliance matrix
 (bilinear pressure cells, analytic 1/r integrals) links contact pressures and
 interferences; an active-set loop drops tensile nodes.
 
 ``legacy`` (switch ``impact_model_defects``) reproduces the crash-fixed legacy
-build (PATCHES.md B2, B3): the compliance matrix accumulates over calls (it is
+build (only corners that are contact nodes inside the grid receive coefficients,
+the moment levers are those of the contact nodes): the compliance matrix accumulates over calls (it is
 never reset), the influence stencil spans cell offsets -9..+1 only, the
 contribution of a cell is added at the index of its LAST corner for all four
 corner coefficients, the kernel constant is (1 - 2 nu)(1 + nu)/(2 E pi) with
 pi = 3.142, logarithms come from the legacy AGM routine, the active-set removal
 skips the entry shifted into a removed slot, the inverse is the legacy
-Gauss-Jordan with its signed pivot, and the roll lever arm lacks the 1e3 factor.
+Gauss-Jordan with its signed pivot (:mod:`cml_dluls.numerics.gauss_jordan`), and the roll lever arm lacks the 1e3 factor.
 ``corrected`` builds the matrix afresh at each call with a stencil symmetric
 about the node, distributes each cell's four corner coefficients to their own
 corners, uses the Boussinesq kernel (1 - nu^2)/(pi E r) of the dissertation
@@ -28,6 +29,7 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from ..errors import InputError
+from ..numerics.gauss_jordan import gauss_jordan_inverse_legacy
 from ..profiles import NumericsProfile
 
 NRED = 10          #: coarse grid points per direction
@@ -125,41 +127,6 @@ def cell_coefficients(x1, y1, x2, y2, log=np.log):
     return c1, c2, c3, c4
 
 
-def gauss_jordan_inverse_legacy(a: np.ndarray) -> np.ndarray:
-    """Full-pivoting Gauss-Jordan inverse with the legacy's signed pivot search (defect 17)."""
-    n = a.shape[0]
-    m = a.copy()
-    inv = np.eye(n)
-    cols = np.zeros(n, dtype=int)
-    for i in range(n):
-        big = 0.0
-        br, bc = i, i
-        for j in range(i, n):
-            row = m[j]
-            for k in range(n):
-                if abs(row[k]) > big:
-                    big = row[k]          # signed, as the legacy keeps it
-                    br, bc = j, k
-        cols[i] = bc
-        if br != i:
-            m[[i, br]] = m[[br, i]]
-            inv[[i, br]] = inv[[br, i]]
-        if bc != i:
-            m[:, [i, bc]] = m[:, [bc, i]]
-        f = m[i, i]
-        m[i] /= f
-        inv[i] /= f
-        for j in range(n):
-            if j != i:
-                g = m[j, i]
-                m[j] -= g * m[i]
-                inv[j] -= g * inv[i]
-    for i in range(n - 1, -1, -1):
-        if cols[i] != i:
-            inv[[i, cols[i]]] = inv[[cols[i], i]]
-    return inv
-
-
 @dataclass
 class BulkImpactModel:
     """Impact force model; keeps the legacy's persistent compliance storage as state."""
@@ -218,7 +185,7 @@ class BulkImpactModel:
             index[i, j] = k
         nc = len(nodes)
         if legacy:
-            C = self._compliance  # persistent, never reset (defect 6)
+            C = self._compliance  # persistent, never reset (as the legacy's static array)
             const = -(1 - 2 * self.poisson) * (1 + self.poisson) / (
                 2 * self.youngs_modulus * 1e-3 * float(np.float32(3.142)))
             offsets = range(-NRAD + 1, 1)      # lower-left corner offsets -9..0: cells span -9..+1
@@ -243,8 +210,8 @@ class BulkImpactModel:
                     coef = cell_coefficients(vx[0] - xr[i], vy[0] - yr[j], vx[2] - xr[i],
                                              vy[2] - yr[j], log=log)
                     if legacy:
-                        # all four coefficients go to the LAST corner's column (defect 6),
-                        # only if it is a contact node inside the grid (patch B2)
+                        # all four coefficients go to the LAST corner's column, only if
+                        # it is a contact node inside the grid (the crash-fixed build)
                         a, b = ci[3], cj[3]
                         if 0 <= a < NRED and 0 <= b < NRED and index[a, b] >= 0:
                             for m in range(4):
@@ -261,7 +228,7 @@ class BulkImpactModel:
             # slot is skipped and later tests read the pressure of the original index
             bmap = list(nodes)
             while True:
-                p = gauss_jordan_inverse_legacy(C[:nc, :nc]) @ disp[:nc]
+                p = gauss_jordan_inverse_legacy(C[:nc, :nc], reset_pivot=True) @ disp[:nc]
                 changed = False
                 k = 0
                 while k < nc:
@@ -301,7 +268,7 @@ class BulkImpactModel:
         else:
             # corrected: the moments of a force that pushes the slider away from the disk have
             # the sign of the air bearing's f (x_f - x_g) L and the asperity contact's txr (the
-            # legacy's fsctx/fscty carry the opposite sign, part of defect 6), about the pivot
+            # legacy's fsctx/fscty carry the opposite sign), about the pivot
             res.pitch_moment = float((fct * (xk - xg * xl * 1e3)).sum() * 1e-3)
             res.roll_moment = float((fct * (yk - (0.5 * yl + yg) * xl * 1e3)).sum() * 1e-3)
         return res

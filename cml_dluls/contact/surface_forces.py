@@ -1,6 +1,6 @@
 """Intermolecular (van der Waals) and electrostatic forces on the slider.
 
-legacy-numerics.md sections 8.2 and 8.3.  Grid conventions as in
+docs/numerics.md §8.2 and §8.3.  Grid conventions as in
 :mod:`cml_dluls.contact.asperity` (normalised node coordinates, heights / hm).
 """
 from __future__ import annotations
@@ -41,7 +41,7 @@ def electrostatic_force(*, x, y, h, hm, xl, yl, xg, yg, potential, disk_moving=T
 
     Gap clamped at 0.2 nm; force negative (towards the disk); moments about the
     pivot ``(xg, yg)``.  The legacy adds this force to the negative ABS force
-    (defect 7): that is the caller's business (``electrostatic_in_negative_force``).
+    (switch ``electrostatic_in_negative_force``): that is the caller's business.
     """
     out = SurfaceForce()
     if not disk_moving or potential == 0.0:

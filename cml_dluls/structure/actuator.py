@@ -4,12 +4,13 @@ Units: SI as in the deck (m, rad, rad/s, rad/s^2, s).  The suspension inertia
 loads use ``vact`` and ``aact`` with the suspension coordinates in mm (see
 :mod:`cml_dluls.structure.suspension`).
 
-Spec: ``legacy-numerics.md`` sections 7.1 (actuator geometry, actuator-induced
+Sections of ``docs/numerics.md``: 7.1 (actuator geometry, actuator-induced
 slider velocity, effective skew), 7.2 (``adv_actuator``: actuator angle,
 velocity, acceleration from the piecewise-linear acceleration profile ``nap``,
-disk speed from the piecewise-linear table ``nsp``), 3 (IDEMA skew sign), 16
-item 12 (``nap`` <= 1 freezes the actuator; the induced velocity uses the
-reference skew), ``legacy-inputs.md`` lines 12, 1.10/1.11 (``nap``/``nsp``).
+disk speed from the piecewise-linear table ``nsp``), 3 (IDEMA skew sign);
+switch ``actuator_lags`` (``nap`` <= 1 freezes the actuator; the induced velocity
+uses the reference skew); the ``nap``/``nsp`` tables: ``docs/file-formats.md``
+§2.9/§2.10.
 """
 from __future__ import annotations
 
@@ -165,7 +166,7 @@ def advance_actuator(p: ActuatorParams, s: ActuatorState, t: float, dt: float) -
     """
     omega = spindle_speed(p, t, s.omega)
     if p.nap <= 1:
-        # defect 12: nap = 0 or 1 freezes dact, vact, aact at their values
+        # nap = 0 or 1 freezes dact, vact, aact at their values (as the legacy does)
         return replace(s, t=t, omega=omega)
     hac = p.accel_table
     dst, vst = s.dst, s.vst
@@ -227,7 +228,7 @@ def actuator_induced_velocity(p: ActuatorParams, vact: float, ske: float,
     """In-plane slider velocity (m/s) due to the actuator rotation (section 7.1).
 
     u_ax = vact xact sin(s), u_ay = vact xact cos(s) with s the **reference**
-    skew ``ske_init`` in the legacy (``profile.actuator_lags``, defect 12) and
+    skew ``ske_init`` in the legacy (``profile.actuator_lags``) and
     the current skew ``ske`` in the corrected profile.  Zero for iact != 1.
     """
     if p.iact != 1:

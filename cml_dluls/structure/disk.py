@@ -1,4 +1,4 @@
-"""Flexible disk: an annular Kirchhoff plate clamped at the hub (legacy-numerics.md section 11).
+"""Flexible disk: an annular Kirchhoff plate clamped at the hub (docs/numerics.md §11).
 
 The 6.4 ``disk_opt = 1`` model: ``n_rad x n_ang`` four-node sector elements in
 polar coordinates with the Bogner-Fox-Schmit tensor-product cubic Hermite
@@ -18,7 +18,7 @@ per coarse step by the shock body force; the clamped DOFs are eliminated
 (identical to the legacy's Lagrange-multiplier rows, which force zero
 acceleration there).
 
-Profile switch ``disk_model_defects`` (defect 15): legacy applies the shock to the
+Profile switch ``disk_model_defects``: legacy applies the shock to the
 disk along z whatever the shock direction and reads the space-fixed response
 at the slider's angle in the rotating frame (theta - Omega t); corrected uses
 the z component of the shock direction and reads the response where the slider

@@ -1,6 +1,6 @@
 """The v5.1 disk (``idmod = 1``): reduced disk matrices with radial stations.
 
-``dynamics-def-v51.md``, disk menu: the disk is given by its mass and
+``docs/file-formats.md`` §3, disk menu: the disk is given by its mass and
 stiffness matrices (``disk_mass.txt``, ``disk_stiffness.txt``,
 ``disk_coords.txt``, the suspension-file formats) of size ``disksize``, and
 ``nsnodes`` radial stations on the x axis from OD to ID with their DOF numbers

@@ -1,9 +1,8 @@
 """Build the structure-layer parameter objects from a read :class:`~cml_dluls.io.deck.Deck`.
 
-The deck holds the file's units; the conversions happen here (spec
-``legacy-inputs.md`` sections 1.x and 10 item 3/4: cr00 negated, skew IDEMA,
-shock amplitude negated by :class:`~cml_dluls.structure.shock.ShockParams`,
-gamma = 2 nb_2).  Errors name the deck line through ``deck.error``.
+The deck holds the file's units; the conversions happen here (``docs/file-formats.md``
+§2: cr00 negated, skew IDEMA, shock amplitude negated by
+:class:`~cml_dluls.structure.shock.ShockParams`, gamma = 2 nb_2).  Errors name the deck line through ``deck.error``.
 """
 from __future__ import annotations
 
@@ -98,7 +97,7 @@ def initial_attitude_from_deck(deck):
 
     hmin = hm / 1e-8, hx0 = -hp L / h_m, hy = hs L / h_m with hs = -hsID (IDEMA
     roll negated), zc = hmin - hx0 (1 - xg) (spacing at the pivot,
-    legacy-numerics.md section 3); xdisp, ydisp m -> mm.
+    docs/numerics.md §3); xdisp, ydisp m -> mm.
     """
     from .suspension_params import HEIGHT_SCALE, InitialAttitude
     ic, p = deck.initial, deck.problem

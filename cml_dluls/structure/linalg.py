@@ -1,9 +1,10 @@
-"""Dense linear algebra of the suspension: the legacy Gauss-Jordan inverse and
-the Newmark block factorisation.
+"""Dense linear algebra of the suspension: the static solves and the Newmark block
+factorisation.
 
-Spec: ``legacy-numerics.md`` section 14 (Gauss-Jordan pivot selection of
-``math_utility.f: inverse``, used by the static solves), 9.4 (block
-factorisation of the augmented Newmark matrix), 16 item 17.
+Sections of ``docs/numerics.md``: 9.2, 9.3 (static solves, by the legacy Gauss-Jordan
+inverse of :mod:`cml_dluls.numerics.gauss_jordan` with the switch
+``gauss_jordan_signed_pivot``, section 14), 9.4 (block factorisation of the augmented
+Newmark matrix).
 
 The dynamic solves use LAPACK (``scipy.linalg.lu_factor``, partial
 pivoting) instead of the legacy's Doolittle LU without pivoting: the results
@@ -19,70 +20,10 @@ import scipy.linalg as sla
 from numba import njit
 
 from ..errors import NumericalError
+from ..numerics.gauss_jordan import gauss_jordan_inverse_legacy
 from ..profiles import NumericsProfile
 
-__all__ = ["gauss_jordan_inverse_legacy", "matvec_sequential", "solve_static", "BlockFactor"]
-
-
-@njit(cache=True, error_model="numpy")
-def gauss_jordan_inverse_legacy(a: np.ndarray) -> np.ndarray:
-    """Inverse by the legacy Gauss-Jordan elimination with its pivot rule.
-
-    Pivot search for step i: scan rows i..N (outer) and **all** columns 1..N
-    (inner) and take an element whenever ``|value| > big``, where ``big`` is
-    then set to the element **with its sign** (defect 17: after a negative
-    pick the very next scanned element is taken).  If nothing qualifies, the
-    previous step's pivot position is reused.  Rows i and i_br are swapped in
-    the matrix and the inverse, columns i and i_bc in the matrix only; the
-    pivot row is normalised, every other row eliminated (full rows); at the
-    end the rows of the inverse are swapped back in reverse order.
-    """
-    n = a.shape[0]
-    m = a.copy()
-    inv = np.eye(n)
-    bclist = np.zeros(n, dtype=np.int64)
-    br = 0
-    bc = 0
-    for i in range(n):
-        big = 0.0
-        for j in range(i, n):
-            for k in range(n):
-                if abs(m[j, k]) > big:
-                    big = m[j, k]
-                    br = j
-                    bc = k
-        bclist[i] = bc
-        if br != i:
-            for j in range(n):
-                tmp = m[i, j]
-                m[i, j] = m[br, j]
-                m[br, j] = tmp
-                tmp = inv[i, j]
-                inv[i, j] = inv[br, j]
-                inv[br, j] = tmp
-        if bc != i:
-            for j in range(n):
-                tmp = m[j, i]
-                m[j, i] = m[j, bc]
-                m[j, bc] = tmp
-        piv = m[i, i]
-        for j in range(n):
-            m[i, j] = m[i, j] / piv
-            inv[i, j] = inv[i, j] / piv
-        for j in range(n):
-            if j != i:
-                fac = m[j, i]
-                for k in range(n):
-                    m[j, k] = m[j, k] - fac * m[i, k]
-                    inv[j, k] = inv[j, k] - fac * inv[i, k]
-    for i in range(n - 1, -1, -1):
-        c = bclist[i]
-        if c != i:
-            for j in range(n):
-                tmp = inv[i, j]
-                inv[i, j] = inv[c, j]
-                inv[c, j] = tmp
-    return inv
+__all__ = ["matvec_sequential", "solve_static", "BlockFactor"]
 
 
 @njit(cache=True, error_model="numpy")

@@ -1,15 +1,15 @@
 """Lift-tab ramp profile and the disk-ramp clearance limiter.
 
-Units (legacy mechanical system, ``legacy-numerics.md`` section 2.4): the ramp
+Units (legacy mechanical system, ``docs/numerics.md`` §2.4): the ramp
 table holds the actuator position ``theta = -dact`` in rad and the ramp surface
 height in **mm** relative to the tab's static position ``ztab0`` (the tab z
 displacement under the gram load, section 9.2).  The disk-ramp limiter works
 in SI metres (disk model, section 11).
 
-Spec: ``legacy-numerics.md`` sections 9.6 (ramp profile), 9.7 (tab-ramp
+Sections of ``docs/numerics.md``: 9.6 (ramp profile), 9.7 (tab-ramp
 impact/release, applied in :mod:`cml_dluls.structure.suspension`), 11 (disk-ramp
 contact) and 16 item 12 (segment search without upper bound);
-``legacy-inputs.md`` section 1.17 (``nrp`` rows ``f_rloc1 f_rloc2``).
+``docs/file-formats.md`` §2.17 (``nrp`` rows ``f_rloc1 f_rloc2``).
 """
 from __future__ import annotations
 
@@ -75,7 +75,7 @@ class RampProfile:
         """0-based segment index k of section 9.6 for actuator angle ``dact``.
 
         Search: k = 0, increase while ``-dact > theta[k+1]``.  The legacy search
-        has no upper bound (defect 12: it reads past the table); here it stops
+        has no upper bound (it reads past the table, docs/numerics.md §16 item 12); here it stops
         at the last point, i.e. ``k = nrp - 1`` means "beyond the table".
         Below the first point k = 0 (the first segment is extrapolated, as the
         legacy code does).

@@ -3,21 +3,21 @@
 Units: the shock acceleration ``acc_val`` is in m/s^2 (SI); the suspension
 inertia accelerations returned by :func:`suspension_shock_components` and
 :func:`suspension_body_accelerations` are in **mm/s^2** (legacy mechanical
-system, ``legacy-numerics.md`` section 2.4), to be multiplied by the mass
+system, ``docs/numerics.md`` §2.4), to be multiplied by the mass
 matrix (kg) to give mN.
 
-Spec: ``legacy-numerics.md`` section 10 (``compute_shock``, pulse types
+Sections of ``docs/numerics.md``: 10 (``compute_shock``, pulse types
 ``shk_mod`` 1..5, direction vector, the drive-frame angle ``sldr_hdd_ang``,
-loads by DOF type), 14 (single-precision 9.81 and pi), 16 items 0, 13, 14, 15;
-``../oracle/PATCHES.md`` B1 (pivot angle set to 0 when the disk-centre
-distance is 0).
+loads by DOF type), 14 (single-precision 9.81 and pi); switches
+``pivot_angle_zero_without_disk`` (the pivot angle is set to 0 when the
+disk-centre distance is 0), ``user_shock_defects``, ``decaying_sine_absolute_time``,
+``disk_model_defects``.
 
 Sign convention (as coded): ``acc_amp = -G`` (deck value negated),
 ``acc_val = 9.81 acc_amp pulse(t)``; the suspension z DOFs get the
 acceleration ``a_z = -A d3`` with ``A = -acc_val 1e3``, i.e.
 ``a_z = -9.81 G 1e3 d3 pulse`` mm/s^2: a positive-G +z shock pushes the
-suspension towards the disk (-z), as the oracle README says ("+z presses
-the slider towards the disk").
+suspension towards the disk (-z): "+z presses the slider towards the disk".
 """
 from __future__ import annotations
 
@@ -28,6 +28,7 @@ import numpy as np
 
 from ..errors import InputError
 from ..profiles import NumericsProfile
+from ..units import shock_amplitude_internal
 
 __all__ = ["ShockParams", "G_SINGLE", "PI_SINGLE", "gravity", "pi_value", "pulse_shape",
            "shock_acceleration", "normalised_direction", "drive_triangle", "DriveTriangle",
@@ -66,12 +67,11 @@ class ShockParams:
 
     @property
     def acc_amp(self) -> float:
-        return -self.amplitude_g
+        return shock_amplitude_internal(self.amplitude_g)
 
     def validate(self, profile: NumericsProfile, *, file="dynluls.def", line=None) -> None:
         """Input checks (both profiles; the legacy program accepts these and
-        produces NaN or garbage, legacy-inputs.md section 10 item 7 asks a port
-        to reject them): zero direction with a shock on, pulse duration <= 0,
+        produces NaN or garbage): zero direction with a shock on, pulse duration <= 0,
         decay time <= 0, a user shock without a table."""
         if self.shk_mod in (1, 2, 3, 4, 5) and not np.any(np.asarray(self.direction, float) != 0):
             raise InputError(file, line, "shock direction (0, 0, 0) with a shock defined", field="shk_dir")
@@ -93,7 +93,7 @@ def pulse_shape(shk_mod: int, t: float, t_start: float, t_shock: float, t_const:
     1 half-sine sin((t - T_st) pi / T_sh) for T_st < t < T_st + T_sh;
     2 square 1 on the same open interval; 3 sine for t > T_st (period 2 T_sh);
     4 decaying sine exp(-t/T_cnst) sin(...) for t > T_st -- absolute t with
-    ``profile.decaying_sine_absolute_time`` (defect 14), t - T_st otherwise.
+    ``profile.decaying_sine_absolute_time``, t - T_st otherwise.
     """
     pi = pi_value(profile)
     if shk_mod == 1:
@@ -116,11 +116,11 @@ def user_shock_value(table: np.ndarray, t: float, pivot: int,
                      profile: NumericsProfile) -> tuple[float, int]:
     """shk_mod = 5: table value at t (before the sign flip) and the new pivot.
 
-    Legacy (``profile.user_shock_defects``, defect 13): a pivot index kept
+    Legacy (``profile.user_shock_defects``): a pivot index kept
     between calls, starting at 0, i.e. *before* the first row.  The Fortran
     reads an element outside the array there; this port takes that virtual
     row 0 as (t, value) = (0, 0), which is what a zero-initialised static
-    storage gives (decision recorded in the report).  The search advances the
+    storage gives.  The search advances the
     pivot while ``t_p < t`` and ``p < npts - 1`` (1-based), then interpolates
     between rows p-1 and p, so inside the last segment the value is
     extrapolated from the segment before (as coded).  After the last time the
@@ -164,11 +164,11 @@ def shock_acceleration(sp: ShockParams, t: float, profile: NumericsProfile,
     """``compute_shock`` at t = t_val (the new time level): (acc_val m/s^2, pivot).
 
     shk_mod 1..4: ``9.81 acc_amp pulse(t)`` (single-precision 9.81 in the
-    legacy).  shk_mod 5: ``-table(t)``.  Decision: ``shock_data.dat`` is
-    documented in m/s^2 (legacy-inputs.md section 5), so both profiles use the
-    table values as given, without a 9.81 factor (a user's m/s^2 table must not
-    become 9.81 times stronger); the corrected profile fixes only the pivot and
-    bounds quirks of defect 13.
+    legacy).  shk_mod 5: ``-table(t)``.  ``shock_data.dat`` holds m/s^2
+    (``docs/file-formats.md``), so both profiles use the table values as given,
+    without a 9.81 factor (a user's m/s^2 table must not become 9.81 times
+    stronger); the corrected profile fixes only the pivot and bounds quirks
+    (switch ``user_shock_defects``).
     """
     g = gravity(profile)
     if sp.shk_mod in (1, 2, 3, 4):
@@ -184,8 +184,8 @@ def shock_acceleration(sp: ShockParams, t: float, profile: NumericsProfile,
 
 def normalised_direction(direction, profile: NumericsProfile) -> np.ndarray:
     """d = shk_dir / |shk_dir|.  A zero vector gives NaN as in the legacy
-    (with ``profile.pivot_angle_zero_without_disk``, the defect-0 family: the
-    NaN then reaches every suspension DOF) and zeros in the corrected profile;
+    (with ``profile.pivot_angle_zero_without_disk``: the NaN then reaches every
+    suspension DOF) and zeros in the corrected profile;
     :meth:`ShockParams.validate` rejects a zero vector when a shock is on."""
     d = np.asarray(direction, dtype=float).reshape(3)
     nrm = math.sqrt(d[0] ** 2 + d[1] ** 2 + d[2] ** 2)
@@ -232,8 +232,8 @@ def actuator_centre_distance(disk_modelled: bool, luls_opt: int, ra: float, xact
     """``len_c2c``: the disk-centre-to-pivot distance used for the shock frame.
 
     Legacy: x_cent only for a shock run with the FE disk model, 0 otherwise
-    (defect 0).  Corrected (``pivot_angle_zero_without_disk`` off): x_cent of
-    the drive triangle in every configuration (spec section 16 item 0).
+    (switch ``pivot_angle_zero_without_disk``).  Corrected (switch off): x_cent of
+    the drive triangle in every configuration.
     """
     if (disk_modelled and luls_opt == 0) or not profile.pivot_angle_zero_without_disk:
         pi = pi_value(profile)
@@ -246,8 +246,8 @@ def slider_drive_angle(ra: float, xact: float, len_c2c: float, base_ang: float,
                        profile: NumericsProfile) -> float:
     """phi = ``sldr_hdd_ang`` = base_ang - acos((c^2 + xact^2 - ra^2)/(2 c xact)).
 
-    With c = 0 the legacy arccos is NaN (defect 0); the oracle build (B1) and
-    ``profile.pivot_angle_zero_without_disk`` set the pivot angle to 0, so
+    With c = 0 the legacy arccos is NaN; the crash-fixed legacy build
+    (``profile.pivot_angle_zero_without_disk``) sets the pivot angle to 0, so
     phi = base_ang.  The corrected profile never has c = 0 (see
     :func:`actuator_centre_distance`); if it does (xact = 0) phi = base_ang.
     """
@@ -263,7 +263,8 @@ def suspension_shock_components(acc_val: float, direction: np.ndarray, phi: floa
     A = -acc_val 1e3 (forced to 0 for load/unload runs, luls_opt != 0);
     a_x = A (d1 cos phi + d2 sin phi), a_y = A (d1 sin phi - d2 cos phi),
     a_z = -A d3.  The legacy multiplies even A = 0 by (possibly NaN) factors;
-    the corrected profile skips the term when A = 0 (section 16 item 0).
+    the corrected profile skips the term when A = 0 (switch
+    ``pivot_angle_zero_without_disk``).
     """
     A = -acc_val * 1.0e3 if luls_opt == 0 else 0.0
     d = np.asarray(direction, dtype=float)
@@ -296,7 +297,7 @@ def disk_shock_body_force(mass: np.ndarray, w_dofs: np.ndarray, acc_val: float,
                           direction: np.ndarray, profile: NumericsProfile) -> np.ndarray:
     """Shock load on the fixed FE disk (``supp_opt = 0``), SI.
 
-    Legacy (``profile.disk_model_defects``, defect 15): ``-sum_j M(i, w_j) acc_val``
+    Legacy (``profile.disk_model_defects``): ``-sum_j M(i, w_j) acc_val``
     on every DOF -- z only, full magnitude, ignoring the direction.  Corrected:
     the same times the z direction cosine d3 (the disk transverse DOFs only
     feel the z component).

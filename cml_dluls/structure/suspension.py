@@ -1,17 +1,19 @@
 """Reduced FE suspension: augmented Newmark-beta system with contact elements
 (dimple, limiters) and the lift-tab/ramp multiplier.
 
-Units: the legacy mechanical system (``legacy-numerics.md`` section 2.4):
+Units: the legacy mechanical system (``docs/numerics.md`` §2.4):
 **mm, mN, mN*mm, kg, s** for everything in this module (displacements,
 forces, moments, ramp heights, contact gaps, preloads).  Slider attitude
 values (zc, hx0, hy) are in units of the height scale h_m = 1e-8 m as in the
 air-bearing code; :func:`slider_loads_from_forces` converts SI slider forces.
 
-Spec: ``legacy-numerics.md`` section 9 (9.1 augmented system, 9.2 static
+Sections of ``docs/numerics.md``: 9 (9.1 augmented system, 9.2 static
 deflection, 9.3 initial state, 9.4 Newmark matrices, 9.5 one solve, 9.6 ramp,
 9.7 impact/release conditions), 10 (body forces, via
 :mod:`cml_dluls.structure.shock`), 12 (how the time loop calls it), 14
-(Gauss-Jordan), 16 items 1, 3, 16; ``../oracle/PATCHES.md`` C1.
+(Gauss-Jordan), 16 item 16; switches ``newmark_drops_acceleration``,
+``fine_step_ffac_unscaled``, ``load_attitude_from_unsolved_dofs``.
+Parameters and states: :mod:`.suspension_params`.
 
 How the time loop uses it (section 12)::
 
@@ -23,8 +25,8 @@ How the time loop uses it (section 12)::
     state, events = model.advance(state, trial)      # impact/release (9.7), commit
     # fine stepping: solve(..., fine=True) / advance() per sub-step
 
-Legacy time semantics the caller reproduces (sections 7.2, 12; verified
-against ``legacy-cases/unload`` step by step): t is accumulated (t += dt);
+Legacy time semantics the caller reproduces (sections 7.2, 12; the legacy
+unload case agrees step by step): t is accumulated (t += dt);
 the solve at t = 0 (``solve(state, loads)`` with dt = dtorig) only gives the
 initial attitude and is *not* committed (a_0 = 0); a coarse step passes the
 actuator values of t_n (``dact, vact, aact`` before ``advance_actuator``)
@@ -99,11 +101,10 @@ class NewmarkSolver:
     Effective matrix ``A = M (1 + alpha_m gamma dt) + K (beta dt^2 + alpha_k
     gamma dt)``; its structural block is factored once per dt.
 
-    ``drops_acceleration`` (``profile.newmark_drops_acceleration``, defect 1):
+    ``drops_acceleration`` (``profile.newmark_drops_acceleration``):
     the displacement update ``u_{n+1} = u_n + dt v_n + 1/2 [...] dt^2`` with
     the Fortran integer 1/2 = 0 (the bracket is still multiplied by 0, so a
-    NaN there propagates as in the Fortran); False = textbook Newmark
-    (PATCHES.md C1).
+    NaN there propagates as in the Fortran); False = textbook Newmark.
     """
 
     def __init__(self, mass: np.ndarray, n_struct: int, params: NewmarkParams,
@@ -253,7 +254,7 @@ class SuspensionModel:
     # -------------------------------------------------------------- matrices
     def ffac_for(self, fine: bool) -> float:
         """Multiplier scale f_fac: 10/dtorig^2; for the fine step 10/dt_f^2
-        unless ``profile.fine_step_ffac_unscaled`` (defect 3)."""
+        unless ``profile.fine_step_ffac_unscaled``."""
         if fine and not self.profile.fine_step_ffac_unscaled:
             return 10.0 / self.params.fine_dt / self.params.fine_dt
         return self.ffac_coarse
@@ -318,6 +319,26 @@ class SuspensionModel:
                                 gram_force=float(gram))
 
     # -------------------------------------------------------------- 9.3
+    def static_system(self, *, vact: float = 0.0, aact: float = 0.0):
+        """The static system of ``susp_0`` (section 9.3) with the deck's contact statuses
+        and the ramp off: ``(closed, ffac, K, f)`` with K the (n + nocele) augmented
+        stiffness and f the contact gaps (closed elements), the preloads and the actuator
+        inertia ``M g`` for (vact, aact) (:func:`~.shock.suspension_body_accelerations`)."""
+        p = self.params
+        n, nc = self.n, self.nc
+        closed = tuple(e.closed for e in p.elements)
+        ffac = self.ffac_coarse
+        kk = self.stiffness(closed, False, ffac)[:n + nc, :n + nc]
+        f = np.zeros(n + nc)
+        for i, e in enumerate(p.elements):
+            if closed[i]:
+                f[n + i] = self.gaps[i] / ffac
+            f[e.upper] = f[e.upper] - e.preload
+            f[e.lower] = f[e.lower] + e.preload
+        g = suspension_body_accelerations(self.dof_type, self.coords, vact, aact)
+        f[:n] = f[:n] + self.mass_aug[:n, :n] @ g
+        return closed, ffac, kk, f
+
     def initial_state(self, att: InitialAttitude, *, vact: float = 0.0, aact: float = 0.0,
                       dact: float = 0.0) -> InitialState:
         """``susp_0`` (section 9.3): consistent initial suspension configuration.
@@ -330,24 +351,14 @@ class SuspensionModel:
         aact x for type 2, aact for type 6).  The prescribed DOFs are
         eliminated by their own indices; the legacy eliminates index
         ``i_dofux`` six times, which is the same when the slider DOFs are
-        consecutive ux..rotz (defect 16; other numberings give garbage in the
-        legacy and the intended result here).
+        consecutive ux..rotz (section 16 item 16; other numberings give garbage
+        in the legacy and the intended result here).
         """
         p, s = self.params, self.static
         d = p.dofs
         n, nc = self.n, self.nc
         hm, xl = p.height_scale, p.slider_length
-        closed = tuple(e.closed for e in p.elements)
-        ffac = self.ffac_coarse
-        kk = self.stiffness(closed, False, ffac)[:n + nc, :n + nc]
-        f = np.zeros(n + nc)
-        for i, e in enumerate(p.elements):
-            if closed[i]:
-                f[n + i] = self.gaps[i] / ffac
-            f[e.upper] = f[e.upper] - e.preload
-            f[e.lower] = f[e.lower] + e.preload
-        g = suspension_body_accelerations(self.dof_type, self.coords, vact, aact)
-        f[:n] = f[:n] + self.mass_aug[:n, :n] @ g
+        closed, ffac, kk, f = self.static_system(vact=vact, aact=aact)
         if p.mode == LulsMode.LOAD:
             p.ramp.check_initial_on_ramp(dact)
             presc_idx = [d.tab]

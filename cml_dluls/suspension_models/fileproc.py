@@ -1,6 +1,6 @@
 """``fileproc``: reduced FE matrices from ANSYS (or other exports) to suspension files.
 
-Contract: ``../shared/spec/ansys-substructure.md`` (sections 2-6).  The
+Formats: ``docs/file-formats.md`` §8 (section numbers below are its §8.K).  The
 readers live in :mod:`cml_dluls.io.ansys` and :mod:`cml_dluls.io.matrix_exports`;
 this module turns what they found into a checked
 :class:`~cml_dluls.io.suspension_files.SuspensionMatrices` and writes
@@ -10,13 +10,12 @@ The DOF order is the order of the printed rows (section 2.3); the ANSYS rule
 "ascending node, then UX UY UZ ROTX ROTY ROTZ" is only checked, with a
 warning.  Coordinates come from the node listing joined on node number.
 
-Decisions (recorded here and in the helper report):
+Decisions:
 
 * A master node with a nonzero nodal rotation angle (THXY/THYZ/THZX) is an
   **error** by default, with ``allow_rotated=True`` (``--allow-rotated``) to
-  make it a warning.  The spec (section 3) asks for a warning plus
-  ``--strict``; the issue's acceptance requires that every ``bad/`` sample
-  "writes nothing", so the safe side is the default.
+  make it a warning (rather than a warning by default and an error with
+  ``--strict``): a bad export then writes nothing, the safe side.
 * Symmetry (``max|A-A^T| <= 1e-6 max|A|``) failing is an error unless
   ``symmetrize=True`` (then the average is used, with a warning) (section 5).
 * Definiteness: M must be positive definite and K positive definite (the

@@ -3,7 +3,7 @@
 A 3-D frame model of a small-form-factor suspension (units mm, kg, s, mN;
 origin at the actuator pivot, x along the arm toward the slider, +z away
 from the disk, the slider's air-bearing surface in the plane z = 0, as
-``legacy-inputs.md`` section 3 expects):
+``docs/file-formats.md`` §5 expects):
 
 * **hinge**: two spring legs, clamped at the mount (all six DOFs fixed);
 * **load beam**: a tapered strip with formed side rails (a channel section),
@@ -29,7 +29,7 @@ The model is Guyan-reduced (``K_r = K_mm - K_ms K_ss^-1 K_sm``,
     12,13 limiter -y: flexure uz, load-beam uz  (contact 3)
     14..  monitoring DOFs: flexure arms uz, load-beam stations uy uz rotx roty
 
-Contact sign convention (``legacy-inputs.md`` 1.17): the gap is
+Contact sign convention (``docs/file-formats.md`` §2.17): the gap is
 ``u(cu) - u(cd) + gap``; for the dimple cu is the load beam (it closes when
 the load beam moves down onto the tongue), for a limiter cu is the flexure
 (it closes when the flexure drops ``gap`` below the load beam).

@@ -26,7 +26,7 @@ def menu_text(model: HgaModel) -> str:
     ]
     if model.params.inplane_types == 1:
         lines += ["# slider ux/uy are written with types 1/2; the unpatched legacy program turns every type-1/2",
-                  "# DOF into NaN when the disk model is off or during load/unload (legacy-inputs.md section 3):",
+                  "# DOF into NaN when the disk model is off or during load/unload (docs/file-formats.md section 5):",
                   "# for such runs rebuild with --set inplane_types=0"]
     else:
         lines += ["# slider ux/uy are written with type 0 (inplane_types=0): no in-plane inertia loads"]

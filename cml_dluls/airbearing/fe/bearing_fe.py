@@ -23,12 +23,13 @@ import numpy as np
 
 from ...geometry.rails import SliderGeometry
 from ...geometry.recess import point_recess
-from ..bearing import BearingConditions, calc_bearing_number
+from ..bearing import BearingConditions, calc_bearing_number, squeeze_number
 from ..flow_factors import FlowModel
 from ..forces import G_LEGACY, ABSForces
 from ..fv.clearance import Attitude
+from ..fv.solver_newton import NewtonStats
 from .mesh import FEMesh
-from .reynolds import GAUSS_B, FEClearance, FEReynolds, NewtonStats
+from .reynolds import GAUSS_B, FEClearance, FEReynolds
 
 
 def bearing_numbers_at(points: np.ndarray, c: BearingConditions) -> np.ndarray:
@@ -209,9 +210,9 @@ class FEBearing:
         return (np.ones_like(x), -(1.0 - x), y - 0.5 * self.yl)
 
     def squeeze_number(self, omega0: float) -> float:
-        """σ = 12 μ ω0 L² / (p0 h_m²) (§2.2)."""
+        """σ of :func:`~cml_dluls.airbearing.bearing.squeeze_number` at this operating point."""
         c = self.conditions
-        return 12.0 * c.amu * omega0 * c.xl * c.xl / (c.p0 * c.hm * c.hm)
+        return squeeze_number(c.amu, omega0, c.xl, c.p0, c.hm)
 
     def step(self, att: Attitude, dt: float, previous: FESolution, omega0: float,
              p_guess: Optional[np.ndarray] = None, method: str = "trapezoidal",

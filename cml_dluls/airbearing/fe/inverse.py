@@ -232,8 +232,8 @@ def solve_attitude_coupled(bearing: FEBearing, target: LoadTarget, start: Attitu
         R, J = solver.assemble(P, clr)
     att = Attitude(*th)
     clr = bearing.clearance(att)
-    from .reynolds import NewtonStats
-    st = NewtonStats(float(np.abs(R[f]).max()), it, it, True)
+    from ..fv.solver_newton import NewtonStats
+    st = NewtonStats(it, float(np.abs(R[f]).max()), True, linear_solves=it)
     sol = FESolution(att, P, clr, bearing.forces(P, clr), st)
     if err > tol:
         raise NumericalError(f"FE inverse (coupled): not converged ({err:.3e})")

@@ -47,6 +47,7 @@ from numba import njit
 from scipy.sparse.csgraph import reverse_cuthill_mckee
 
 from ..flow_factors import FlowModel, flow_qn_deriv
+from ..fv.solver_newton import NewtonStats
 from .mesh import FEMesh
 
 #: barycentric coordinates of the interior 3-point Gauss rule, B[q, j] = N_j(point q)
@@ -90,14 +91,6 @@ class FEClearance:
     @property
     def h(self) -> np.ndarray:
         return self.h_nodes
-
-
-@dataclass
-class NewtonStats:
-    residual: float
-    iterations: int
-    linear_solves: int
-    converged: bool
 
 
 def _xi(pe):
@@ -309,7 +302,7 @@ class FEReynolds:
             R, J = self.assemble(P, clr, sq, old_q, extra=extra)
             r = R[f]
         rfin = self.assemble(P, clr, sq, old_q, jac=False, extra=extra)[0][f]
-        return P, NewtonStats(float(np.abs(rfin).max()), it, solves, converged)
+        return P, NewtonStats(it, float(np.abs(rfin).max()), converged, linear_solves=solves)
 
     def sensitivities(self, P, clr: FEClearance, dR_dq: np.ndarray, sq: float = 0.0,
                       old_q=None) -> np.ndarray:

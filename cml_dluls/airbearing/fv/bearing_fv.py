@@ -5,16 +5,11 @@ from typing import Optional
 
 import numpy as np
 
-from ..bearing import BearingConditions, BearingNumbers, calc_bearing_number
+from ..bearing import BearingConditions, BearingNumbers, calc_bearing_number, squeeze_number
 from ..forces import ABSForces, abs_force
 from ..interface import AirBearing, AirBearingState
 from .clearance import Attitude, film_clearance
 from .reynolds import Clearance, ReynoldsSettings, ReynoldsSolver
-
-
-def squeeze_number(amu: float, omega0: float, xl: float, p0: float, hm: float = 1.0e-8) -> float:
-    """σ = 12 μ ω0 L² / (p0 h_m²) (§2.2)."""
-    return 12.0 * amu * omega0 * xl * xl / (p0 * hm * hm)
 
 
 class FVAirBearing(AirBearing):

@@ -1,4 +1,4 @@
-"""Patankar finite-volume coefficients of the generalised Reynolds equation (§6.1-§6.4).
+"""Patankar finite-volume coefficients of the generalised Reynolds equation (docs/numerics.md §6.1-§6.4).
 
 Array conventions (0-based, ``i`` = x index, ``j`` = y index, all arrays ``(nx, ny)``):
 
@@ -34,7 +34,7 @@ def scheme_da(d, pe, idisc, exp_limit):
     """D·A(|Pe|) of the convection scheme ``idisc`` (§6.2 table).
 
     ``exp_limit``: for the exponential scheme at Pe = 0 return the limit D (the legacy
-    divides 0/0 and gets NaN, §16 item 18).
+    divides 0/0 and gets NaN: switch ``exponential_scheme_pe0_nan``).
     """
     ape = abs(pe)
     if idisc == 1:

@@ -1,6 +1,6 @@
 """Fast Reynolds solver: Newton's method on the same discrete equations, sparse direct solve.
 
-The discrete system is exactly the legacy one (§6.2-§6.4): R(P) = A(P)·P − b with the
+The discrete system is exactly the legacy one (docs/numerics.md §6.2-§6.4): R(P) = A(P)·P − b with the
 coefficients evaluated at the current P (the lagged-coefficient fixed point of the
 legacy Picard loop is the root of R).  Newton's Jacobian, with P_f the mean of the two
 nodal pressures across a face and a_P = Σa_nb + ΔF (+ squeeze):
@@ -48,9 +48,16 @@ ANDERSON_DEPTH = 4
 
 @dataclass
 class NewtonStats:
+    """Outcome of a Newton solve of the Reynolds equation (this FV solver and the FE one).
+
+    ``residual`` in the solver's own norm (FV: the legacy residual; FE: max |R|);
+    ``picard_steps`` the FV solver's Picard steps, ``linear_solves`` the FE solver's
+    Jacobian solves."""
     iterations: int
     residual: float
-    picard_steps: int
+    converged: bool
+    picard_steps: int = 0
+    linear_solves: int = 0
 
 
 def _pattern(mx: int, my: int):
@@ -461,4 +468,4 @@ class NewtonSolver:
             self.res, self.res_new = self.res_new, self.res
             have_jac = False
             ak = ak_new
-        return NewtonStats(it, ak, picard)
+        return NewtonStats(it, ak, bool(ak < tol), picard_steps=picard)
