@@ -96,8 +96,12 @@ class ReynoldsSettings:
     @property
     def clip(self) -> bool:
         """The legacy iteration's P < 0 -> 0.05 clip after the V-cycle
-        (docs/numerics.md, switch ``reynolds_clip_post_multigrid``)."""
-        return self.profile.reynolds_clip_post_multigrid
+        (docs/numerics.md, switch ``reynolds_clip_post_multigrid``).  A profile whose
+        time loop does not use the legacy iteration (no ``reynolds_legacy_iteration``)
+        runs it only as the legacy algorithm as a whole (the adaptive-grid pre-processing,
+        or a solver named explicitly), clip included; with ``reynolds_legacy_iteration``
+        the clip switch decides."""
+        return self.profile.reynolds_clip_post_multigrid or not self.profile.reynolds_legacy_iteration
 
 
 @dataclass
