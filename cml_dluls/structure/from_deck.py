@@ -1,9 +1,8 @@
 """Build the structure-layer parameter objects from a read :class:`~cml_dluls.io.deck.Deck`.
 
-The deck holds the file's units; the conversions happen here (spec
-``legacy-inputs.md`` sections 1.x and 10 item 3/4: cr00 negated, skew IDEMA,
-shock amplitude negated by :class:`~cml_dluls.structure.shock.ShockParams`,
-gamma = 2 nb_2).  Errors name the deck line through ``deck.error``.
+The deck holds the file's units; the conversions happen here (``docs/file-formats.md``
+§2: cr00 negated, skew IDEMA, shock amplitude negated by
+:class:`~cml_dluls.structure.shock.ShockParams`, gamma = 2 nb_2).  Errors name the deck line through ``deck.error``.
 """
 from __future__ import annotations
 
@@ -14,8 +13,8 @@ import numpy as np
 from .actuator import ActuatorParams
 from .ramp import RampProfile
 from .shock import ShockParams
-from .suspension import (ContactElementSpec, LulsMode, NewmarkParams, SliderDofMap,
-                         SuspensionParams)
+from .suspension_params import (ContactElementSpec, LulsMode, NewmarkParams, SliderDofMap,
+                                SuspensionParams)
 
 __all__ = ["suspension_params_from_deck", "actuator_params_from_deck", "shock_params_from_deck",
            "ramp_profile_from_deck", "base_angle_rad", "initial_attitude_from_deck"]
@@ -94,13 +93,13 @@ def base_angle_rad(deck, pi: float = math.pi) -> float:
 
 
 def initial_attitude_from_deck(deck):
-    """:class:`~cml_dluls.structure.suspension.InitialAttitude` from the initial-condition line.
+    """:class:`~cml_dluls.structure.suspension_params.InitialAttitude` from the initial-condition line.
 
     hmin = hm / 1e-8, hx0 = -hp L / h_m, hy = hs L / h_m with hs = -hsID (IDEMA
     roll negated), zc = hmin - hx0 (1 - xg) (spacing at the pivot,
-    legacy-numerics.md section 3); xdisp, ydisp m -> mm.
+    docs/numerics.md §3); xdisp, ydisp m -> mm.
     """
-    from .suspension import HEIGHT_SCALE, InitialAttitude
+    from .suspension_params import HEIGHT_SCALE, InitialAttitude
     ic, p = deck.initial, deck.problem
     hm = HEIGHT_SCALE
     hmin = ic.hm / hm
