@@ -1,4 +1,4 @@
-"""Finite-volume (Patankar) solver of the generalised Reynolds equation (legacy-numerics.md §6).
+"""Finite-volume (Patankar) solver of the generalised Reynolds equation (docs/numerics.md §6).
 
 * :mod:`.discretisation` -- coefficients of every ``idisc`` scheme, two-height faces,
   squeeze term, the legacy residual norm;
