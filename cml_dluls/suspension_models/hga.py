@@ -430,6 +430,19 @@ def eigen(k: np.ndarray, m: np.ndarray, count: int | None = None):
     return np.sqrt(np.clip(w2, 0.0, None)) / (2 * np.pi), v
 
 
+def first_frequency(k: np.ndarray, m: np.ndarray) -> float:
+    """Lowest natural frequency (Hz) of ``K x = w^2 M x``, accurate to about 1e-9.
+
+    Solved as the largest eigenvalue of the inverted pencil ``M x = (1/w^2) K x``: its
+    error is set by the conditioning of M, not by the spread of the eigenvalues of K,
+    which for a suspension model (9e11) leaves the lowest eigenvalue of the direct
+    solve only about four digits, different on each BLAS build and thread count.
+    """
+    n = k.shape[0]
+    mu = scipy.linalg.eigh(m, k, eigvals_only=True, subset_by_index=(n - 1, n - 1))[0]
+    return float(np.sqrt(1.0 / mu) / (2 * np.pi))
+
+
 def classify_modes(fe: FEModel, modes: np.ndarray) -> list[str]:
     """Name each mode: ``gimbal``, or ``bending``/``torsion``/``sway`` of the load beam.
 
@@ -491,7 +504,9 @@ def deck_values(model: HgaModel) -> dict:
     """The suspension-menu values for ``dynluls.def`` / ``dynamics.def``."""
     p = model.params
     pos = {ms.role: i + 1 for i, ms in enumerate(model.masters)}
-    alpha, beta = rayleigh(p.damping_ratio, float(model.full_freqs[0]), p.damping_f2)
+    # the damping is matched at the first mode, taken from the accurate solve so that the
+    # printed values are the same on any BLAS
+    alpha, beta = rayleigh(p.damping_ratio, first_frequency(model.fe.k, model.fe.m), p.damping_f2)
     contacts = [
         {"name": "dimple", "cu": pos["dimple_loadbeam_uz"], "cd": pos["dimple_flexure_uz"],
          "status": 1, "gap_mm": 0.0, "preload_mN": 0.0},
