@@ -212,6 +212,17 @@ def test_set_errors(capsys, tmp_path):
     assert "gram_load" in listing and "0.00125" in listing
 
 
+def test_list_gives_every_parameter_a_unit(capsys):
+    from cml_dluls.commands.hga import PARAMETER_UNITS
+
+    assert set(PARAMETER_UNITS) == set(HgaParameters.names())
+    assert main(["hga", "--list"]) == 0
+    rows = {ln.split()[0]: ln.split() for ln in capsys.readouterr().out.splitlines()[1:]}
+    assert set(rows) == set(HgaParameters.names())
+    assert rows["slider_length"][2] == "mm" and rows["gram_load"][2] == "kg"
+    assert rows["e_steel"][2] == "mN/mm^2" and rows["pitch_static"][2] == "rad"
+
+
 # ------------------------------------------------------------------ outputs, acceptance 3 and 4
 def test_unclamped_model_has_exactly_six_rigid_body_modes():
     fe = build_fe_model(HgaParameters(), clamp=False)

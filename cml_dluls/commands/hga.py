@@ -1,4 +1,4 @@
-"""`cml-dluls hga --out DIR [--set NAME=VALUE ...]` (../shared/spec/cli.md).
+"""`cml-dluls hga --out DIR [--set NAME=VALUE ...]` (``docs/cli.md``).
 
 Builds the parametric head-gimbal-assembly model of
 :mod:`cml_dluls.suspension_models.hga`, Guyan-reduces it and writes, all or
@@ -29,6 +29,54 @@ from ..suspension_models.hga import (
 
 TARGETS = {"bending1": 320.0, "torsion1": 2700.0, "bending2": 3120.0}
 
+#: unit and meaning of every HgaParameters field, for ``--list`` (the model's units:
+#: mm, kg, s, mN; "-" for counts and flags)
+PARAMETER_UNITS = {
+    "e_steel": ("mN/mm^2", "Young's modulus of the steel (1.93e8 = 193 GPa)"),
+    "g_steel": ("mN/mm^2", "shear modulus of the steel (7.4e7 = 74 GPa)"),
+    "rho_steel": ("kg/mm^3", "density of the steel (7.9e-6 = 7.9 g/cm^3)"),
+    "rho_slider": ("kg/mm^3", "density of the slider (AlTiC)"),
+    "slider_length": ("mm", "slider length"),
+    "slider_width": ("mm", "slider width"),
+    "slider_thickness": ("mm", "slider thickness"),
+    "slider_x": ("mm", "pivot to slider centre (the deck's xact)"),
+    "mount_x": ("mm", "pivot to the clamped edge of the base plate"),
+    "hinge_length": ("mm", "hinge (spring) length"),
+    "hinge_thickness": ("mm", "hinge thickness"),
+    "hinge_leg_width": ("mm", "width of one hinge leg"),
+    "hinge_leg_spacing": ("mm", "centre distance of the two hinge legs"),
+    "lb_thickness": ("mm", "load-beam thickness"),
+    "lb_width_root": ("mm", "load-beam width at the hinge"),
+    "lb_width_tip": ("mm", "load-beam width at the tip"),
+    "lb_rail_height": ("mm", "height of the formed side rails"),
+    "lb_rail_start": ("mm", "side rails start, from the hinge end"),
+    "lb_rail_end": ("mm", "side rails stop, before the slider centre"),
+    "lb_elements": ("-", "number of load-beam elements"),
+    "dimple_height": ("mm", "load-beam mid-plane to tongue"),
+    "bond_gap": ("mm", "adhesive gap, slider top to tongue"),
+    "tab_length": ("mm", "L/UL tab length beyond the front limiter station"),
+    "tab_width": ("mm", "L/UL tab width"),
+    "tab_rise": ("mm", "tab tip above the load-beam plane"),
+    "flexure_thickness": ("mm", "flexure thickness"),
+    "flexure_nsm": ("kg/mm", "non-structural mass of the flexure (traces, cover layer)"),
+    "weld_offset": ("mm", "flexure weld point before the slider centre"),
+    "arm_width": ("mm", "width of an outrigger arm"),
+    "arm_spacing": ("mm", "centre distance of the outrigger arms"),
+    "front_offset": ("mm", "front cross-bar beyond the slider centre"),
+    "crossbar_width": ("mm", "cross-bar width"),
+    "neck_width": ("mm", "neck width"),
+    "tongue_width": ("mm", "tongue width"),
+    "limiter_y": ("mm", "limiter pairs at +-limiter_y on the cross-bar"),
+    "limiter_gap": ("mm", "limiter clearance"),
+    "gram_load": ("kg", "gram load (1.25e-3 = 1.25 g)"),
+    "pitch_static": ("rad", "pitch static angle (PSA) for the deck"),
+    "roll_static": ("rad", "roll static angle (RSA, IDEMA sign) for the deck"),
+    "damping_ratio": ("-", "Rayleigh damping ratio, matched at f1 and damping_f2"),
+    "damping_f2": ("Hz", "second frequency of the Rayleigh damping match"),
+    "lb_stations": ("-", "load-beam stations with uy uz rotx roty master DOFs"),
+    "inplane_types": ("-", "1: slider ux/uy written as DOF types 1/2; 0: as type 0"),
+}
+
 
 def add_arguments(parser):
     parser.add_argument("--out", help="output directory (created if missing)")
@@ -38,10 +86,18 @@ def add_arguments(parser):
     parser.add_argument("--modes", type=int, default=6, help="modes to print (default 6)")
 
 
+def list_text() -> str:
+    """The ``--list`` table: name, default, unit, meaning."""
+    lines = [f"{'parameter':20s} {'default':>12s}  {'unit':8s} meaning"]
+    for name, value in vars(HgaParameters()).items():
+        unit, meaning = PARAMETER_UNITS.get(name, ("?", ""))
+        lines.append(f"{name:20s} {value:>12.10g}  {unit:8s} {meaning}")
+    return "\n".join(lines)
+
+
 def run(args) -> int:
     if args.list:
-        for name, value in vars(HgaParameters()).items():
-            print(f"{name:20s} {value!r}")
+        print(list_text())
         return 0
     if not args.out:
         raise InputError("--out", None, "give the output directory with --out DIR")
