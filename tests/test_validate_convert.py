@@ -81,7 +81,10 @@ def test_convert_v51_example_to_64_and_into_a_directory(tmp_path):
     r = _cli("convert", str(ORACLE / "steady-98-v51"), str(tmp_path))
     assert r.returncode == 0, r.stderr
     assert (tmp_path / "dynluls.def").is_file()
-    assert "every field" in r.stdout
+    assert "every value of the input is held" in r.stdout
+    # the 6.4 fields v5.1 has no place for are named with the defaults written
+    assert "written with their defaults" in r.stdout
+    assert "ra_of = inf" in r.stdout and "i_dofflx = 0" in r.stdout and "disk_opt = 0" in r.stdout
     assert held_view(read_dynluls_def(tmp_path / "dynluls.def")) == held_view(
         read_dynluls_def(ORACLE / "steady-98" / "dynluls.def"))
 
@@ -92,3 +95,21 @@ def test_convert_bad_input_exits_2(tmp_path):
     r = _cli("convert", str(bad), str(tmp_path / "dynamics.def"))
     assert r.returncode == 2 and r.stderr.startswith("error: dynluls.def:3:")
     assert not (tmp_path / "dynamics.def").exists()
+
+
+def test_convert_to_a_new_name_without_def_makes_a_directory(tmp_path):
+    r = _cli("convert", str(ORACLE / "steady-98-v51"), "newname", cwd=tmp_path)
+    assert r.returncode == 0, r.stderr
+    assert (tmp_path / "newname").is_dir() and (tmp_path / "newname" / "dynluls.def").is_file()
+    assert "wrote newname/dynluls.def" in r.stdout
+    # a name ending in .def is a file, in the other dialect of the input
+    r = _cli("convert", str(ORACLE / "steady-98-v51"), "mine.def", cwd=tmp_path)
+    assert r.returncode == 0, r.stderr
+    assert (tmp_path / "mine.def").is_file()
+    assert held_view(read_dynluls_def(tmp_path / "mine.def")) == held_view(
+        read_dynluls_def(tmp_path / "newname" / "dynluls.def"))
+    # 6.4 -> v5.1 names the v5.1-only disk menu it writes with defaults
+    r = _cli("convert", "mine.def", "back", cwd=tmp_path)
+    assert r.returncode == 0, r.stderr
+    assert (tmp_path / "back" / "dynamics.def").is_file()
+    assert "disk51: idmod = 0" in r.stdout

@@ -120,12 +120,14 @@ def run(args) -> int:
         grid = (read_grid_file(d / "x.dat", nx, "x"), read_grid_file(d / "y.dat", ny, "y"))
     else:
         if not args.uniform and rd is None:
-            raise InputError(run_path, None, "no run.dat to take the grid sections from "
-                             "(use --uniform for a uniform grid)", "nsx")
+            raise InputError(d, None, _no_run_dat(d, "has no run.dat to take the grid sections "
+                                                  "from: give --uniform --nx N --ny N, or --old-grid "
+                                                  "to sample on x.dat/y.dat"))
         nx = args.nx if args.nx is not None else (rd.nx if rd is not None else None)
         ny = args.ny if args.ny is not None else (rd.ny if rd is not None else None)
         if nx is None or ny is None:
-            raise InputError(None, None, "--nx and --ny are required without run.dat", "nx")
+            raise InputError(d, None, _no_run_dat(d, "has no run.dat to take the grid size from: "
+                                                  "give --nx N and --ny N"))
         for name, n in (("nx", nx), ("ny", ny)):
             if n < 2:
                 raise InputError(None, None, f"--{name} must be at least 2, got {n}", name)
@@ -142,5 +144,18 @@ def run(args) -> int:
         except OSError as exc:
             raise InputError(gd, None, f"cannot create the grid directory: {exc}") from None
         write_grid_files(gd, x, y, style="cmlair")
-    log.info("geometry: %d x %d nodes written to %s", nx, ny, args.out)
+    wrote = f"wrote {args.out} ({nx} x {ny} nodes, {args.variant} recess rules)"
+    if args.grid_dir:
+        wrote += f", x.dat and y.dat in {args.grid_dir}"
+    print(wrote)
     return 0
+
+
+def _no_run_dat(d: Path, message: str) -> str:
+    """``message``, saying that a dynamics deck in ``d`` does not give the grid."""
+    from ..io.deck import DECK_NAMES
+
+    decks = [name for name in DECK_NAMES.values() if (d / name).is_file()]
+    if decks:
+        message += f" ({decks[0]} is a dynamics deck; geometry takes the grid from CML Air's run.dat only)"
+    return message
