@@ -16,6 +16,7 @@ import numpy as np
 from matplotlib.backends.backend_agg import FigureCanvasAgg
 from matplotlib.figure import Figure
 from matplotlib.patches import Patch
+from matplotlib.ticker import FuncFormatter, LogLocator, NullFormatter
 
 from cml_dluls.errors import InputError
 
@@ -91,19 +92,29 @@ def note(ax, text: str) -> None:
 
 def finish(fig: Figure, name: str, run_path: Path, events: list[EventWindow],
            comments: tuple[str, ...] = (), save=None, dpi: int = DPI,
-           show: bool = False) -> Figure:
-    """Title (figure name, run directory, comments), event legend, optional PNG file.
+           show: bool = False, transient: bool = False) -> Figure:
+    """Title (figure name, run folder's name, comments), the legend of the shading, powers
+    of ten moved into the axis labels, optional PNG file.
 
+    The shading legend goes into the first panel, together with that panel's curves;
+    ``transient`` adds the entry of the hatched start-up transient (:func:`mark_transient`).
     With ``show`` the figure is then displayed (``pyplot.show()``, blocking in a script as
     the MATLAB figure windows stay open).
     """
-    lines = [f"{name}: {Path(run_path).resolve()}"]
+    lines = [f"{name}: {Path(run_path).resolve().name}"]
     lines += [c for c in comments if c]
     fig.suptitle("\n".join(lines), fontsize=12, y=0.99, va="top")
-    handles = [Patch(color=ev.color, alpha=0.3, label=ev.label) for ev in events if ev.spans]
-    if handles:
-        fig.legend(handles=handles, loc="upper right", bbox_to_anchor=(0.995, 0.995),
-                   fontsize=9, title="shaded", title_fontsize=9)
+    patches = [Patch(color=ev.color, alpha=0.3, label=ev.label) for ev in events if ev.spans]
+    if transient:
+        patches.append(Patch(facecolor="none", edgecolor=TRANSIENT_COLOR, hatch="///",
+                             label="start-up transient"))
+    if patches and fig.axes:
+        first = fig.axes[0]
+        curves = [ln for ln in first.get_lines() if not ln.get_label().startswith("_")]
+        handles = (curves if len(curves) > 1 else []) + patches
+        first.legend(handles=handles, fontsize=9, loc="best", framealpha=0.9)
+    for ax in fig.axes:
+        power_into_label(ax)
     if save is not None:
         save_png(fig, save, dpi)
     if show:
@@ -111,6 +122,124 @@ def finish(fig: Figure, name: str, run_path: Path, events: list[EventWindow],
 
         plt.show()
     return fig
+
+
+#: colour of the hatching that marks the start-up transient
+TRANSIENT_COLOR = "0.7"
+
+#: the start-up transient is looked for in this leading fraction of the time window
+TRANSIENT_HEAD = 0.1
+
+
+def _curves(ax):
+    """(x, y) float arrays of the labelled curves of ``ax``."""
+    out = []
+    for ln in ax.get_lines():
+        if ln.get_label().startswith("_"):
+            continue
+        out.append((np.asarray(ln.get_xdata(), dtype=float), np.asarray(ln.get_ydata(), dtype=float)))
+    return out
+
+
+def startup_transient_end(axes) -> float | None:
+    """End (ms) of a start-up transient in the time panels ``axes``, or None.
+
+    A run starts from the deck's initial state, and its first steps (the slider and the
+    suspension settling onto each other) can swing far beyond what the rest of the run
+    does.  In each curve, the rows of the first ``TRANSIENT_HEAD`` of the time window that
+    lie outside the range of the rest, widened by a quarter of that range on each side,
+    are transient; the transient ends at the latest such row over all curves.
+    """
+    end = None
+    for ax in axes:
+        for x, y in _curves(ax):
+            ok = np.isfinite(x) & np.isfinite(y)
+            x, y = x[ok], y[ok]
+            if x.size < 20:
+                continue
+            head = x <= x[0] + TRANSIENT_HEAD * (x[-1] - x[0])
+            tail = ~head
+            if tail.sum() < 10:
+                continue
+            lo, hi = float(y[tail].min()), float(y[tail].max())
+            pad = 0.25 * (hi - lo) if hi > lo else 0.1 * abs(hi) + 1e-300
+            out = head & ((y < lo - pad) | (y > hi + pad))
+            if out.any():
+                t = float(x[np.flatnonzero(out)[-1]])
+                end = t if end is None else max(end, t)
+    return end
+
+
+def mark_transient(axes, t_end_ms: float) -> None:
+    """Hatch the start-up transient (window start .. ``t_end_ms``) in every panel and scale
+    each panel to the curves after it; a panel whose transient goes off that scale says
+    so in its right-hand title, with the transient's range."""
+    for ax in axes:
+        curves = _curves(ax)
+        if not curves:
+            continue
+        x0 = min(float(np.nanmin(x)) for x, _ in curves if x.size)
+        ax.axvspan(x0, t_end_ms, facecolor="none", edgecolor=TRANSIENT_COLOR, hatch="///",
+                   lw=0, zorder=0)
+        after = [y[(x > t_end_ms) & np.isfinite(y)] for x, y in curves]
+        before = [y[(x <= t_end_ms) & np.isfinite(y)] for x, y in curves]
+        after = np.concatenate(after) if after else np.zeros(0)
+        before = np.concatenate(before) if before else np.zeros(0)
+        if not after.size or not before.size:
+            continue
+        lo, hi = float(after.min()), float(after.max())
+        if before.min() >= lo and before.max() <= hi:
+            continue
+        m = 0.06 * (hi - lo) if hi > lo else 0.1 * abs(hi) + 1e-300
+        ax.set_ylim(lo - m, hi + m)
+        ax.set_title(f"transient off scale: {before.min():.3g} to {before.max():.3g}",
+                     loc="right", fontsize=8, color="0.35")
+
+
+def log_scale_if_wide(ax, decades: float = 1.0) -> None:
+    """A logarithmic y axis when the panel's curves span more than ``decades`` decades
+    (a symmetric-log axis, linear within 1 unit of zero, when they reach zero or below)."""
+    ys = [y[np.isfinite(y)] for _, y in _curves(ax)]
+    ys = np.concatenate(ys) if ys else np.zeros(0)
+    if not ys.size:
+        return
+    hi = float(np.abs(ys).max())
+    pos = ys[ys > 0]
+    if hi <= 0 or not pos.size:
+        return
+    if ys.min() > 0:
+        if np.log10(hi / float(pos.min())) <= decades:
+            return
+        ax.set_yscale("log")
+    else:
+        if np.log10(hi) > decades:
+            ax.set_yscale("symlog", linthresh=1.0)
+        return
+    # plain numbers at 1, 2, 5 x 10^k, so that the values can be read off
+    plain = FuncFormatter(lambda v, _pos: f"{v:g}")
+    ax.yaxis.set_major_locator(LogLocator(base=10, subs=(1.0, 2.0, 5.0)))
+    ax.yaxis.set_major_formatter(plain)
+    ax.yaxis.set_minor_formatter(NullFormatter())
+
+
+def power_into_label(ax) -> None:
+    """Write the tick labels of a linear y axis whose values reach 1e4 or more (or stay
+    below 1e-2) without matplotlib's offset text above the axes: the ticks are divided by
+    a power of ten, which goes into the axis label ("(m/s², ×1e6)")."""
+    if ax.get_yscale() != "linear":
+        return
+    lo, hi = ax.get_ylim()
+    m = max(abs(lo), abs(hi))
+    if not np.isfinite(m) or m == 0 or 1e-2 <= m < 1e4:
+        return
+    p = 3 * int(np.floor(np.log10(m) / 3))
+    if p == 0:
+        return
+    scale = 10.0 ** p
+    ax.yaxis.set_major_formatter(FuncFormatter(lambda v, _pos: f"{v / scale:.6g}"))
+    label = ax.get_ylabel()
+    tag = f"×1e{p}"
+    ax.set_ylabel(f"{label[:-1]}, {tag})" if label.endswith(")") else f"{label} ({tag})")
 
 
 def save_png(fig: Figure, path, dpi: int = DPI) -> Path:

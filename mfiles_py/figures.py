@@ -21,13 +21,18 @@ time, ``docs/file-formats.md`` §7.0 "Write schedule groups").  See :func:`mfile
 """
 from __future__ import annotations
 
+import logging
+
 import numpy as np
 
 from cml_dluls.errors import InputError
 
 from ._data import (CLEARANCE_SENTINEL, OutputTable, RunOutputs, event_windows, row_window,
                     shock_acceleration_g)
-from ._plotting import DPI, finish, grid, legend, new_figure, note, panel, shade_events, time_line
+from ._plotting import (DPI, finish, grid, legend, log_scale_if_wide, mark_transient, new_figure, note,
+                        panel, shade_events, startup_transient_end, time_line)
+
+log = logging.getLogger("cml_dluls.mfiles")
 
 __all__ = ["displaceLUL", "displaceSHOCK", "force", "cestat", "lulbehav", "actmot"]
 
@@ -59,26 +64,50 @@ class _Window:
     def __init__(self, run: RunOutputs, primary: OutputTable, n1, n2):
         self.run = run
         self.t0, self.t1, self.tol = row_window(primary, n1, n2)
-        self.primary = self(primary)
         self._primary_all = primary
+        self._seen: dict[str, OutputTable] = {}
+        self.primary = self(primary)
 
-    def notes(self) -> tuple[str, ...]:
-        """A title line naming the first non-finite row of the primary file, if any.
-
-        Legacy runs run away to NaN (``docs/file-formats.md`` §7.6.1); the row number tells
-        the reader which ``n2`` keeps to the physical part of the history.
-        """
-        tab = self._primary_all
+    def _nonfinite(self, tab: OutputTable) -> tuple[int, int, float] | None:
+        """(rows with a NaN/Inf value, 1-based row of the first in the file, its time in s)
+        over the window, or None."""
         t = tab.t
         inside = (t >= self.t0 - self.tol) & (t <= self.t1 + self.tol)
         bad = np.flatnonzero(inside & ~np.isfinite(tab.data).all(axis=1))
         if not bad.size:
-            return ()
+            return None
         i = int(bad[0])
-        when = f"t = {t[i] * 1e3:.6g} ms" if np.isfinite(t[i]) else "non-finite t"
-        return (f"{tab.name}: NaN/Inf values from row {i + 1} ({when})",)
+        return int(bad.size), i + 1, float(t[i])
+
+    @staticmethod
+    def _describe(name: str, bad: tuple[int, int, float]) -> str:
+        n, row, t = bad
+        when = f"t = {t * 1e3:.6g} ms" if np.isfinite(t) else "a non-finite t"
+        return f"{name}: {n} row(s) with NaN/Inf values, the first at row {row} ({when})"
+
+    def notes(self) -> tuple[str, ...]:
+        """A title line naming the non-finite rows of the primary file, if any.
+
+        Legacy runs run away to NaN (``docs/file-formats.md`` §7.6.1); the row number tells
+        the reader which ``n2`` keeps to the physical part of the history.
+        """
+        bad = self._nonfinite(self._primary_all)
+        return (self._describe(self._primary_all.name, bad),) if bad else ()
+
+    def warn_nonfinite(self) -> None:
+        """A warning (logger ``cml_dluls.mfiles``) for each file of the figure with NaN/Inf
+        rows in the window: how many, from which row and time; they are drawn as gaps."""
+        for tab in self._seen.values():
+            bad = self._nonfinite(tab)
+            if bad:
+                log.warning("%s; the curves have gaps there", self._describe(tab.name, bad))
+
+    def register(self, tab: OutputTable) -> None:
+        """Count ``tab`` among the figure's files (for :meth:`warn_nonfinite`)."""
+        self._seen.setdefault(tab.name, tab)
 
     def __call__(self, tab: OutputTable) -> OutputTable:
+        self.register(tab)
         return tab.window(self.t0, self.t1, self.tol)
 
     def events(self):
@@ -132,6 +161,18 @@ def _attitude_panels(fig, specs, letters, fh: OutputTable, sharex):
     return axes
 
 
+def _label_last_value(ax, unit: str) -> None:
+    """Write the last finite value of the panel's first curve beside its end."""
+    ln = ax.get_lines()[0]
+    x, y = np.asarray(ln.get_xdata(), dtype=float), np.asarray(ln.get_ydata(), dtype=float)
+    ok = np.flatnonzero(np.isfinite(x) & np.isfinite(y))
+    if ok.size:
+        i = ok[-1]
+        ax.annotate(f"{y[i]:.3g} {unit}", xy=(x[i], y[i]), xytext=(-2, 6),
+                    textcoords="offset points", ha="right", va="bottom", fontsize=8,
+                    color=ln.get_color())
+
+
 def displaceLUL(n1=0, n2=0, comment1="", comment2="", comment3="", comment4="", *,
                 path=".", save=None, dpi=DPI, show=False):
     """L/UL displacements and attitude (primary file for ``n1, n2``: fhhist.dat).
@@ -165,8 +206,12 @@ def displaceLUL(n1=0, n2=0, comment1="", comment2="", comment3="", comment4="", 
     legend(a)
     axes = [a] + _attitude_panels(fig, [gs[1, 0], gs[1, 1], gs[2, 0], gs[2, 1]],
                                   "bcde", fh, a)
+    for ax in axes[1:3]:        # from micrometres down to the flying height
+        log_scale_if_wide(ax)
+        _label_last_value(ax, "nm")
     events = w.events()
     shade_events(axes, events)
+    w.warn_nonfinite()
     return finish(fig, "displaceLUL", run.path, events,
                   comments, save, dpi, show)
 
@@ -190,6 +235,7 @@ def displaceSHOCK(n1=0, n2=0, *, path=".", save=None, dpi=DPI, show=False):
     fh = w.primary
     disk_tab, disk_um = _disk_z_um(run)
     keep = (disk_tab.t >= w.t0 - w.tol) & (disk_tab.t <= w.t1 + w.tol)
+    w.register(disk_tab)
     acc = w(shock_acceleration_g(run))
     lul = w(run.table("lultab.dat", "tab_z"))
     sl = w(_slider_z(run))
@@ -201,14 +247,22 @@ def displaceSHOCK(n1=0, n2=0, *, path=".", save=None, dpi=DPI, show=False):
     b = panel(fig, gs[0, 1], "b", "Displacements (from the static position)",
               "displacement (µm)", sharex=a)
     time_line(b, lul.t, _scaled(lul.col("tab_z"), UM_PER_MM), "L/UL tab (load-beam tip)")
-    time_line(b, sl.t, _scaled(sl.col("uz"), UM_PER_MM), "slider centre")
-    time_line(b, disk_tab.t[keep], disk_um[keep], "disk under the slider", ls="--")
+    # the slider follows the disk within nanometres: the disk is a wide pale band under
+    # the slider-centre line, which is drawn on top
+    time_line(b, disk_tab.t[keep], disk_um[keep], "disk under the slider",
+              color="tab:green", lw=5, alpha=0.35, solid_capstyle="butt")
+    time_line(b, sl.t, _scaled(sl.col("uz"), UM_PER_MM), "slider centre", color="tab:red",
+              zorder=3)
     legend(b)
-    axes = [a, b] + _attitude_panels(fig, [gs[1, 0], gs[1, 1], gs[2, 0], gs[2, 1]],
-                                     "cdef", fh, a)
+    attitude = _attitude_panels(fig, [gs[1, 0], gs[1, 1], gs[2, 0], gs[2, 1]], "cdef", fh, a)
+    t_end = startup_transient_end(attitude)
+    if t_end is not None:
+        mark_transient(attitude, t_end)
     events = w.events()
-    shade_events(axes, events)
-    return finish(fig, "displaceSHOCK", run.path, events, w.notes(), save, dpi, show)
+    shade_events([a, b] + attitude, events)
+    w.warn_nonfinite()
+    return finish(fig, "displaceSHOCK", run.path, events, w.notes(), save, dpi, show,
+                  transient=t_end is not None)
 
 
 def force(n1=0, n2=0, *, path=".", save=None, dpi=DPI, show=False):
@@ -230,7 +284,8 @@ def force(n1=0, n2=0, *, path=".", save=None, dpi=DPI, show=False):
     fig = new_figure(show)
     gs = grid(fig, 2, 2, 1 + len(w.notes()))
     a = panel(fig, gs[0, 0], "a", "Air-bearing forces", "force (mN)")
-    time_line(a, wl.t, _scaled(wl.col("fp"), MN), "positive", color="tab:blue")
+    time_line(a, wl.t, _scaled(wl.col("fp"), MN), "positive", color="tab:blue", lw=4,
+              alpha=0.45)
     time_line(a, wl.t, _scaled(wl.col("fn"), MN), "negative", color="tab:red")
     time_line(a, wl.t, _scaled(wl.col("f"), MN), "net", color="k")
     legend(a)
@@ -245,6 +300,7 @@ def force(n1=0, n2=0, *, path=".", save=None, dpi=DPI, show=False):
     time_line(d, im.t, _scaled(im.col("f"), MN), "impact force", color="tab:brown")
     events = w.events()
     shade_events([a, b, c, d], events)
+    w.warn_nonfinite()
     return finish(fig, "force", run.path, events, w.notes(), save, dpi, show)
 
 
@@ -279,8 +335,9 @@ def cestat(n1=0, n2=0, *, path=".", save=None, dpi=DPI, show=False):
     c = panel(fig, gs[1, 0], "c", "Limiter spacing", "spacing (µm)", sharex=a)
     d = panel(fig, gs[1, 1], "d", "Limiter contact forces", "force (mN)", sharex=a)
     for k in range(1, n_el):
-        time_line(c, ce.t, _scaled(ce.col(f"spacing{k + 1}"), UM_PER_MM), f"limiter {k}")
-        time_line(d, ce.t, ce.col(f"force{k + 1}"), f"limiter {k}")
+        ls = "-" if k == 1 else (0, (4, 2 * k))       # symmetric limiters overlap: dash the others
+        time_line(c, ce.t, _scaled(ce.col(f"spacing{k + 1}"), UM_PER_MM), f"limiter {k}", ls=ls)
+        time_line(d, ce.t, ce.col(f"force{k + 1}"), f"limiter {k}", ls=ls)
     if n_el == 1:
         note(c, "no limiter elements")
         note(d, "no limiter elements")
@@ -288,6 +345,7 @@ def cestat(n1=0, n2=0, *, path=".", save=None, dpi=DPI, show=False):
         legend(ax)
     events = w.events()
     shade_events([a, b, c, d], events)
+    w.warn_nonfinite()
     return finish(fig, "cestat", run.path, events, w.notes(), save, dpi, show)
 
 
@@ -357,9 +415,14 @@ def lulbehav(n1=0, n2=0, *, path=".", save=None, dpi=DPI, show=False):
                   color="0.4", ls="--")
     legend(e)
     legend(f)
+    t_end = startup_transient_end([c, e, f])
+    if t_end is not None:
+        mark_transient([c, e, f], t_end)
     events = w.events()
     shade_events([a, c, d, e, f], events)
-    return finish(fig, "lulbehav", run.path, events, w.notes(), save, dpi, show)
+    w.warn_nonfinite()
+    return finish(fig, "lulbehav", run.path, events, w.notes(), save, dpi, show,
+                  transient=t_end is not None)
 
 
 def actmot(n1=0, n2=0, *, path=".", save=None, dpi=DPI, show=False):
@@ -398,4 +461,5 @@ def actmot(n1=0, n2=0, *, path=".", save=None, dpi=DPI, show=False):
     time_line(f, act.t, act.col("rpm"), "disk speed", color="k")
     events = w.events()
     shade_events([a, b, c, d, e, f], events)
+    w.warn_nonfinite()
     return finish(fig, "actmot", run.path, events, w.notes(), save, dpi, show)

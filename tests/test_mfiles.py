@@ -227,7 +227,12 @@ def test_clearance_sentinel_and_nan_rows_are_not_plotted():
 # ----------------------------------------------------------------------------- event windows
 
 def spans_ms(ax):
-    return [(p.get_x(), p.get_x() + p.get_width()) for p in ax.patches]
+    """The shaded event windows of a panel (the hatched start-up transient left out)."""
+    return [(p.get_x(), p.get_x() + p.get_width()) for p in ax.patches if not p.get_hatch()]
+
+
+def legend_texts(fig):
+    return [t.get_text() for ax in fig.axes if ax.get_legend() for t in ax.get_legend().get_texts()]
 
 
 def test_shock_pulse_is_shaded():
@@ -239,7 +244,8 @@ def test_shock_pulse_is_shaded():
         (a, b), = spans
         assert abs(a - 0.005) <= 1.01e-4 and abs(b - 0.035) <= 1.01e-4   # one 0.1 us step
     assert max(line_of(fig, "a", "acceleration").get_ydata()) == pytest.approx(150, rel=1e-3)
-    assert any("shock pulse" in t.get_text() for leg in fig.legends for t in leg.get_texts())
+    # the shading legend is inside the first panel, not floating outside the axes
+    assert not fig.legends and "shock pulse" in axes_of(fig, "a").get_legend().get_texts()[0].get_text()
 
 
 def test_ramp_contact_is_shaded():
@@ -447,7 +453,7 @@ def test_title_names_the_first_non_finite_row():
     first = int(np.flatnonzero(~np.isfinite(fh).all(axis=1))[0]) + 1
     fig = render(mfiles_py.displaceLUL, 0, 0, "my comment", path=d)
     title = fig._suptitle.get_text()
-    assert f"fhhist.dat: NaN/Inf values from row {first} " in title and "my comment" in title
+    assert f"with NaN/Inf values, the first at row {first} " in title and "my comment" in title
     fig = render(mfiles_py.displaceLUL, 1, first - 1, path=d)    # the physical part only
     assert "NaN" not in fig._suptitle.get_text()
     fig = render(mfiles_py.force, 0, 0, path=ORACLE / "shock-disk" / "expected-corrected")
@@ -488,3 +494,81 @@ def test_figure_columns_agree_with_the_output_writer():
 
 def spec_unit(spec, col):
     return spec.columns[col - 1].unit
+
+
+# ----------------------------------------------------------------------------- readability
+
+def test_title_names_the_folder_not_its_absolute_path():
+    d = ORACLE / "shock-disk" / "expected-corrected"
+    fig = render(mfiles_py.cestat, 0, 0, path=d, dpi=DPI)
+    title = fig._suptitle.get_text()
+    assert title.splitlines()[0] == "cestat: expected-corrected"
+    assert str(d.parent) not in title
+
+
+def test_displaceshock_slider_curve_is_drawn_on_top_of_the_disk():
+    fig = render(mfiles_py.displaceSHOCK, 0, 0, path=ORACLE / "shock-disk" / "expected-corrected")
+    slider = line_of(fig, "b", "slider centre")
+    disk = line_of(fig, "b", "disk under the slider")
+    assert slider.get_zorder() > disk.get_zorder()
+    assert slider.get_color() != disk.get_color() and disk.get_linewidth() > 2 * slider.get_linewidth()
+
+
+def _axes_with(*curves):
+    from matplotlib.figure import Figure
+
+    ax = Figure().add_subplot()
+    for x, y in curves:
+        ax.plot(x, y, label="curve")
+    return ax
+
+
+def test_startup_transient_is_found_marked_and_scaled_out():
+    from mfiles_py._plotting import mark_transient, startup_transient_end
+
+    t = np.linspace(0.0, 1.0, 1001)                       # ms
+    y = 60 + 5 * np.sin(20 * t) + np.where(t < 0.05, 80 * np.sin(200 * t), 0.0)
+    ax = _axes_with((t, y))
+    end = startup_transient_end([ax])
+    assert end is not None and 0.03 < end <= 0.05
+    mark_transient([ax], end)
+    lo, hi = ax.get_ylim()
+    assert lo > 50 and hi < 70                            # the scale of the run after it
+    assert any(p.get_hatch() for p in ax.patches)
+    assert "transient off scale" in ax.get_title(loc="right")
+    # a curve without a start-up swing has none
+    assert startup_transient_end([_axes_with((t, 60 + 5 * np.sin(20 * t)))]) is None
+
+
+def test_wide_fly_height_range_gets_a_log_axis():
+    from mfiles_py._plotting import log_scale_if_wide
+
+    t = np.linspace(0.0, 0.6, 601)
+    ax = _axes_with((t, 58 + 3500 * np.exp(-t / 0.05)))    # 3.6 um down to 58 nm
+    log_scale_if_wide(ax)
+    assert ax.get_yscale() == "log"
+    ax = _axes_with((t, 58 + 5 * np.sin(t)))
+    log_scale_if_wide(ax)
+    assert ax.get_yscale() == "linear"
+
+
+def test_large_values_put_their_power_of_ten_in_the_label():
+    from mfiles_py._plotting import power_into_label
+
+    ax = _axes_with((np.arange(5.0), np.array([0, 1e6, -1e6, 2e5, 0])))
+    ax.set_ylabel("acceleration (m/s²)")
+    power_into_label(ax)
+    assert ax.get_ylabel() == "acceleration (m/s², ×1e6)"
+    assert ax.yaxis.get_offset_text().get_text() == ""
+
+
+def test_non_finite_rows_are_warned_about(caplog):
+    d = ORACLE / "unload" / "expected-legacy"
+    fh = read_table(d / "fhhist.dat")
+    bad = np.flatnonzero(~np.isfinite(fh).all(axis=1))
+    with caplog.at_level("WARNING", logger="cml_dluls.mfiles"):
+        render(mfiles_py.displaceLUL, 0, 0, path=d)
+    msgs = [r.getMessage() for r in caplog.records if r.getMessage().startswith("fhhist.dat:")]
+    assert len(msgs) == 1
+    assert f"{bad.size} row(s) with NaN/Inf values, the first at row {bad[0] + 1}" in msgs[0]
+    assert f"t = {fh[bad[0], 0] * 1e3:.6g} ms" in msgs[0] and "gaps" in msgs[0]

@@ -1,4 +1,4 @@
-"""`cml-dluls fileproc NNN [--dir DIR]` (../shared/spec/cli.md, ansys-substructure.md).
+"""`cml-dluls fileproc NNN [--dir DIR]` (``docs/cli.md``, ``docs/file-formats.md`` §8).
 
 Converts ``SuperNNN.txt`` + ``coordsNNN.txt`` (ANSYS substructure printout and
 NLIST listing) into ``mass.txt``, ``stiffness.txt`` and ``coords.txt``;
@@ -35,7 +35,8 @@ def add_arguments(parser):
                         help="only warn when K or M is not positive definite (default: error)")
     parser.add_argument("--write-dofmap", action="store_true",
                         help="also write the row -> node/label/type table as dofmap.txt")
-    parser.add_argument("--quiet", action="store_true", help="do not print the DOF table")
+    parser.add_argument("--quiet", action="store_true",
+                        help="print nothing on success (warnings still go to stderr)")
 
 
 def run(args) -> int:
@@ -45,12 +46,13 @@ def run(args) -> int:
                    check_definite=not args.no_definiteness_check, write_dofmap=args.write_dofmap)
     for w in res.warnings:
         print(f"warning: {w}", file=sys.stderr)
+    if args.quiet:
+        return 0
     for note in res.notes:
         print(f"note: {note}", file=sys.stderr)
     n = res.susp.n
     nodes = len({d.node for d in res.dofs})
     print(f"fileproc: {n} DOFs on {nodes} nodes; set the suspension size (suspsz / i_suspsize) to {n}")
-    if not args.quiet:
-        print(res.table())
+    print(res.table())
     print("wrote " + ", ".join(str(p) for p in res.written))
     return 0
