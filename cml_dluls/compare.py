@@ -29,7 +29,10 @@ Where ``docs/cli.md`` is silent:
 * NaN in a reference: a NaN matches a NaN (that entry is equal and left out
   of the maxima); a NaN on one side only, or infinities that differ, make the
   column's deviation infinite (outside any tolerance).  The maxima are taken
-  over the finite pairs;
+  over the finite pairs.  The report names a column's NaN/Inf values: how
+  many on each side, from which time;
+* a short last line of a time-history file (a run stopped while writing it)
+  is left out, and the report says so;
 * a file is outside tolerance, besides its columns, when it is missing from
   the result, has a different column count, has no row in common with the
   reference, or ends before the reference does (its last time is more than
@@ -54,7 +57,7 @@ import numpy as np
 from .errors import InputError
 from .io.outputs import FIELD_FILES, TIME_HISTORY_ORDER
 from .io.results import detect_dialect, read_time_history
-from .io.tables import read_table
+from .io.tables import read_lines_tokens, read_table
 
 __all__ = ["ColumnDeviation", "FileComparison", "Comparison", "join_on_time",
            "column_deviation", "compare_tables", "compare_dirs", "report_lines",
@@ -74,6 +77,7 @@ class ColumnDeviation:
     deviation: float
     tolerance: float
     rows: int
+    nonfinite: str = ""    # where NaN/Inf values are, on each side ("" when none)
 
     @property
     def ok(self) -> bool:
@@ -90,6 +94,7 @@ class FileComparison:
     reference_rows: int = 0
     result_rows: int = 0
     unmatched_reference: int = 0
+    notes: list[str] = field(default_factory=list)   # e.g. a partial last line left out
 
     @property
     def ok(self) -> bool:
@@ -250,8 +255,31 @@ def compare_tables(name: str, result: np.ndarray, reference: np.ndarray, rtol: f
         kind, dev = column_deviation(A[:, j], B[:, j], atol)
         cname = column_names[j] if column_names is not None and j < len(column_names) else ""
         fc.columns.append(ColumnDeviation(name, j + 1, cname, kind, dev,
-                                          rtol if kind == "relative" else atol, A.shape[0]))
+                                          rtol if kind == "relative" else atol, A.shape[0],
+                                          _nonfinite_note(A, B, j, has_time)))
     return fc
+
+
+def _nonfinite_note(A: np.ndarray, B: np.ndarray, j: int, has_time: bool) -> str:
+    """Where column ``j`` of the compared rows holds NaN/Inf, in the result and the reference."""
+    parts = []
+    for side, X in (("result", A), ("reference", B)):
+        bad = np.flatnonzero(~np.isfinite(X[:, j]))
+        if bad.size:
+            i = int(bad[0])
+            where = f"t = {X[i, 0]:.9g} s" if has_time else f"row {i + 1}"
+            kinds = "NaN" if np.isnan(X[bad, j]).all() else "NaN/Inf"
+            parts.append(f"{bad.size} {kinds} in the {side} from {where}")
+    return "; ".join(parts)
+
+
+def partial_last_line(path: Path) -> int | None:
+    """Line number of a short last row of a table file (the half-written line of a run
+    stopped while writing), which the time-history reader leaves out; None otherwise."""
+    toks, lines = read_lines_tokens(path)
+    if len(toks) > 1 and len(toks[-1]) < max(len(r) for r in toks):
+        return lines[-1]
+    return None
 
 
 # ----------------------------------------------------------------------------
@@ -291,15 +319,22 @@ def compare_dirs(result_dir: str | os.PathLike, reference_dir: str | os.PathLike
     ref_dialect = detect_dialect(fdir)
     res_dialect = detect_dialect(rdir)
     loaded: list[tuple[str, np.ndarray | None, np.ndarray, tuple[str, ...] | None, bool]] = []
+    notes: dict[str, list[str]] = {}
     for s in stems:
         has_time = s not in FIELD_FILES
+        rp = rdir / f"{s}.dat"
+        if has_time and s in TIME_HISTORY_ORDER and s != "disk_intf":
+            for side, p in (("reference", fdir / f"{s}.dat"), ("result", rp)):
+                line = partial_last_line(p) if p.is_file() else None
+                if line is not None:
+                    notes.setdefault(s, []).append(f"the {side}'s last line {line} is partial, "
+                                                   "left out")
         if has_time and s in TIME_HISTORY_ORDER:
             ref_t = read_time_history(fdir / f"{s}.dat", ref_dialect)
             ref, names = ref_t.data, ref_t.columns
         else:
             ref = read_table(fdir / f"{s}.dat", allow_empty=True)
             names = None
-        rp = rdir / f"{s}.dat"
         res = None
         if rp.is_file():
             if has_time and s in TIME_HISTORY_ORDER:
@@ -327,9 +362,11 @@ def compare_dirs(result_dir: str | os.PathLike, reference_dir: str | os.PathLike
         fname = f"{s}.dat"
         if res is None:
             out.append(FileComparison(fname, problem="missing in the result directory",
-                                      reference_rows=ref.shape[0]))
+                                      reference_rows=ref.shape[0], notes=notes.get(s, [])))
             continue
-        out.append(compare_tables(fname, res, ref, rtol, atol, tol, until, names, has_time))
+        fc = compare_tables(fname, res, ref, rtol, atol, tol, until, names, has_time)
+        fc.notes = notes.get(s, [])
+        out.append(fc)
     return Comparison(out, rtol, atol, until, tol)
 
 
@@ -350,12 +387,16 @@ def report_lines(cmp: Comparison) -> list[str]:
         head = f"{f.file}: {f.matched} rows compared"
         if f.unmatched_reference:
             head += f", {f.unmatched_reference} reference rows without a partner"
+        for n in f.notes:
+            head += f"; {n}"
         if f.problem:
             head += f"; FAIL: {f.problem}"
         lines.append(head)
         for c in f.columns:
             label = f"{c.file} column {c.column}" + (f" ({c.name})" if c.name else "")
             verdict = "ok" if c.ok else "FAIL"
+            if c.nonfinite:
+                verdict += f" ({c.nonfinite})"
             if c.kind == "relative":
                 lines.append(f"  {label}: relative deviation {_num(c.deviation)} "
                              f"(rtol {_num(c.tolerance)}) {verdict}")

@@ -141,6 +141,26 @@ def test_nan_reference_rows_match_only_nan(tmp_path, capsys):
     (res / "fhhist.dat").write_text(text)
     rc, out = _run(capsys, res, ref, "--files", "fhhist")
     assert rc == 1 and any("relative deviation inf" in l for l in out)
+    # the report names the NaN: how many on each side and from which time
+    fh = read_table(ref / "fhhist.dat")
+    bad = np.flatnonzero(np.isnan(fh[:, 1]))
+    line = next(l for l in out if "column 2 (" in l)
+    assert f"{bad.size} NaN in the reference from t = {fh[bad[0], 0]:.9g} s" in line
+    assert f"{bad.size - 1} NaN in the result" in line
+
+
+def test_partial_last_line_is_reported(tmp_path, capsys):
+    ref = ORACLE / "shock-steady" / "expected-corrected"
+    res = tmp_path / "res"
+    res.mkdir()
+    lines = (ref / "fhhist.dat").read_text().splitlines(keepends=True)
+    cut = lines[-1].split()
+    (res / "fhhist.dat").write_text("".join(lines[:-1]) + " ".join(cut[:3]) + "\n")
+    rc, out = _run(capsys, res, ref, "--files", "fhhist")
+    head = next(l for l in out if l.startswith("fhhist.dat:"))
+    assert f"the result's last line {len(lines)} is partial, left out" in head
+    # the shortened result ends before the reference, so it fails
+    assert rc == 1
 
 
 def test_missing_files_and_directories(tmp_path, capsys):

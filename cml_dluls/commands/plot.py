@@ -4,7 +4,9 @@ for a study folder written by ``cml-dluls sweep``.
 
 Draws one of the legacy post-processing figures of :mod:`mfiles_py` from the output files
 of a run directory and writes it as a PNG.  Rendering is headless (Agg) unless ``--show``
-asks for a window.  A missing or empty output file is an input error (exit status 2).
+asks for a window.  A folder without any output file, or a missing or empty output file of
+the figure, is an input error (exit status 2).  Rows holding NaN/Inf are drawn as gaps and
+reported as a warning (how many, from which row and time).
 
 ``docs/cli.md`` names ``--out`` as optional without a default; without ``--out`` the
 figure is written to ``NAME.png`` in the run directory.
@@ -43,6 +45,7 @@ def run(args) -> int:
     import mfiles_py
 
     from ..errors import InputError
+    from ..io.outputs import TIME_HISTORY_ORDER
 
     run_dir = Path(args.dir)
     if not run_dir.is_dir():
@@ -52,6 +55,9 @@ def run(args) -> int:
     out = Path(args.out) if args.out else run_dir / f"{args.what}.png"
     if args.what in STUDY_NAMES:
         return _plot_study(args, run_dir, out)
+    if not any((run_dir / f"{stem}.dat").is_file() for stem in TIME_HISTORY_ORDER):
+        raise InputError(run_dir, None, "no output files of a run here: run `cml-dluls run DIR` "
+                         "first, or give the --out folder of the run")
     func = mfiles_py.FIGURES[args.what]
     n1, n2 = args.range
     extra = ()
