@@ -18,7 +18,13 @@ import json
 
 from ..errors import InputError
 
-__all__ = ["add_arguments", "run", "format_text"]
+__all__ = ["add_arguments", "run", "format_text", "json_object", "SI_UNITS"]
+
+#: units of the ``stiffness.si`` matrix of ``--json``: rows load, pitch torque, roll torque;
+#: columns height, pitch, roll (as ``stiffness.rows`` / ``stiffness.cols`` name them)
+SI_UNITS = (("N/m", "N/rad", "N/rad"),
+            ("N m/m", "N m/rad", "N m/rad"),
+            ("N m/m", "N m/rad", "N m/rad"))
 
 
 def add_arguments(parser):
@@ -63,6 +69,13 @@ def format_text(st) -> str:
     return "\n".join(lines)
 
 
+def json_object(st) -> dict:
+    """The ``--json`` object: :meth:`SteadyState.as_json` with the units of the SI stiffness."""
+    obj = st.as_json()
+    obj["stiffness"]["si_units"] = [list(row) for row in SI_UNITS]
+    return obj
+
+
 def run(args) -> int:
     from ..api import steady
     for name in ("nx", "ny"):
@@ -72,7 +85,7 @@ def run(args) -> int:
     st = steady(args.dir, nx=args.nx, ny=args.ny, uniform=args.uniform,
                 air_bearing=args.air_bearing)
     if args.json:
-        print(json.dumps(st.as_json()))
+        print(json.dumps(json_object(st)))
     else:
         print(format_text(st))
     return 0
