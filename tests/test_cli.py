@@ -81,3 +81,23 @@ def test_steady_json_gives_the_units_of_the_si_stiffness():
     assert st["si_units"] == [["N/m", "N/rad", "N/rad"], ["N m/m", "N m/rad", "N m/rad"],
                               ["N m/m", "N m/rad", "N m/rad"]]
     assert len(st["si"]) == 3 and all(len(row) == 3 for row in st["si"])
+
+
+def test_progress_line_fits_the_terminal(monkeypatch):
+    import io
+    from types import SimpleNamespace
+
+    from cml_dluls.simulation.controller import Progress
+
+    model = SimpleNamespace(tf=6e-4, dt=2e-7, xg=0.5, hm=1e-8)
+    st = SimpleNamespace(t=1.234e-4, step=617, attitude=SimpleNamespace(hmin=lambda xg: 5.85))
+    p = Progress(model, True, stream=io.StringIO())
+    for width in (200, 100, 80, 60, 40):
+        line = p.line(st, p.start + 10.0, width)
+        assert len(line) == width - 1, width
+        assert "FH   58.500 nm" in line and "t =    123.40 us" in line
+    assert "[" in p.line(st, p.start + 10.0, 80) and "steps/s" in p.line(st, p.start + 10.0, 200)
+    monkeypatch.setenv("COLUMNS", "80")
+    p.update(st, force=True)
+    written = p.stream.getvalue()
+    assert written.startswith("\r") and len(written) == 80

@@ -97,7 +97,16 @@ def output_writer(model: Model, out: OutputSet) -> OutputWriter:
 
 
 class Progress:
-    """A one-line progress bar on stderr: simulated time, steps, current fly height."""
+    """A one-line progress bar on stderr: simulated time, steps, current fly height.
+
+    The line fits the terminal's width (``shutil.get_terminal_size``, read at each refresh,
+    one column short of it so that it never wraps): the bar shrinks first, then the
+    rightmost fields (steps per second, then the step count) are left out.
+    """
+
+    #: bar length when the terminal is wide enough, and the shortest bar drawn
+    BAR = 30
+    MIN_BAR = 8
 
     def __init__(self, model: Model, enabled: bool, stream=None):
         self.enabled = enabled
@@ -110,6 +119,24 @@ class Progress:
         self.xg = model.xg
         self.hm = model.hm
 
+    def line(self, st: RunState, now: float, width: int) -> str:
+        """The progress line for a terminal ``width`` columns wide (at most ``width - 1``)."""
+        frac = min(1.0, st.t / self.tf) if self.tf > 0 else 1.0
+        fh = st.attitude.hmin(self.xg) * self.hm * 1e9
+        rate = st.step / max(now - self.start, 1e-9)
+        fields = [f"t = {st.t * 1e6:9.2f} us", f"step {st.step}/{self.n_total}",
+                  f"FH {fh:8.3f} nm", f"{rate:6.1f} steps/s"]
+        room = max(width - 1, 1)
+        info = "  ".join(fields)
+        while len(fields) > 2 and len(info) + 3 + self.MIN_BAR > room:
+            fields.pop(1 if len(fields) == 3 else -1)    # steps/s, then the step count
+            info = "  ".join(fields)
+        n = min(self.BAR, room - len(info) - 3)
+        if n >= self.MIN_BAR:
+            filled = int(frac * n)
+            info = f"[{'#' * filled}{'-' * (n - filled)}] {info}"
+        return info[:room].ljust(room)
+
     def update(self, st: RunState, force: bool = False) -> None:
         if not self.enabled:
             return
@@ -117,13 +144,10 @@ class Progress:
         if not force and now - self.last < 0.5:
             return
         self.last = now
-        frac = min(1.0, st.t / self.tf) if self.tf > 0 else 1.0
-        n = 30
-        bar = "#" * int(frac * n) + "-" * (n - int(frac * n))
-        fh = st.attitude.hmin(self.xg) * self.hm * 1e9
-        rate = st.step / max(now - self.start, 1e-9)
-        self.stream.write(f"\r[{bar}] t = {st.t * 1e6:9.2f} us  step {st.step}/{self.n_total}"
-                          f"  FH {fh:8.3f} nm  {rate:6.1f} steps/s ")
+        import shutil
+
+        width = shutil.get_terminal_size((80, 24)).columns
+        self.stream.write("\r" + self.line(st, now, width))
         self.stream.flush()
 
     def close(self) -> None:
