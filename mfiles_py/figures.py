@@ -88,7 +88,7 @@ class _Window:
     def notes(self) -> tuple[str, ...]:
         """A title line naming the non-finite rows of the primary file, if any.
 
-        Legacy runs run away to NaN (``docs/file-formats.md`` §7.6.1); the row number tells
+        Legacy runs can run away to NaN (``docs/numerics.md`` §16); the row number tells
         the reader which ``n2`` keeps to the physical part of the history.
         """
         bad = self._nonfinite(self._primary_all)
@@ -269,7 +269,7 @@ def force(n1=0, n2=0, *, path=".", save=None, dpi=DPI, show=False):
     """Forces on the slider (primary file for ``n1, n2``: wload.dat).
 
     a) air-bearing forces: positive (wload fp, col 5), negative (fn, col 8; includes the
-    electrostatic force, ``docs/file-formats.md`` §7.6.2), net (f, col 2), mN; b) bearing
+    electrostatic force, ``docs/file-formats.md`` §7.6), net (f, col 2), mN; b) bearing
     force centre (xf, yf, cols 3-4, x from the leading edge and y from the centre line,
     /L); c) asperity contact force (contact.dat f, col 2), d) elastic impact force
     (impact.dat f, col 2), mN.
