@@ -28,10 +28,13 @@ def read_case(path="."):
     return _read_case(path)
 
 
-def run(path=".", profile="corrected", tf=None, **kwargs):
-    """Run the dynamic simulation of a run directory; returns ``Results``."""
+def run(path=".", profile="corrected", tf=None, *, start="deck", **kwargs):
+    """Run the dynamic simulation of a run directory; returns ``Results``.
+
+    ``start``: ``"deck"`` (the deck's initial attitude, default) or ``"steady"`` (steady
+    flight: the deck's steady balance, the suspension at rest in its static equilibrium)."""
     from .simulation import run as _run
-    return _run(path, profile=profile, tf=tf, **kwargs)
+    return _run(path, profile=profile, tf=tf, start=start, **kwargs)
 
 
 def steady(path=".", **kwargs):

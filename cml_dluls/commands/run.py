@@ -30,6 +30,9 @@ def add_arguments(parser):
     parser.add_argument("--disk-reaction", action="store_true", dest="disk_reaction",
                         help="apply the slider's air-bearing and contact reaction to the FE disk "
                              "(corrected profile only; default: one-way coupling as the legacy)")
+    parser.add_argument("--start", choices=("deck", "steady"), default="deck",
+                        help="initial state: the deck's attitude (default) or steady flight "
+                             "(the deck's steady balance, suspension at rest)")
 
 
 def run(args) -> int:
@@ -42,7 +45,7 @@ def run(args) -> int:
         raise InputError("--switch", None, str(exc)) from None
     res = run_case(args.dir, profile=profile, tf=args.tf, out=args.out,
                    air_bearing=args.air_bearing, quiet=args.quiet, solver=args.solver,
-                   disk_reaction=args.disk_reaction)
+                   disk_reaction=args.disk_reaction, start=args.start)
     st = res.stats
     if not args.quiet:
         print(f"done: {st['steps']} steps to t = {st['t']:.9g} s ({st['fine_intervals']} "

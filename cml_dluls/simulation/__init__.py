@@ -20,7 +20,9 @@ def run(path=".", profile="corrected", tf=None, **kwargs):
     keyword options: ``out`` (output directory, default ``path``), ``air_bearing``
     (``"fv"``), ``quiet`` (default True), ``solver`` (Reynolds solver ``"legacy"`` /
     ``"newton"``), ``max_steps``, ``disk_reaction`` (corrected profile: the slider's
-    reaction loads the FE disk, see :mod:`.disk_coupling`; default False = one-way).
+    reaction loads the FE disk, see :mod:`.disk_coupling`; default False = one-way),
+    ``start`` (``"deck"``: the deck's initial attitude, default; ``"steady"``: steady
+    flight, see :func:`.deck_steady.with_start`).
     """
     from .controller import run_case
     return run_case(path, profile=profile, tf=tf, **kwargs)

@@ -217,18 +217,22 @@ def run_model(model: Model, out_dir: Path, *, quiet: bool = True, max_steps: Opt
 
 def run_case(path=".", profile="corrected", tf=None, *, out=None, air_bearing: str = "fv",
              quiet: bool = True, solver: Optional[str] = None, max_steps: Optional[int] = None,
-             disk_reaction: bool = False):
+             disk_reaction: bool = False, start: str = "deck"):
     """Read the run directory ``path``, run it, write the outputs to ``out`` (default
     ``path``) and return the :class:`~cml_dluls.io.results.Results`.
 
     ``disk_reaction``: apply the slider's reaction to the FE disk (corrected profile only;
-    the legacy disk is one-way coupled, see :mod:`.disk_coupling`)."""
+    the legacy disk is one-way coupled, see :mod:`.disk_coupling`).  ``start``: ``"deck"``
+    (the deck's initial attitude) or ``"steady"`` (steady flight, see
+    :func:`~.deck_steady.with_start`)."""
     from ..case import read_case
     from ..io.results import read_results
+    from .deck_steady import with_start
     prof = resolve_profile(profile)
     case = read_case(path)
     model = build_model(case, prof, air_bearing=air_bearing, tf=tf, solver=solver,
                         disk_reaction=disk_reaction)
+    model = with_start(case, model, start)
     out_dir = Path(path) if out is None else Path(out)
     stats = run_model(model, out_dir, quiet=quiet, max_steps=max_steps)
     res = read_results(out_dir)
