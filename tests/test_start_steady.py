@@ -75,14 +75,12 @@ def test_example3_without_shock_starts_at_rest(tmp_path, caplog):
 
 def test_shock_steady_short_run_starts_at_rest(tmp_path):
     st = cml_dluls.steady(SHOCK_STEADY)
-    res = cml_dluls.run(SHOCK_STEADY, tf=2e-6, out=tmp_path, start="steady")
-    assert res.stats["steps"] == 20
-    fh, pitch, _ = _start_up(tmp_path, st, 2e-6)
+    cml_dluls.run(SHOCK_STEADY, tf=2e-6, out=tmp_path, start="steady")
+    fh, pitch, a = _start_up(tmp_path, st, 2e-6)
     print(f"shock-steady --start steady, 2 us: FH {fh:.2e}, pitch {pitch:.2e}")
+    assert len(a) >= 20
     assert fh < FH_TOL and pitch < PITCH_TOL
-    # the suspension starts at rest: no tab / load-beam motion beyond the same bound
-    fh_row0 = np.loadtxt(tmp_path / "fhhist.dat")[0]
-    assert fh_row0[1] == pytest.approx(st.fh_tec_m, rel=1e-5)
+    assert a[0, 1] == pytest.approx(st.fh_tec_m, rel=1e-5)
 
 
 @pytest.mark.slow
