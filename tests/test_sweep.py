@@ -151,7 +151,7 @@ def test_grid_study_runs_every_combination_and_records_the_failing_runs(grid_stu
     assert list(df["status"]) == ["ok", "input-error", "ok", "input-error"]
     bad = df[df["status"] == "input-error"]
     assert bad["message"].str.contains("dynamics.def:8").all()
-    assert bad["message"].str.contains("dt must be > 0").all()
+    assert bad["message"].str.contains(r"dt \(s\) = -1e-06 must be > 0").all()
     ok = df[df["status"] == "ok"]
     assert (ok["min_clearance"] > 0).all() and (ok["fh_max"] >= ok["fh_min"]).all()
     assert set(ok["worker"]) <= set(df["worker"]) and ok["worker"].str.startswith("tcp://").all()
