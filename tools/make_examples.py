@@ -198,26 +198,29 @@ def example_decks(hga_values):
 
 
 # ------------------------------------------------------------- shock examples (3, 4)
-#: simulated times of the shock / vibration examples (s), and their coarse step: 1 us
-#: (the disk's umbrella mode, 3.02 kHz, has 330 steps per period), so that each example
-#: runs in a few minutes on 2 cores
+#: simulated times of the shock / vibration examples (s)
 SHOCK_TF = 0.7e-3
 VIBRATION_TF = 1.0e-3
-SHOCK_DT = 1.0e-6
 #: the shock / vibration starts after the 0.1 ms in which the start-up transient (the
 #: slider settling from the deck's attitude onto the suspension's) has died out
 SHOCK_START = 0.1e-3
+#: disk speed of the shock examples (rpm): the 1-inch drive of the dissertation's Table 6.2
+#: (4.5 m/s at r = 12 mm)
+SHOCK_RPM = 3600.0
+#: their time step (s) and air-bearing grid: see :func:`shock_deck`
+SHOCK_DT = 2.0e-7
+SHOCK_GRID = 98
 
 
 def cd_r2_slider() -> Rail:
-    """The shock examples' slider "CD-R2": CD-F1's outline (0.85 x 0.70 x 0.23 mm, crown,
-    camber, base recess 1.5 um) with two 0.15 mm side rails, each with a 0.1 mm
+    """The load/unload examples' slider "CD-R2": CD-F1's outline (0.85 x 0.70 x 0.23 mm,
+    crown, camber, base recess 1.5 um) with two 0.15 mm side rails, each with a 0.1 mm
     leading-edge step of 0.18 um: a positive-pressure bearing.
 
     Decision: CD-F1's closed sub-ambient pocket pulls it onto the disk at a 1-inch drive's
     6.8 m/s (net air force -10 mN at 12 nm, none positive between 5 and 60 nm), so it has
-    no flying state to shock.  CD-R2 flies at 59 nm, 58 urad pitch on the hga suspension
-    at r = 12 mm, 5400 rpm (``cml-dluls steady example3``).
+    no flying state to load onto or unload from.  CD-R2 flies at 58-59 nm, 58-60 urad pitch
+    on the hga suspension at r = 12 mm, 5400 rpm (``cml-dluls steady example2``).
     """
     s = cd_f1_slider()
     step = 0.18 * UM
@@ -229,20 +232,61 @@ def cd_r2_slider() -> Rail:
     return s
 
 
+def cd_s6_slider() -> Rail:
+    """The shock examples' 6-nm slider "CD-S6", for the 1-inch drive of the dissertation's
+    Table 6.2 (3600 rpm, r = 12 mm, 4.5 m/s, 1.25 g, PSA 2.5 mrad): CD-F1's outline
+    (0.85 x 0.70 x 0.23 mm, crown 10 nm, camber 3 nm, base recess 1.5 um) with two front
+    step pads (0.2 mm wide, a 0.1 mm leading step of 0.18 um ahead of a 0.11 mm ABS pad) and
+    a centre trailing pad carrying the read/write element (0.155 x 0.07 mm ABS pad on a
+    0.195 x 0.15 mm step of 0.18 um that ends 15 um ahead of the trailing edge).  The cavity
+    between the pads is open to the sides, so the bearing is positive-pressure (-1 mN
+    sub-ambient against +13 mN).
+
+    The front pads set the pitch, the trailing pad the fly height.  On the hga suspension
+    (skew 2 deg) it flies at 6.2-6.4 nm, 58 urad pitch, -3.4 urad roll; the minimum
+    clearance, 3.3-3.4 nm, lies at the trailing edge of the trailing pad, inner corner (the
+    3 nm camber lowers the trailing-edge centre below the nominal fly height); air-bearing
+    stiffness 4.5e5 N/m (``cml-dluls steady example3``, 98 x 98 and 130 x 130).  At this
+    spacing the steady solve needs ``akmax`` 1e-8: at 1e-6 / 1e-7 the noise of the
+    Reynolds solve in the air force (about 0.5e-4 of the gram load) stalls the attitude
+    iteration just above its 1e-4 acceptance.
+    """
+    s = cd_f1_slider()
+    step = 0.18 * UM
+    s.rails = [
+        # front step pads: leading-edge step, ABS pad behind it
+        _box(0.000, 0.210, 0.030, 0.230, step), _box(0.100, 0.210, 0.030, 0.230, 0.0),
+        _box(0.000, 0.210, 0.470, 0.670, step), _box(0.100, 0.210, 0.470, 0.670, 0.0),
+        # centre trailing step pad and the ABS pad with the read/write element
+        _box(0.685, 0.835, 0.2525, 0.4475, step),
+        _box(0.765, 0.835, 0.2725, 0.4275, 0.0),
+    ]
+    # points of interest: read/write element (trailing pad, centre), trailing pad inner
+    # corner (minimum clearance), the two front ABS pads
+    s.poi_x = [_m(0.830), _m(0.830), _m(0.110), _m(0.110)]
+    s.poi_y = [_m(0.350), _m(0.2725), _m(0.130), _m(0.570)]
+    return s
+
+
 def shock_deck(hga_values: dict, *, tf: float) -> "Deck":
-    """Deck of the shock examples: CD-R2 flying at its steady attitude, the built-in
-    Table 6.1 disk (idmod = 1 without disk files), an impact model for the case of contact
-    (silicon-like slider on a glass disk: E = 110 GPa, yield 8 GPa), dt = 1 us."""
+    """Deck of the shock examples: CD-S6 flying at about 6 nm at 3600 rpm (the drive of the
+    dissertation's Table 6.2), the built-in Table 6.1 disk (idmod = 1 without disk files),
+    an impact model for the case of contact (silicon-like slider on a glass disk:
+    E = 110 GPa, yield 8 GPa).  The initial attitude is CD-S6's steady one rounded
+    (6.3 nm, 58 urad); akmax 1e-8 (see :func:`cd_s6_slider`)."""
     d = base_deck(hga_values, tf=tf, dt=SHOCK_DT)
-    d.initial.hm, d.initial.hp = 59e-9, 58e-6
+    d.problem.rpm = SHOCK_RPM
+    d.initial.hm, d.initial.hp = 6.3e-9, 58e-6
+    d.solution.akmax = 1e-8
+    d.grid.nx = d.grid.ny = SHOCK_GRID
     d.contact.eyoung, d.contact.ydst = 1.1e11, 8.0e9
     d.disk51.idmod = 1
     return d
 
 
 #: the slider written into each example directory (default: CD-F1)
-SLIDERS = {"example1": cd_r2_slider, "example2": cd_r2_slider, "example3": cd_r2_slider,
-           "example4": cd_r2_slider}
+SLIDERS = {"example1": cd_r2_slider, "example2": cd_r2_slider, "example3": cd_s6_slider,
+           "example4": cd_s6_slider}
 
 
 def main(names):
