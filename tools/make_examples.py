@@ -3,10 +3,11 @@
     python tools/make_examples.py            # all examples
     python tools/make_examples.py example1   # one
 
-The slider is the project's own "CD-F1" femto design (0.85 x 0.70 x 0.23 mm) for a
-1-inch drive: a shallow-step leading-edge pad with two front ABS pads, shallow side
-rails and a centre trailing pad carrying the read/write element; base recess 1.5 um.
-The suspension comes from ``cml-dluls hga`` (the project's HGA model builder).
+The sliders are the project's own designs for a 1-inch drive, all on the outline of the
+"CD-F1" femto slider (0.85 x 0.70 x 0.23 mm, base recess 1.5 um): the two-rail step slider
+CD-R2 (about 59 nm at 5400 rpm) for the load/unload examples 1 and 2, the 6-nm slider CD-S6
+(3600 rpm) for the shock and vibration examples 3 and 4.  The suspension comes from
+``cml-dluls hga`` (the project's HGA model builder).
 """
 from __future__ import annotations
 
@@ -207,8 +208,13 @@ SHOCK_START = 0.1e-3
 #: disk speed of the shock examples (rpm): the 1-inch drive of the dissertation's Table 6.2
 #: (4.5 m/s at r = 12 mm)
 SHOCK_RPM = 3600.0
-#: their time step (s) and air-bearing grid: see :func:`shock_deck`
+#: their time step (s): 0.2 us, 22 steps per period of CD-S6's stiffest air-bearing mode
+#: (pitch-heave, 229 kHz; roll 90 kHz, heave-pitch 110 kHz, from the steady solve's 3 x 3
+#: stiffness and the slider mass), which a contact excites
 SHOCK_DT = 2.0e-7
+#: their air-bearing grid (nx = ny): 98 x 98.  A time step costs 0.10 s of CPU on it and
+#: 0.23 s on 130 x 130; the steady fly height differs by 0.14 nm (6.23 / 6.37 nm, minimum
+#: clearance 3.29 / 3.43 nm), small against the shock's fly-height excursions
 SHOCK_GRID = 98
 
 
@@ -219,8 +225,8 @@ def cd_r2_slider() -> Rail:
 
     Decision: CD-F1's closed sub-ambient pocket pulls it onto the disk at a 1-inch drive's
     6.8 m/s (net air force -10 mN at 12 nm, none positive between 5 and 60 nm), so it has
-    no flying state to load onto or unload from.  CD-R2 flies at 58-59 nm, 58-60 urad pitch
-    on the hga suspension at r = 12 mm, 5400 rpm (``cml-dluls steady example2``).
+    no flying state to load onto or unload from.  CD-R2 flies at 59 nm, 60 urad pitch on
+    the hga suspension at r = 12 mm, 5400 rpm (``cml-dluls steady example2``).
     """
     s = cd_f1_slider()
     step = 0.18 * UM
