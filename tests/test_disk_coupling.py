@@ -228,9 +228,11 @@ def _example_copy(name, tmp_path):
 
 def test_example3_writes_the_v51_shock_files(tmp_path):
     """A few steps of example3 (v5.1 deck, built-in disk): the v5.1 layouts are written."""
+    from cml_dluls.io.deck import read_dynamics_def
     from cml_dluls.simulation import run
     d = _example_copy("example3", tmp_path)
-    run(d, tf=2e-6)
+    dt = read_dynamics_def(d / "dynamics.def").problem.dt
+    run(d, tf=2.5 * dt)
     sh = read_table(d / "shock.dat")
     att = read_table(d / "attitude.dat")
     lul = read_table(d / "lultab.dat")
