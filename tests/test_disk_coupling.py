@@ -248,22 +248,36 @@ def test_example3_writes_the_v51_shock_files(tmp_path):
 
 
 @pytest.mark.slow
-def test_example3_shock_excites_the_disk_and_the_slider_follows(tmp_path):
+def test_example3_shock_excites_the_disk_and_brings_the_slider_into_contact(tmp_path):
+    """example3 (a 6-nm slider): the slider flies when the shock starts, follows the ringing
+    disk, and touches it where the disk turns back towards it (its largest negative
+    excursion, where its acceleration towards the slider peaks)."""
+    from cml_dluls.io.deck import read_dynamics_def
     from cml_dluls.simulation import run
     d = _example_copy("example3", tmp_path)
+    shock = read_dynamics_def(d / "dynamics.def").shock
     run(d)
     sh = read_table(d / "shock.dat")
     fh = read_table(d / "fhhist.dat")
     sl = read_table(d / "slider.dat")
-    assert sh[:, 1].max() == pytest.approx(125.0, rel=1e-3)
-    after = sh[:, 0] > 0.3e-3                               # after the pulse: ringing
+    im = read_table(d / "impact.dat")
+    assert sh[:, 1].max() == pytest.approx(shock.acc_amp, rel=1e-3)
+    after = sh[:, 0] > shock.T_st + shock.T_sh               # after the pulse: ringing
     amp = np.ptp(sh[after, 2]) / 2 * 1e-3
     assert 2e-6 < amp < 2e-5
     # the slider rides on the disk: its z displacement (mm) follows the disk's to 5 %
-    n = min(len(sl), len(sh))
     zs = np.interp(sh[:, 0], sl[:, 0], sl[:, 4])
     assert np.max(np.abs(zs[after] - sh[after, 2])) < 0.05 * np.max(np.abs(sh[after, 2]))
-    assert n > 0 and np.all(fh[:, 5] > 5e-9)                # no contact
+    # flying when the shock starts: the start-up transient has died out
+    before = (fh[:, 0] > shock.T_st - 20e-6) & (fh[:, 0] <= shock.T_st)
+    assert np.all(fh[before, 5] > 0.0)
+    assert np.all(im[(im[:, 0] > shock.T_st - 20e-6) & (im[:, 0] <= shock.T_st), 1] == 0.0)
+    # contact after the shock starts, first where the disk is near its negative extreme
+    hit = (im[:, 0] > shock.T_st) & (im[:, 1] > 0.0)
+    assert hit.any()
+    t_hit = im[hit, 0][0]
+    w_hit = np.interp(t_hit, sh[:, 0], sh[:, 2])
+    assert w_hit < -0.8 * np.max(np.abs(sh[:, 2]))
 
 
 def test_w_disk_dat_holds_every_disk_dof(tmp_path):
