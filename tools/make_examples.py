@@ -202,8 +202,10 @@ def example_decks(hga_values):
 #: simulated times of the shock / vibration examples (s)
 SHOCK_TF = 0.7e-3
 VIBRATION_TF = 1.0e-3
-#: the shock / vibration starts after the 0.1 ms in which the start-up transient (the
-#: slider settling from the deck's attitude onto the suspension's) has died out
+#: the shock / vibration starts after the 0.1 ms in which the start-up transient has
+#: decayed (the first suspension solve is not in equilibrium with the deck's attitude: the
+#: slider drops onto the disk within 1 us, bounces and settles back to within 3 nm of its
+#: steady fly height)
 SHOCK_START = 0.1e-3
 #: disk speed of the shock examples (rpm): the 1-inch drive of the dissertation's Table 6.2
 #: (4.5 m/s at r = 12 mm)
@@ -212,9 +214,10 @@ SHOCK_RPM = 3600.0
 #: (pitch-heave, 229 kHz; roll 90 kHz, heave-pitch 110 kHz, from the steady solve's 3 x 3
 #: stiffness and the slider mass), which a contact excites
 SHOCK_DT = 2.0e-7
-#: their air-bearing grid (nx = ny): 98 x 98.  A time step costs 0.10 s of CPU on it and
-#: 0.23 s on 130 x 130; the steady fly height differs by 0.14 nm (6.23 / 6.37 nm, minimum
-#: clearance 3.29 / 3.43 nm), small against the shock's fly-height excursions
+#: their air-bearing grid (nx = ny): 98 x 98.  A time step costs 2.3 times as much CPU on
+#: 130 x 130 (0.23 s against 0.10 s, measured side by side); the steady fly height differs by
+#: 0.14 nm (6.23 / 6.37 nm, minimum clearance 3.29 / 3.43 nm), small against the shock's
+#: fly-height excursions
 SHOCK_GRID = 98
 
 
