@@ -38,12 +38,14 @@ def _env():
 
 @pytest.fixture(scope="module")
 def case_dir(tmp_path_factory):
-    """example3 with a 34 x 34 fixed grid: a run of two steps takes about a second."""
+    """example3 with a 34 x 34 fixed grid, started at 30 nm (on this coarse grid the 6-nm slider
+    would start in contact): a run of two steps takes about a second."""
     d = tmp_path_factory.mktemp("sweep") / "case"
     shutil.copytree(ROOT / "example3", d, ignore=shutil.ignore_patterns("*.toml", "README.md"))
     deck = read_deck_file(d / "dynamics.def")
     deck.grid.nx = deck.grid.ny = 34
     deck.grid.iadapt = 0
+    deck.initial.hm = 30e-9
     write_deck(deck, d / "dynamics.def")
     return d
 
@@ -103,10 +105,10 @@ def _write(path: Path, text: str) -> Path:
 
 
 GRID = """base = "case"
-tf = 1.5e-6
+tf = 4.0e-7
 [parameters]
 "shock.amplitude" = [100.0, 300.0]
-dt = [1.0e-6, -1.0e-6]
+dt = [2.0e-7, -2.0e-7]
 """
 
 THRESHOLD = """base = "case"
@@ -151,7 +153,7 @@ def test_grid_study_runs_every_combination_and_records_the_failing_runs(grid_stu
     assert list(df["status"]) == ["ok", "input-error", "ok", "input-error"]
     bad = df[df["status"] == "input-error"]
     assert bad["message"].str.contains("dynamics.def:8").all()
-    assert bad["message"].str.contains(r"dt \(s\) = -1e-06 must be > 0").all()
+    assert bad["message"].str.contains(r"dt \(s\) = -2e-07 must be > 0").all()
     ok = df[df["status"] == "ok"]
     assert (ok["min_clearance"] > 0).all() and (ok["fh_max"] >= ok["fh_min"]).all()
     assert set(ok["worker"]) <= set(df["worker"]) and ok["worker"].str.startswith("tcp://").all()
