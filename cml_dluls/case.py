@@ -38,6 +38,7 @@ from __future__ import annotations
 
 import logging
 import math
+import os
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
@@ -45,6 +46,7 @@ from typing import Any
 from .errors import InputError
 from .io.deck import Deck, read_deck
 from .io.disk_files import DiskMatrices, read_disk_files
+from .io.listdirected import check_input_file
 from .io.topography_files import (RadialProfileFile, TrackProfileFile, read_radial_profile,
                                   read_wave_def)
 
@@ -179,6 +181,8 @@ def check_ramp(deck: Deck) -> list[str]:
 # =========================================================================== cross-file checks
 def _need(deck: Deck, d: Path, name: str, path_in_deck: str, why: str) -> Path:
     f = d / name
+    if os.path.lexists(f):
+        check_input_file(f, name)
     if not f.is_file():
         raise deck.error(path_in_deck, f"{why} needs the file {name}, which is missing in {d}")
     return f
@@ -273,6 +277,9 @@ def read_case(dirpath: str | Path = ".") -> Case:
     Raises InputError (file, line, field) for the first problem found.
     """
     d = Path(dirpath)
+    if d.exists() and not d.is_dir():
+        raise InputError(d, None, "not a directory: give the run directory that holds the deck, "
+                                  "not a file")
     if not d.is_dir():
         raise InputError(d, None, "run directory not found")
     deck = read_deck(d)
@@ -282,8 +289,7 @@ def read_case(dirpath: str | Path = ".") -> Case:
 
     from .io.rail import read_rail
     rail_path = d / "rail.dat"
-    if not rail_path.is_file():
-        raise InputError(rail_path, None, "rail.dat (slider geometry) is missing")
+    check_input_file(rail_path, "rail.dat (slider geometry)")
     rail = read_rail(rail_path)
     warnings += check_rail_size(deck, rail)
 
