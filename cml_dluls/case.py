@@ -336,7 +336,7 @@ def read_surface_files(deck: Deck, files: dict[str, Path]):
     """The track profile (``wave.def``, ``inwave != 0``) and the type-4 cross-section
     profiles (``wN.dat`` of the disk waves, ``aN.dat`` of the disk asperities) the deck
     asks for: ``(track or None, {N: wave profile}, {N: asperity profile})``."""
-    from .io.deck64 import file_index
+    from .io.deck import file_index
     t = deck.topography
     waves = {file_index(w.fmag): read_radial_profile(files[f"w{file_index(w.fmag)}.dat"])
              for w in t.waves if w.ftype == 4.0}
