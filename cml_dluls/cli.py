@@ -3,8 +3,10 @@
 Each command lives in its own module under :mod:`cml_dluls.commands` with two
 functions, ``add_arguments(parser)`` and ``run(args) -> int``.  This module
 only dispatches and turns exceptions into the documented exit statuses:
-input errors print ``error: FILE:LINE: message`` and exit 2, numerical failures
-exit 3, an interrupt exits 130; never a traceback for those.  An operating-system
+input errors print ``error: FILE:LINE: message`` and exit 2 (a bad command
+line too: ``error: argument ...`` after the usage), numerical failures exit 3,
+SIGINT exits 130 and SIGTERM 143 (128 + the signal number) with one line saying
+where the command stopped; never a traceback for those.  An operating-system
 error on a path (an output directory that cannot be created, a full disk) is an
 input error of that path (exit 2).  Warnings of the run log print as
 ``warning: ...`` on stderr while a command runs.
@@ -14,7 +16,9 @@ from __future__ import annotations
 import argparse
 import importlib
 import logging
+import signal
 import sys
+import threading
 
 from .errors import InputError, NotImplementedYet, NumericalError, printable
 
@@ -33,8 +37,26 @@ COMMANDS = {
 }
 
 
+class _Parser(argparse.ArgumentParser):
+    """Command-line errors as one ``error: ...`` line after the usage (exit 2)."""
+
+    def error(self, message):
+        self.print_usage(sys.stderr)
+        self.exit(2, f"error: {self.prog}: {message}\n")
+
+
+class _Terminated(KeyboardInterrupt):
+    """SIGTERM outside the time loop (the loop handles it itself)."""
+
+    signum = signal.SIGTERM
+
+
+def _on_sigterm(signum, frame):
+    raise _Terminated("stopped during set-up; the output files were not touched")
+
+
 def build_parser() -> argparse.ArgumentParser:
-    parser = argparse.ArgumentParser(
+    parser = _Parser(
         prog="cml-dluls",
         description="CML Dynamic Load/Unload/Shock simulator (Python port of v5.1)")
     from . import __version__
@@ -66,6 +88,8 @@ def main(argv: list[str] | None = None) -> int:
     handler.setFormatter(logging.Formatter("warning: %(message)s"))
     logger = logging.getLogger("cml_dluls")
     logger.addHandler(handler)
+    main_thread = threading.current_thread() is threading.main_thread()
+    old_term = signal.signal(signal.SIGTERM, _on_sigterm) if main_thread else None
     try:
         return int(args._module.run(args) or 0)
     except InputError as exc:
@@ -77,13 +101,18 @@ def main(argv: list[str] | None = None) -> int:
     except NumericalError as exc:
         print(f"error: numerical failure: {printable(exc)}", file=sys.stderr)
         return 3
-    except KeyboardInterrupt:
-        print("interrupted", file=sys.stderr)
-        return 130
+    except KeyboardInterrupt as exc:
+        signum = int(getattr(exc, "signum", signal.SIGINT))
+        what = "terminated (SIGTERM)" if signum == signal.SIGTERM else "interrupted"
+        detail = printable(str(exc))
+        print(f"{what}: {detail}" if detail else what, file=sys.stderr)
+        return 128 + signum
     except OSError as exc:
         print(f"error: {_os_error_line(exc)}", file=sys.stderr)
         return 2
     finally:
+        if main_thread:
+            signal.signal(signal.SIGTERM, old_term if old_term is not None else signal.SIG_DFL)
         logger.removeHandler(handler)
 
 

@@ -449,29 +449,8 @@ add("fileproc-empty-super", "ex1", lambda d: ((d / "Super123.txt").write_text(""
     "cmd-error:123.txt", commands=("fileproc",))
 add("hga-bad-set", "ex1", lambda d: None, "cmd-error:any", commands=("hga",))
 
-_TF_FIX = ("commands/run.py: parse --tf with an argparse type that accepts only a finite number "
-           "> 0 (e.g. `def _final_time(s): v = float(s); if not (math.isfinite(v) and v > 0): raise "
-           "argparse.ArgumentTypeError(f'--tf must be a finite time > 0 s, got {s!r}'); return v`), "
-           "so that --tf nan/inf/-1 exit 2 with one error line instead of a ValueError/OverflowError "
-           "in simulation/controller.py or a run without steps")
 #: Cases whose fix lies outside the io layer: case id -> the exact fix needed.
-_FILE_FIX = ("case.py read_case: check the file with cml_dluls.io.listdirected.check_input_file(path, what) "
-             "instead of `if not path.is_file(): raise InputError(..., 'is missing')` ({}), so that a "
-             "directory, a FIFO or a symbolic-link loop is named as such (exit 2, never opened)")
-XFAIL = {
-    "rail-directory": _FILE_FIX.format("rail.dat: check_input_file(rail_path, 'rail.dat (slider geometry)')"),
-    "rail-symlink-loop": _FILE_FIX.format("rail.dat: check_input_file(rail_path, 'rail.dat (slider geometry)')"),
-    "rail-fifo": _FILE_FIX.format("rail.dat: check_input_file(rail_path, 'rail.dat (slider geometry)')"),
-    "wave-def-directory": _FILE_FIX.format(
-        "case._need: `if os.path.lexists(f): check_input_file(f, name)` before the is_file test"),
-    "run-dir-is-file": ("case.py read_case: `if d.exists() and not d.is_dir(): raise InputError(d, None, "
-                        "'not a directory: give the run directory that holds the deck, not a file')` "
-                        "before `if not d.is_dir(): ... 'run directory not found'` (find_deck in "
-                        "io/deck/registry.py already says so; read_case tests first)"),
-    "run-tf-nan": _TF_FIX,
-    "run-tf-inf": _TF_FIX,
-    "run-tf-negative": _TF_FIX,
-}
+XFAIL: dict[str, str] = {}
 
 
 def _argv(cmd, d: Path, tmp: Path, dt: float):

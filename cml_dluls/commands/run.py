@@ -2,12 +2,54 @@
 [--quiet]` (docs/cli.md), plus ``--switch NAME=legacy|fixed`` (repeatable) to flip
 single numerics switches of the profile.
 
-Exit status: 0 done; 2 input error; 3 numerical failure (time and reason);
-130 interrupted (outputs flushed and valid up to the last written step).
+Exit status: 0 done; 2 input error (also an output directory or file that cannot be
+written); 3 numerical failure (step, time and reason) or an output file that could not be
+written mid-run (a full disk); 130 / 143 stopped by SIGINT / SIGTERM (every output file
+ends with a complete row of the last completed step; stopped before the first step, the
+output files are untouched).
+
+A run whose numba kernels are not compiled yet (the first run after installing or
+editing the package) says so on stderr first: compiling takes 1-3 minutes.
 """
 from __future__ import annotations
 
+import argparse
+import math
+import os
 import sys
+from pathlib import Path
+
+#: modules whose compiled kernels every run of the finite-volume air bearing uses
+_KERNEL_MODULES = ("airbearing/fv/discretisation.py", "airbearing/fv/solver_legacy.py")
+
+
+def _final_time(text: str) -> float:
+    """--tf: a finite number of seconds > 0."""
+    try:
+        v = float(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"not a number: {text!r}") from None
+    if not (math.isfinite(v) and v > 0.0):
+        raise argparse.ArgumentTypeError(f"must be a finite time > 0 s, got {text!r}")
+    return v
+
+
+def kernel_cache_cold() -> bool:
+    """True when numba has no up-to-date cache index for a kernel module every run uses."""
+    root = Path(__file__).resolve().parent.parent
+    cache_dir = os.environ.get("NUMBA_CACHE_DIR")
+    for rel in _KERNEL_MODULES:
+        src = root / rel
+        pattern = f"{src.stem}.*.nbi"
+        index = list(Path(cache_dir).rglob(pattern)) if cache_dir else \
+            list((src.parent / "__pycache__").glob(pattern))
+        try:
+            stamp = src.stat().st_mtime
+            if not any(f.stat().st_mtime >= stamp for f in index):
+                return True
+        except OSError:
+            return True
+    return False
 
 
 def add_arguments(parser):
@@ -21,7 +63,8 @@ def add_arguments(parser):
                              "--switch shear_hardcoded=legacy; names in cml_dluls/profiles.py")
     parser.add_argument("--air-bearing", choices=("fv", "fe"), default="fv", dest="air_bearing",
                         help="air-bearing solver (default: fv)")
-    parser.add_argument("--tf", type=float, default=None, help="final time (s), overrides the deck")
+    parser.add_argument("--tf", type=_final_time, default=None,
+                        help="final time (s, finite, > 0), overrides the deck: round(tf/dt) steps")
     parser.add_argument("--out", default=None, help="output directory (default: DIR)")
     parser.add_argument("--quiet", action="store_true", help="no progress bar")
     parser.add_argument("--solver", choices=("legacy", "newton"), default=None,
@@ -35,16 +78,25 @@ def add_arguments(parser):
 def run(args) -> int:
     from ..errors import InputError
     from ..profiles import NumericsProfile
-    from ..simulation.controller import run_case
+    from ..simulation.controller import OutputWriteError, run_case
     try:
         profile = NumericsProfile.from_name(args.profile).with_switches(args.switch)
     except ValueError as exc:
         raise InputError("--switch", None, str(exc)) from None
-    res = run_case(args.dir, profile=profile, tf=args.tf, out=args.out,
-                   air_bearing=args.air_bearing, quiet=args.quiet, solver=args.solver,
-                   disk_reaction=args.disk_reaction)
+    cold = kernel_cache_cold()
+    if cold and not args.quiet:
+        print("compiling numba kernels (first run only, 1-3 min)", file=sys.stderr, flush=True)
+    try:
+        res = run_case(args.dir, profile=profile, tf=args.tf, out=args.out,
+                       air_bearing=args.air_bearing, quiet=args.quiet, solver=args.solver,
+                       disk_reaction=args.disk_reaction)
+    except OutputWriteError as exc:
+        print(f"error: {exc}", file=sys.stderr)
+        return 3
     st = res.stats
     if not args.quiet:
+        setup = f"set-up {st['setup']:.1f} s" + (" with kernel compilation" if cold else "")
         print(f"done: {st['steps']} steps to t = {st['t']:.9g} s ({st['fine_intervals']} "
-              f"fine-stepped intervals) in {st['wall']:.1f} s", file=sys.stderr)
+              f"fine-stepped intervals) in {st['total']:.1f} s ({setup}, time loop "
+              f"{st['wall']:.1f} s)", file=sys.stderr)
     return 0

@@ -7,15 +7,19 @@ sets (:mod:`.output_rows`, :mod:`.v51_rows`) into the :class:`OutputWriter` the
 stepper reports to; :func:`run_case` is the loop (the ``cml-dluls run`` command
 and :func:`cml_dluls.run` call it).
 
-Interruption: SIGINT sets a flag, the loop stops at the end of the current
-step (every file then ends with a complete row of a completed step), the files
-are closed and :class:`KeyboardInterrupt` propagates (CLI exit 130).  A second
-SIGINT interrupts at once (rows are flushed as they are written, so the files
-are still parseable to their last line).
+Interruption: SIGINT or SIGTERM sets a flag, the loop stops at the end of the
+current step (every file then ends with a complete row of a completed step), the
+files are closed and :class:`RunInterrupted` (a :class:`KeyboardInterrupt`)
+propagates (CLI exit 130 / 143).  A second signal interrupts at once (every row
+is written in one piece, so the files still end with a complete row).  A signal
+before the first step leaves the output files untouched: they are written only
+once the t = 0 state is computed.
 """
 from __future__ import annotations
 
 import math
+import os
+import shutil
 import signal
 import sys
 import threading
@@ -25,7 +29,7 @@ from typing import Optional
 
 import numpy as np
 
-from ..errors import NumericalError
+from ..errors import InputError, printable
 from ..io.grid_files import write_grid_files
 from ..io.outputs import (OutputSet, write_final_fields, write_floor_samples,
                           write_topog)
@@ -37,7 +41,8 @@ from .stepper import Stepper
 from .v51_rows import RowsV51
 
 __all__ = ["OutputWriter", "output_writer", "Progress", "run_case", "run_model",
-           "resolve_profile"]
+           "resolve_profile", "RunInterrupted", "OutputWriteError", "check_output_directory",
+           "steps_to"]
 
 
 def resolve_profile(profile) -> NumericsProfile:
@@ -132,28 +137,116 @@ class Progress:
             self.stream.flush()
 
 
+class RunInterrupted(KeyboardInterrupt):
+    """SIGINT or SIGTERM stopped the run; ``signum`` names the signal (CLI exit 128 + signum).
+
+    ``str()`` says where the run stopped and what the outputs hold."""
+
+    def __init__(self, signum: int, message: str = ""):
+        super().__init__(message)
+        self.signum = signum
+
+
+class OutputWriteError(Exception):
+    """An output file could not be written mid-run (a full disk); the files hold every
+    complete row written before (CLI exit 3)."""
+
+
+_SIGNALS = tuple(s for s in (getattr(signal, "SIGINT", None), getattr(signal, "SIGTERM", None))
+                 if s is not None)
+
+
 class _Interrupt:
-    """SIGINT -> flag (stop after the current step); a second SIGINT raises at once."""
+    """SIGINT / SIGTERM -> flag (stop after the current step); a second one raises at once."""
 
     def __init__(self):
-        self.requested = False
-        self._old = None
+        self.signum: Optional[int] = None
+        self._old: dict = {}
+
+    @property
+    def requested(self) -> bool:
+        return self.signum is not None
 
     def __enter__(self):
         if threading.current_thread() is threading.main_thread():
-            self._old = signal.getsignal(signal.SIGINT)
-            signal.signal(signal.SIGINT, self._handler)
+            for s in _SIGNALS:
+                self._old[s] = signal.getsignal(s)
+                signal.signal(s, self._handler)
         return self
 
     def _handler(self, signum, frame):
         if self.requested:
-            raise KeyboardInterrupt
-        self.requested = True
+            raise RunInterrupted(signum, "stopped at once (second signal); the outputs hold "
+                                         "every complete row")
+        self.signum = signum
 
     def __exit__(self, *exc):
-        if self._old is not None:
-            signal.signal(signal.SIGINT, self._old)
+        for s, old in self._old.items():
+            signal.signal(s, old)
         return False
+
+
+def check_output_directory(out_dir: Path) -> None:
+    """The output directory can be written: not a file, created if missing, writable.
+
+    Raises InputError (exit 2) naming the directory; nothing is written into it."""
+    shown = printable(str(out_dir))
+    for p in (out_dir, *out_dir.parents):
+        if p.exists():
+            if not p.is_dir():
+                what = "" if p == out_dir else f", so the output directory {shown} cannot be created"
+                raise InputError(p, None, f"is a file, not a directory{what}")
+            break
+    try:
+        out_dir.mkdir(parents=True, exist_ok=True)
+    except OSError as exc:
+        raise InputError(out_dir, None, f"cannot create the output directory {shown} "
+                                        f"({exc.strerror or exc})") from None
+    if not os.access(out_dir, os.W_OK | os.X_OK):
+        raise InputError(out_dir, None, f"the output directory {shown} is not writable")
+
+
+def _check_output_files(out_dir: Path, names, need_bytes: int) -> None:
+    """Every output file can be opened for writing and the disk holds the rows of the run."""
+    freed = 0
+    for name in names:
+        p = out_dir / name
+        if not os.path.lexists(p):
+            continue
+        if p.is_dir():
+            raise InputError(p, None, "an output file is a directory")
+        if not os.access(p, os.W_OK):
+            raise InputError(p, None, "the output file is not writable (permission denied)")
+        freed += p.stat().st_size
+    free = shutil.disk_usage(out_dir).free + freed
+    if need_bytes > free:
+        raise InputError(out_dir, None, f"not enough free space: the run writes about "
+                                        f"{need_bytes / 1e6:.3g} MB, {free / 1e6:.3g} MB are free")
+
+
+def _start_fields(m: Model, out_dir: Path) -> dict:
+    """The field files written before the first step (name -> writer of that file)."""
+    fields = {"topog.dat": lambda: write_topog(out_dir / "topog.dat", -m.hm * m.hxy)}
+    if m.write_mesh:
+        fields["x.dat"] = lambda: write_grid_files(out_dir, m.grid.x, m.grid.y)
+        fields["y.dat"] = None
+    topo = m.topography
+    if topo is not None and (topo.disk.waves or topo.disk.asperities):
+        # dtopog: sampled disk surfaces (docs/file-formats.md §7.2), at t = 0
+        ra = m.bearing.numbers.ra / m.xl
+        if topo.disk.waves:
+            xf, h = topo.wave_samples(ra)
+            fields["xfw.dat"] = lambda: write_floor_samples(out_dir, "wave", m.xl * xf, -m.hm * h)
+            fields["wave3d.dat"] = None
+        if topo.disk.asperities:
+            xf_a, h_a = topo.asperity_samples(ra)
+            fields["xfa.dat"] = lambda: write_floor_samples(out_dir, "asper", m.xl * xf_a, -m.hm * h_a)
+            fields["asper3d.dat"] = None
+    return fields
+
+
+#: files written at the end (their size counts in the free-space check)
+_END_FIELDS = ("presf_ABS.dat", "presf_cont.dat", "disktop.dat")
 
 
 def run_model(model: Model, out_dir: Path, *, quiet: bool = True, max_steps: Optional[int] = None,
@@ -162,38 +255,42 @@ def run_model(model: Model, out_dir: Path, *, quiet: bool = True, max_steps: Opt
 
     Returns timing statistics (steps, wall time, shares of air bearing, suspension and I/O).
     ``max_steps`` stops after that many coarse steps (benchmarks, tests).
+
+    The output files are checked (writable, room for the rows) before any is touched, and
+    written only once the t = 0 state is computed: a run that fails or is stopped before
+    its first step leaves the files of an earlier run as they were.
     """
     out_dir = Path(out_dir)
-    out_dir.mkdir(parents=True, exist_ok=True)
+    check_output_directory(out_dir)
     m = model
     t_start = time.perf_counter()
     c_start = time.process_time()
-    if m.write_mesh:
-        write_grid_files(out_dir, m.grid.x, m.grid.y)
-    write_topog(out_dir / "topog.dat", -m.hm * m.hxy)
-    topo = m.topography
-    if topo is not None and (topo.disk.waves or topo.disk.asperities):
-        # dtopog: sampled disk surfaces (docs/file-formats.md §7.2), at t = 0
-        ra = m.bearing.numbers.ra / m.xl
-        if topo.disk.waves:
-            xf, h = topo.wave_samples(ra)
-            write_floor_samples(out_dir, "wave", m.xl * xf, -m.hm * h)
-        if topo.disk.asperities:
-            xf, h = topo.asperity_samples(ra)
-            write_floor_samples(out_dir, "asper", m.xl * xf, -m.hm * h)
-    outputs = OutputSet(out_dir, m.output.options)
+    outputs = OutputSet(out_dir, m.output.options, staged=True)
+    fields = _start_fields(m, out_dir)
+    n_steps = min(max_steps or math.inf, math.ceil(m.tf / m.dt) + 1)
+    _check_output_files(out_dir, outputs.filenames + list(fields) + list(_END_FIELDS),
+                        n_steps * outputs.bytes_per_step())
     writer = output_writer(m, outputs)
     stepper = Stepper(m, writer)
     progress = Progress(m, not quiet, progress_stream)
+    topo = m.topography
     st = None
     try:
         with _Interrupt() as intr:
             st = stepper.initial()
+            if intr.requested:
+                raise RunInterrupted(intr.signum, "stopped before the first step; the output "
+                                                  "files were not touched")
+            for write in fields.values():
+                if write is not None:
+                    write()
+            outputs.commit(keep=list(fields))
             while True:
                 st = stepper.coarse_step(st)
                 progress.update(st)
                 if intr.requested:
-                    raise KeyboardInterrupt
+                    raise RunInterrupted(intr.signum, f"stopped after step {st.step} (t = {st.t:.9g} s); "
+                                                      "the outputs hold every row up to it")
                 if not st.t <= m.tf:
                     break
                 if max_steps is not None and st.step >= max_steps:
@@ -204,6 +301,13 @@ def run_model(model: Model, out_dir: Path, *, quiet: bool = True, max_steps: Opt
         if topo is not None and topo.disk_analytic and stepper.last_hfloor is not None:
             disktop = disktop_rows(m, stepper.last_hfloor)   # the last get_toth's floor
         write_final_fields(out_dir, (st.p - 1.0).T, pc.T, disktop)
+    except OSError as exc:
+        if not outputs.committed:
+            raise
+        where = f"step {st.step + 1}, t = {st.t:.9g} s" if st is not None else "t = 0"
+        path = exc.filename if exc.filename is not None else "an output file"
+        raise OutputWriteError(f"{where}: cannot write {path}: {exc.strerror or exc}; the outputs "
+                               "hold every complete row written before") from exc
     finally:
         if st is not None:
             progress.update(st, force=True)
@@ -215,22 +319,50 @@ def run_model(model: Model, out_dir: Path, *, quiet: bool = True, max_steps: Opt
             "t": st.t, "wall": wall, "io": writer.io_time, **stepper.timers}
 
 
+def steps_to(tf: float, dt: float) -> int:
+    """Coarse steps that reach ``tf``: round(tf/dt) when tf/dt is that integer within a
+    relative 1e-9 (never one more for the rounding of the sum of the steps), else the first
+    step past tf."""
+    r = tf / dt
+    n = round(r)
+    return max(1, int(n if abs(r - n) <= 1e-9 * r else math.ceil(r)))
+
+
 def run_case(path=".", profile="corrected", tf=None, *, out=None, air_bearing: str = "fv",
              quiet: bool = True, solver: Optional[str] = None, max_steps: Optional[int] = None,
              disk_reaction: bool = False):
     """Read the run directory ``path``, run it, write the outputs to ``out`` (default
     ``path``) and return the :class:`~cml_dluls.io.results.Results`.
 
+    ``tf`` overrides the deck's final time: the run then takes :func:`steps_to` steps
+    (the deck's tf keeps the legacy loop ``IF (t .LE. tf)``, which may take one step more
+    when the sum of the steps rounds below tf).  ``stats`` of the result add ``setup``
+    (reading, grid, steady solve and kernel compilation, s) and ``total`` (s).
+
     ``disk_reaction``: apply the slider's reaction to the FE disk (corrected profile only;
     the legacy disk is one-way coupled, see :mod:`.disk_coupling`)."""
     from ..case import read_case
+    from ..io.deck.checks import MAX_STEPS
     from ..io.results import read_results
+    t0 = time.perf_counter()
     prof = resolve_profile(profile)
+    out_dir = Path(path) if out is None else Path(out)
     case = read_case(path)
+    check_output_directory(out_dir)
+    if tf is not None:
+        tf = float(tf)
+        dt = float(case.deck.problem.dt)
+        if not (math.isfinite(tf) and tf > 0.0):
+            raise InputError("--tf", None, f"the final time must be a finite number > 0 s, got {tf!r}")
+        if tf / dt > MAX_STEPS:
+            raise InputError("--tf", None, f"tf = {tf:g} s needs {tf / dt:.3g} steps of dt = {dt:g} s "
+                                           f"(more than {MAX_STEPS:g})")
+        n = steps_to(tf, dt)
+        max_steps = n if max_steps is None else min(max_steps, n)
     model = build_model(case, prof, air_bearing=air_bearing, tf=tf, solver=solver,
                         disk_reaction=disk_reaction)
-    out_dir = Path(path) if out is None else Path(out)
+    setup = time.perf_counter() - t0
     stats = run_model(model, out_dir, quiet=quiet, max_steps=max_steps)
     res = read_results(out_dir)
-    res.stats = stats
+    res.stats = {**stats, "setup": setup, "total": time.perf_counter() - t0}
     return res

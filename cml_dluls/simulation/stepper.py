@@ -65,6 +65,15 @@ OVER_RELAXATION = 1.5
 #: divergence (exit 3); physical runs stay far inside (load/unload: a few um, a few mrad)
 DIVERGED_FH_M = 1.0e-4
 DIVERGED_ANGLE_RAD = 0.05
+#: a minimum clearance below -DIVERGED_CLEARANCE_M (m) puts the slider far inside the disk:
+#: divergence.  Contact keeps the interference of physical runs within some tens of nm
+#: (the oracle cases reach -55 nm at most); a shock the contact model cannot stop goes to
+#: microns
+DIVERGED_CLEARANCE_M = 2.5e-7
+#: a fly height (the slider plane at the trailing edge) below -DIVERGED_DEPTH_FACTOR times the
+#: deepest rail recess (and below -DIVERGED_CLEARANCE_M) is divergence: the whole air-bearing
+#: surface is inside the disk
+DIVERGED_DEPTH_FACTOR = 3.0
 
 
 def relative_changes(pre: SliderAttitude, new: SliderAttitude, legacy: bool) -> np.ndarray:
@@ -120,6 +129,8 @@ class Stepper:
         self.last_hfloor = None
         # step counters for the timing breakdown of the benchmark
         self.timers = {"air_bearing": 0.0, "suspension": 0.0, "contact": 0.0}
+        deepest = float(np.max(model.hxy)) * model.hm if np.size(model.hxy) else 0.0
+        self.fh_floor = -max(DIVERGED_DEPTH_FACTOR * deepest, DIVERGED_CLEARANCE_M)
 
     # ------------------------------------------------------------------ helpers
     def _floor(self, t: float, dfx: float):
@@ -239,11 +250,32 @@ class Stepper:
         if abs(fh) > DIVERGED_FH_M:
             raise NumericalError(f"solution diverged: fly height {fh:.3e} m ({where})",
                                  time=t, step=step)
+        if fh < self.fh_floor:
+            raise NumericalError(f"solution diverged: fly height {fh:.3e} m, below {self.fh_floor:.3e} m "
+                                 f"(3 x the deepest rail recess): the slider is inside the disk ({where})",
+                                 time=t, step=step)
         m = self.m
         for name, v in (("pitch", att.hx0 * m.hm / m.xl), ("roll", att.hy * m.hm / m.xl)):
             if abs(v) > DIVERGED_ANGLE_RAD:
                 raise NumericalError(f"solution diverged: {name} {abs(v):.3e} rad ({where})",
                                      time=t, step=step)
+
+    def _check_clearance(self, mc: MinClearance, where: str, t: float, step: int) -> None:
+        """A minimum clearance far inside the disk is divergence (exit 3)."""
+        c = mc.value * self.m.hm
+        if c < -DIVERGED_CLEARANCE_M:
+            raise NumericalError(f"solution diverged: minimum clearance {c * 1e9:.4g} nm, below "
+                                 f"-{DIVERGED_CLEARANCE_M * 1e9:.0f} nm: the slider is far inside the disk "
+                                 f"({where})", time=t, step=step)
+
+    @staticmethod
+    def _advance_clock(t: float, dt: float, step: int) -> float:
+        """t + dt, or a NumericalError when dt no longer changes t (the run would never end)."""
+        t_new = t + dt
+        if not t_new > t:
+            raise NumericalError(f"the time step {dt:.3e} s no longer advances the clock at "
+                                 f"t = {t:.9g} s", time=t, step=step)
+        return t_new
 
     def _spa(self, st: RunState, att: SliderAttitude) -> None:
         """st.spa for the IMF of the next evaluation (docs/numerics.md §12.4: new time level)."""
@@ -317,6 +349,7 @@ class Stepper:
         self._check(st.attitude, "t = 0 suspension solve", 0.0, 0)
         self._spa(st, st.attitude)
         mc = self._min_clearance(clr0)
+        self._check_clearance(mc, "t = 0 clearance", 0.0, 0)
         self.sink.group_a(st, mc, None)
         # adv_actuator at t = 0 (actuator row t = 0), disk row t = 0
         act = advance_actuator(m.actuator, st.act, 0.0, m.dt)
@@ -336,7 +369,7 @@ class Stepper:
         """docs/numerics.md §12.2: one coarse step t_n -> t_n + dt (fine-stepped on a crash)."""
         m = self.m
         dt = m.dt
-        t_new = st.t + dt
+        t_new = self._advance_clock(st.t, dt, st.step + 1)
         acc, comps = self._shock(t_new)
         st.acc_val = acc
         if self.disk is not None:
@@ -373,6 +406,8 @@ class Stepper:
         self._check(att, "coupling iteration", t_new, st.step + 1)
         if not np.isfinite(ab.forces.f):
             raise NumericalError("non-finite air-bearing force", time=t_new, step=st.step + 1)
+        mc = self._min_clearance(clr)
+        self._check_clearance(mc, "coupling iteration", t_new, st.step + 1)
         self._disktop_snapshot(st.t, dt)
         # ---- commit (docs/numerics.md §12.2 item 5)
         st.t = t_new
@@ -387,7 +422,7 @@ class Stepper:
         st.p = ab.p
         self._after_step_actuator(st, dt)
         self._spa(st, att)
-        self.sink.group_a(st, self._min_clearance(clr), None)
+        self.sink.group_a(st, mc, None)
         return st
 
     # ------------------------------------------------------------------ §12.3
@@ -403,6 +438,7 @@ class Stepper:
         st.fine_intervals += 1
         p = p_iter
         for ksub in range(1, nsub + 1):
+            self._advance_clock(st.t, dtf, st.step + 1)
             e = np.full(3, 1.0e4)
             clr = self._clearance(att, st)
             crash = clr.crash
@@ -470,6 +506,7 @@ class Stepper:
             if not np.isfinite(ab.forces.f):
                 raise NumericalError("non-finite air-bearing force", time=st.t, step=st.step + 1)
         self._check(att, "fine sub-step predictor", st.t, st.step + 1)
+        self._check_clearance(mc, "fine sub-steps", st.t, st.step + 1)
         st.step += 1
         self._spa(st, att)
         self.sink.group_a(st, mc, maxima)

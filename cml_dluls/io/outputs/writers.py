@@ -8,7 +8,9 @@ Two kinds of files:
   and every row is flushed as soon as it is written, so an interrupted run
   leaves valid files up to the last step.  Each file's columns are named
   (:class:`~.catalogue.FileSpec`), so a caller may write positionally or by
-  name.
+  name.  A *staged* set keeps its rows in memory until :meth:`OutputSet.commit`
+  opens every file (all of them before truncating any), so a run that fails
+  before its first step leaves the files of an earlier run as they were.
 * **field and snapshot files** (§7.2): whole arrays written at one moment
   (topography, pressure snapshots, disk mesh): the ``write_*`` functions at
   the end of this module (x.dat/y.dat: :func:`cml_dluls.io.grid_files.write_grid_files`).
@@ -17,21 +19,57 @@ The writers take numbers only: every value is passed already in the file's
 unit and sign convention (listed per column in :mod:`.catalogue`); unit
 conversions, sign flips, clamps and index maps are the caller's (physics)
 business.  Formatting is exact gfortran output (:mod:`..fortran_format`).
+
+Every row goes to the file in one ``write`` call; when the disk fills up mid-row
+the file is cut back to its last complete row before the error propagates, so a
+reader never sees a partial row.
 """
 from __future__ import annotations
 
 import os
 from pathlib import Path
-from typing import IO, Sequence
+from typing import Sequence
 
 import numpy as np
 
 from ..fortran_format import fortran_format
-from .catalogue import FMT_DISK_ELEM, FMT_DISK_NODE, FMT_DISKTOP_K, FMT_FIELD, FMT_FLOOR, FileSpec
+from .catalogue import (FMT_DISK_ELEM, FMT_DISK_NODE, FMT_DISKTOP_K, FMT_FIELD, FMT_FLOOR,
+                        TIME_HISTORY_ORDER, FileSpec)
 from .schedule import OutputOptions, files_for_options, writes_at
 
-__all__ = ["TimeHistoryWriter", "OutputSet", "write_field", "write_topog", "write_pressure_field",
+__all__ = ["TimeHistoryWriter", "OutputSet", "RUN_FIELD_FILES", "write_field", "write_topog", "write_pressure_field",
            "write_final_fields", "write_disktop", "write_floor_samples", "write_disk_mesh"]
+
+
+#: the field and snapshot files a run writes (§7.2; x.dat/y.dat may be inputs)
+RUN_FIELD_FILES = ("topog", "press1", "press2", "press3", "press4", "presf_ABS", "presf_cont",
+                   "disktop", "disktop1", "disktop2", "disktop3", "xfw", "wave3d", "xfa", "asper3d")
+
+
+def _open_for_writing(path: Path, truncate: bool) -> int:
+    """A write-only descriptor of ``path`` (created if missing, emptied if ``truncate``)."""
+    flags = os.O_WRONLY | os.O_CREAT | (os.O_TRUNC if truncate else 0) | getattr(os, "O_CLOEXEC", 0)
+    return os.open(path, flags, 0o666)
+
+
+def _write_rows(fd: int, data: bytes, size: int) -> int:
+    """Append ``data`` (whole rows) to the file ``fd`` holding ``size`` bytes; returns the
+    new size.  On an error (a full disk) the file is cut back to its last complete row
+    and the error propagates."""
+    view = memoryview(data)
+    done = 0
+    try:
+        while done < len(data):
+            done += os.write(fd, view[done:])
+    except BaseException:
+        keep = size + data.rfind(b"\n", 0, done) + 1
+        try:
+            os.ftruncate(fd, keep)
+            os.lseek(fd, keep, os.SEEK_SET)
+        except OSError:
+            pass
+        raise
+    return size + done
 
 
 class TimeHistoryWriter:
@@ -43,15 +81,38 @@ class TimeHistoryWriter:
     (w_disk, ...) accept ``write(t, array)``.
     """
 
-    def __init__(self, path: str | os.PathLike, spec: FileSpec, flush: bool = True):
+    def __init__(self, path: str | os.PathLike, spec: FileSpec, flush: bool = True,
+                 staged: bool = False):
         self.path = Path(path)
         self.spec = spec
         self._fmt = spec.format
         self._n = len(spec.columns)
         self._flush = flush
         self._int_cols = tuple(i for i, c in enumerate(spec.columns) if c.integer)
-        self._fh: IO[str] | None = open(self.path, "w", newline="\n", encoding="ascii")
+        self._fd: int | None = None
+        self._closed = False
+        self._size = 0                      # bytes of complete rows in the file
+        self._pending: list[bytes] = []     # rows not yet in the file
         self.rows = 0
+        if not staged:
+            self.attach(_open_for_writing(self.path, truncate=True))
+
+    def attach(self, fd: int) -> None:
+        """Write into the open (empty) file ``fd`` from now on, starting with the rows
+        held so far."""
+        self._fd = fd
+        self._size = 0
+        self._drain()
+
+    def _drain(self) -> None:
+        if self._pending and self._fd is not None:
+            data = b"".join(self._pending)
+            self._pending = []
+            self._size = _write_rows(self._fd, data, self._size)
+
+    def row_bytes(self) -> int:
+        """Length in bytes of one row of this file (an estimate for vector files)."""
+        return len(self._line([0] * self._n)) + 1
 
     def _line(self, values: Sequence) -> str:
         if len(values) != self._n:
@@ -66,14 +127,17 @@ class TimeHistoryWriter:
                 values[i] = int(values[i])
         return self._fmt.write(values)
 
+    def _append(self, text: str, n: int) -> None:
+        if self._closed:
+            raise ValueError(f"{self.spec.filename} is closed")
+        self._pending.append(text.encode("ascii"))
+        self.rows += n
+        if self._flush or len(self._pending) >= 256:
+            self._drain()
+
     def write(self, *values) -> None:
         """Append one row (values in column order, in the column units)."""
-        if self._fh is None:
-            raise ValueError(f"{self.spec.filename} is closed")
-        self._fh.write(self._line(values) + "\n")
-        self.rows += 1
-        if self._flush:
-            self._fh.flush()
+        self._append(self._line(values) + "\n", 1)
 
     def write_named(self, **values) -> None:
         """Append one row given by column name."""
@@ -86,27 +150,34 @@ class TimeHistoryWriter:
 
     def write_rows(self, rows: np.ndarray) -> None:
         """Append many rows at once (a 2-D array, columns in order)."""
-        if self._fh is None:
+        if self._closed:
             raise ValueError(f"{self.spec.filename} is closed")
         arr = np.asarray(rows, dtype=float)
         if arr.ndim != 2 or arr.shape[1] != self._n:
             raise ValueError(f"{self.spec.filename}: rows must be N x {self._n}")
         if arr.shape[0] == 0:
             return
-        text = "\n".join(self._fmt.write_rows(arr)) + "\n"
-        self._fh.write(text)
-        self.rows += arr.shape[0]
-        if self._flush:
-            self._fh.flush()
+        self._append("\n".join(self._fmt.write_rows(arr)) + "\n", arr.shape[0])
 
     def close(self) -> None:
-        if self._fh is not None:
-            self._fh.close()
-            self._fh = None
+        """Write the rows held (unless the file was never opened) and close the file."""
+        if self._closed:
+            return
+        self._closed = True
+        fd, self._fd = self._fd, None
+        if fd is None:
+            return
+        try:
+            if self._pending:
+                data = b"".join(self._pending)
+                self._pending = []
+                _write_rows(fd, data, self._size)
+        finally:
+            os.close(fd)
 
     @property
     def closed(self) -> bool:
-        return self._fh is None
+        return self._closed
 
 
 class OutputSet:
@@ -120,29 +191,95 @@ class OutputSet:
     The write schedule (groups A-D of §7.0: which step writes which
     file) is the time stepper's; :attr:`GROUPS` lists the files per group.
 
+    With ``staged=True`` no file is touched until :meth:`commit`: the rows (and a
+    pressure snapshot) written before are held in memory.  :meth:`close` without a
+    commit discards them.
+
     Use as a context manager, or call :meth:`close`.  Rows are flushed as they
     are written.
     """
 
     def __init__(self, directory: str | os.PathLike, options: OutputOptions | None = None,
-                 flush: bool = True):
+                 flush: bool = True, staged: bool = False):
         self.directory = Path(directory)
         self.options = options or OutputOptions()
         self.directory.mkdir(parents=True, exist_ok=True)
         self.writers: dict[str, TimeHistoryWriter] = {}
+        self.committed = not staged
+        # pressure snapshots press1..4: created when outp_opt != 0 (init.f),
+        # filled (and closed) by write_pressure_snapshot when outp_opt = 1
+        self._press_files = (1, 2, 3, 4) if self.options.outp_opt != 0 else ()
+        self._press_pending: set[int] = set(self._press_files)
+        self._press_staged: dict[int, np.ndarray] = {}
         try:
             for spec in files_for_options(self.options):
-                self.writers[spec.stem] = TimeHistoryWriter(self.directory / spec.filename, spec, flush)
-            # pressure snapshots press1..4: created when outp_opt != 0 (init.f),
-            # filled (and closed) by write_pressure_snapshot when outp_opt = 1
-            self._press_pending: set[int] = set()
-            if self.options.outp_opt != 0:
-                for k in range(1, 5):
+                self.writers[spec.stem] = TimeHistoryWriter(self.directory / spec.filename, spec,
+                                                            flush, staged=staged)
+            if not staged:
+                for k in self._press_files:
                     (self.directory / f"press{k}.dat").open("w").close()
-                    self._press_pending.add(k)
         except BaseException:
             self.close()
             raise
+
+    @property
+    def filenames(self) -> list[str]:
+        """The names of the files this set writes (time histories, press1-4)."""
+        names = [w.spec.filename for w in self.writers.values()]
+        return names + [f"press{k}.dat" for k in self._press_files]
+
+    def bytes_per_step(self) -> int:
+        """Bytes one coarse step adds to the time-history files (every file one row)."""
+        return sum(w.row_bytes() for w in self.writers.values())
+
+    def commit(self, keep: Sequence[str] = ()) -> None:
+        """Open every file of a staged set, then truncate them and write the rows held.
+
+        Every file is opened (created if missing) before any is truncated: when one
+        cannot be opened, the files created so far are removed again and the others are
+        left as they were.  Then the output files of the catalogue that this run does
+        not write now (:data:`RUN_FIELD_FILES`, time histories of other options) are
+        removed, except the names in ``keep`` (written by the caller), so no file of an
+        earlier run is left beside the new ones; the end-of-run fields are written again
+        when the run completes."""
+        if self.committed:
+            return
+        targets = [(w.path, w) for w in self.writers.values()]
+        targets += [(self.directory / f"press{k}.dat", None) for k in self._press_files]
+        fds: list[tuple[int, TimeHistoryWriter | None]] = []
+        created: list[Path] = []
+        try:
+            for path, w in targets:
+                existed = os.path.lexists(path)
+                fds.append((_open_for_writing(path, truncate=False), w))
+                if not existed:
+                    created.append(path)
+        except BaseException:
+            for fd, _ in fds:
+                os.close(fd)
+            for path in created:
+                try:
+                    path.unlink()
+                except OSError:
+                    pass
+            raise
+        self.committed = True
+        for fd, w in fds:
+            os.ftruncate(fd, 0)
+        for fd, w in fds:
+            if w is None:
+                os.close(fd)
+            else:
+                w.attach(fd)
+        ours = {p.name for p, _ in targets} | set(keep)
+        stale = [f"{stem}.dat" for stem in TIME_HISTORY_ORDER] + [f"{stem}.dat" for stem in RUN_FIELD_FILES]
+        for name in stale:
+            path = self.directory / name
+            if name not in ours and path.is_file():
+                path.unlink()
+        for k in sorted(self._press_staged):
+            write_pressure_field(self.directory / f"press{k}.dat", self._press_staged.pop(k))
+            self._press_pending.discard(k)
 
     # -- access -------------------------------------------------------------
     def __getitem__(self, name: str) -> TimeHistoryWriter:
@@ -185,12 +322,16 @@ class OutputSet:
             raise ValueError("pressure snapshots are press1..press4")
         if self.options.outp_opt != 1:
             raise ValueError("press1-4.dat are filled only with outp_opt = 1")
-        if k not in self._press_pending:
+        if k not in self._press_pending or k in self._press_staged:
             raise ValueError(f"press{k}.dat was already written")
+        if not self.committed:
+            self._press_staged[k] = np.array(rows, dtype=float)
+            return
         write_pressure_field(self.directory / f"press{k}.dat", rows)
         self._press_pending.discard(k)
 
     def close(self) -> None:
+        """Close every file (a staged set that was never committed writes nothing)."""
         for w in self.writers.values():
             w.close()
 
@@ -219,9 +360,12 @@ def write_field(path: str | os.PathLike, rows, fmt: str = FMT_FIELD) -> None:
         lines = f.write_rows(rows)
     else:
         lines = [f.write(list(np.asarray(r).ravel().tolist())) for r in rows]
-    with open(path, "w", newline="\n", encoding="ascii") as fh:
+    fd = _open_for_writing(Path(path), truncate=True)
+    try:
         if lines:
-            fh.write("\n".join(lines) + "\n")
+            _write_rows(fd, ("\n".join(lines) + "\n").encode("ascii"), 0)
+    finally:
+        os.close(fd)
 
 
 def write_topog(path: str | os.PathLike, rows) -> None:
