@@ -4,7 +4,7 @@ Each command lives in its own module under :mod:`cml_dluls.commands` with two
 functions, ``add_arguments(parser)`` and ``run(args) -> int``.  This module
 only dispatches and turns exceptions into the documented exit statuses:
 input errors print ``error: FILE:LINE: message`` and exit 2 (a bad command
-line too: ``error: argument ...`` after the usage), numerical failures exit 3,
+line too, as ``error: PROG: argument ...``), numerical failures exit 3,
 SIGINT exits 130 and SIGTERM 143 (128 + the signal number) with one line saying
 where the command stopped; never a traceback for those.  An operating-system
 error on a path (an output directory that cannot be created, a full disk) is an
@@ -38,11 +38,10 @@ COMMANDS = {
 
 
 class _Parser(argparse.ArgumentParser):
-    """Command-line errors as one ``error: ...`` line after the usage (exit 2)."""
+    """Command-line errors as one ``error: ...`` line (exit 2)."""
 
     def error(self, message):
-        self.print_usage(sys.stderr)
-        self.exit(2, f"error: {self.prog}: {message}\n")
+        self.exit(2, f"error: {self.prog}: {message} (see {self.prog} --help)\n")
 
 
 class _Terminated(KeyboardInterrupt):

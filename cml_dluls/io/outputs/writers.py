@@ -104,11 +104,17 @@ class TimeHistoryWriter:
         self._size = 0
         self._drain()
 
-    def _drain(self) -> None:
-        if self._pending and self._fd is not None:
+    def _drain(self, fd: int | None = None) -> None:
+        fd = self._fd if fd is None else fd
+        if self._pending and fd is not None:
             data = b"".join(self._pending)
             self._pending = []
-            self._size = _write_rows(self._fd, data, self._size)
+            try:
+                self._size = _write_rows(fd, data, self._size)
+            except OSError as exc:
+                if exc.filename is None:
+                    exc.filename = str(self.path)
+                raise
 
     def row_bytes(self) -> int:
         """Length in bytes of one row of this file (an estimate for vector files)."""
@@ -168,10 +174,7 @@ class TimeHistoryWriter:
         if fd is None:
             return
         try:
-            if self._pending:
-                data = b"".join(self._pending)
-                self._pending = []
-                _write_rows(fd, data, self._size)
+            self._drain(fd)
         finally:
             os.close(fd)
 
