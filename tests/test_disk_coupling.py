@@ -230,13 +230,13 @@ def test_example3_writes_the_v51_shock_files(tmp_path):
     """A few steps of example3 (v5.1 deck, built-in disk): the v5.1 layouts are written."""
     from cml_dluls.simulation import run
     d = _example_copy("example3", tmp_path)
-    run(d, tf=2e-6)
+    run(d, tf=3e-6)
     sh = read_table(d / "shock.dat")
     att = read_table(d / "attitude.dat")
     lul = read_table(d / "lultab.dat")
     atd = read_table(d / "disk_atd.dat")
     assert sh.shape[1] == 5 and att.shape[1] == 19 and lul.shape[1] == 6
-    # t = 0 and the coarse steps up to the first t > tf (the legacy loop's stop rule)
+    # t = 0 and round(tf/dt) coarse steps (a tf given to the run)
     assert len(sh) == len(atd) == 4
     # attitude.dat: the t = 0 row, then every coarse step and fine sub-step (slider.dat's rows)
     assert len(att) == len(read_table(d / "slider.dat")) + 1

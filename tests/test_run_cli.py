@@ -1,5 +1,5 @@
-"""`cml-dluls run` failure modes (issue 4 acceptance 5): divergence -> exit 3 naming the
-step; SIGINT -> exit 130 with every output file parseable to its last line."""
+"""`cml-dluls run` failure modes: divergence -> exit 3 naming the step; SIGINT -> exit 130
+with every output file parseable to its last line (more faults: tests/test_run_faults.py)."""
 from __future__ import annotations
 
 import os

@@ -422,7 +422,7 @@ def test_deck_with_topography_runs_instead_of_exit_2(tmp_path):
                                          "1  0.0  1.0  1.0e5  1.0e-10"),
               files={"w1.dat": "2\n0.0 3.0e-10\n2.0e-5 0.0\n",
                      "wave.def": "1.0e-4 0.0\n5.0e-4 2.0e-10\n1.0e-3 0.0\n"})
-    assert main(["run", str(d), "--tf", "2e-7", "--quiet", "--profile", "corrected"]) == 0
+    assert main(["run", str(d), "--tf", "3e-7", "--quiet", "--profile", "corrected"]) == 0
     nx, ny = read_table(d / "x.dat").size, read_table(d / "y.dat").size
     for name in ("disktop.dat", "disktop1.dat", "disktop2.dat"):
         assert read_table(d / name).shape == (nx, ny)
