@@ -37,8 +37,9 @@ from .catalogue import (FMT_DISK_ELEM, FMT_DISK_NODE, FMT_DISKTOP_K, FMT_FIELD, 
                         TIME_HISTORY_ORDER, FileSpec)
 from .schedule import OutputOptions, files_for_options, writes_at
 
-__all__ = ["TimeHistoryWriter", "OutputSet", "RUN_FIELD_FILES", "write_field", "write_topog", "write_pressure_field",
-           "write_final_fields", "write_disktop", "write_floor_samples", "write_disk_mesh"]
+__all__ = ["TimeHistoryWriter", "OutputSet", "RUN_FIELD_FILES", "write_field", "write_topog",
+           "write_pressure_field", "write_final_fields", "write_disktop", "write_floor_samples",
+           "write_disk_mesh"]
 
 
 #: the field and snapshot files a run writes (§7.2; x.dat/y.dat may be inputs)
