@@ -95,6 +95,32 @@ def sample_geometry(rail, nx: int, ny: int, *, variant: str = "cmlair", run=None
     return x, y, h * geom.hm
 
 
+#: float64 arrays of nx * ny values assumed at the sampling's peak: an upper bound (about 3.5
+#: above the imports' memory measured on a 2001 x 2001 grid, doubled for rails with more
+#: candidates)
+ARRAYS_AT_PEAK = 8
+
+
+def _available_memory() -> int | None:
+    """Bytes of physical memory free now, or None where the system does not say."""
+    import os
+    try:
+        return int(os.sysconf("SC_AVPHYS_PAGES")) * int(os.sysconf("SC_PAGE_SIZE"))
+    except (ValueError, OSError, AttributeError):
+        return None
+
+
+def _check_memory(nx: int, ny: int) -> None:
+    """Refuse a grid whose sampling cannot fit in the free memory (an input error, not a
+    MemoryError half-way)."""
+    need = ARRAYS_AT_PEAK * 8 * int(nx) * int(ny)
+    free = _available_memory()
+    if free is not None and need > free:
+        raise InputError("--nx/--ny", None, f"a {nx} x {ny} grid needs about {need / 2**30:.1f} GiB of "
+                                     f"memory to sample, {free / 2**30:.1f} GiB are free: use a "
+                                     "smaller --nx/--ny", "nx")
+
+
 def run(args) -> int:
     from ..io.grid_files import write_geometry_file, write_grid_files
     from ..io.rail import read_rail, read_user_geometries
@@ -131,6 +157,7 @@ def run(args) -> int:
         for name, n in (("nx", nx), ("ny", ny)):
             if n < 2:
                 raise InputError(None, None, f"--{name} must be at least 2, got {n}", name)
+    _check_memory(nx, ny)
     udg = read_user_geometries(d) if args.variant == "cmlair" else []
     if udg:
         log.info("geometry: %d user geometry file(s) Usergeom*.dat applied", len(udg))
