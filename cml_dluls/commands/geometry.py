@@ -61,7 +61,7 @@ def sample_geometry(rail, nx: int, ny: int, *, variant: str = "cmlair", run=None
     CML Air ``UsergeomNN.dat`` tables (used by the ``cmlair`` variant only).  ``grid``:
     explicit ``(x, y)`` node coordinates (normalised), overriding ``uniform``/``run``.
     """
-    from ..geometry.cmlair import cmlair_height_scale, cmlair_node_recess, cmlair_section_grid
+    from ..geometry.cmlair import cmlair_height_scale, cmlair_initial_grid, cmlair_node_recess
     from ..geometry.rails import CMLAIR_OPTIONS, LEGACY_HM, GeometryOptions, prepare_geometry
     from ..geometry.recess import node_recess
 
@@ -77,17 +77,8 @@ def sample_geometry(rail, nx: int, ny: int, *, variant: str = "cmlair", run=None
     xl, yl = geom.xl, geom.yl
     if grid is not None:
         x, y = (np.asarray(v, dtype=np.float64) for v in grid)
-    elif uniform:
-        x = cmlair_section_grid(nx, 1.0)
-        y = cmlair_section_grid(ny, yl)
     else:
-        where = run.path or "run.dat"
-        try:
-            x = cmlair_section_grid(nx, 1.0, [v / xl for v in run.xnt], run.nxt, run.dxr)
-            y = cmlair_section_grid(ny, yl, [v / xl for v in run.ynt], run.nyt, run.dyr,
-                                    symmetric=run.isymm == 1)
-        except ValueError as exc:
-            raise InputError(where, None, f"grid sections: {exc}", "nxt") from None
+        x, y = cmlair_initial_grid(nx, ny, xl, yl, None if uniform else run)
     if variant == "cmlair":
         h = cmlair_node_recess(geom, x, y)
     else:

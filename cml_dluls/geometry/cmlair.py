@@ -16,6 +16,7 @@ from __future__ import annotations
 
 import numpy as np
 
+from ..errors import InputError
 from .rails import CMLAIR_MIN_HM, SliderGeometry
 from .recess import point_recess
 
@@ -85,6 +86,21 @@ def cmlair_section_grid(n: int, end: float, ends=(), indices=(), ratios=(1.0,),
 def cmlair_uniform_grid(n: int, end: float = 1.0) -> np.ndarray:
     """CML Air's uniform grid (one section, ratio 1): cumulative sums of end/(n-1)."""
     return cmlair_section_grid(n, end)
+
+
+def cmlair_initial_grid(nx: int, ny: int, xl: float, yl: float, run=None):
+    """CML Air's initial grid ``(x, y)`` (normalised): one uniform section each way when
+    ``run`` is None, else the sections of run.dat (``run``, a ``RunDat``; section ends in m).
+    A section table the grid cannot be built from is an input error naming run.dat."""
+    if run is None:
+        return cmlair_section_grid(nx, 1.0), cmlair_section_grid(ny, yl)
+    try:
+        x = cmlair_section_grid(nx, 1.0, [v / xl for v in run.xnt], run.nxt, run.dxr)
+        y = cmlair_section_grid(ny, yl, [v / xl for v in run.ynt], run.nyt, run.dyr,
+                                symmetric=run.isymm == 1)
+    except ValueError as exc:
+        raise InputError(run.path or "run.dat", None, f"grid sections: {exc}", "nxt") from None
+    return x, y
 
 
 def cmlair_node_recess(geom: SliderGeometry, x, y, nudge: float = BOUNDARY_NUDGE) -> np.ndarray:

@@ -17,7 +17,7 @@ from pathlib import Path
 import numpy as np
 
 from ...errors import InputError, log
-from ...geometry.cmlair import cmlair_grid_size, cmlair_height_scale, cmlair_section_grid
+from ...geometry.cmlair import cmlair_grid_size, cmlair_height_scale, cmlair_initial_grid
 from ...geometry.rails import CMLAIR_OPTIONS, prepare_geometry
 from .air import CMLFlow, cmlair_air
 from .faces import cmlair_faces
@@ -154,16 +154,7 @@ def cmlair_problem(rail, run, *, x=None, y=None, nx=None, ny=None, uniform=False
     if x is None:
         nx = cmlair_grid_size(run.nx if nx is None else nx)
         ny = cmlair_grid_size(run.ny if ny is None else ny)
-        try:
-            if uniform:
-                x = cmlair_section_grid(nx, 1.0)
-                y = cmlair_section_grid(ny, yl)
-            else:
-                x = cmlair_section_grid(nx, 1.0, [v / xl for v in run.xnt], run.nxt, run.dxr)
-                y = cmlair_section_grid(ny, yl, [v / xl for v in run.ynt], run.nyt, run.dyr,
-                                        symmetric=run.isymm == 1)
-        except ValueError as exc:
-            raise InputError(where, None, f"grid sections: {exc}", "nxt") from None
+        x, y = cmlair_initial_grid(nx, ny, xl, yl, None if uniform else run)
     x = np.ascontiguousarray(x, dtype=float)
     y = np.ascontiguousarray(y, dtype=float)
     ir, iw, ia = case_index
