@@ -19,6 +19,26 @@ SLIDERS = SHARED / "data" / "sliders"
 FILEPROC_SAMPLES = SHARED / "data" / "fileproc-samples"
 
 
+def complete_rows(d: Path) -> dict:
+    """The time-history tables of a run folder by file stem, after asserting that every
+    output file of the deck's options exists and ends with a complete row of the right
+    width (an interrupted or failed run must leave no partial row)."""
+    from cml_dluls.io.deck import read_deck
+    from cml_dluls.io.outputs import OutputOptions, files_for_options
+    from cml_dluls.io.tables import read_table
+    rows = {}
+    for spec in files_for_options(OutputOptions.from_deck(read_deck(d))):
+        p = d / spec.filename
+        assert p.is_file(), spec.filename
+        text = p.read_text()
+        assert text == "" or text.endswith("\n"), spec.filename
+        if text:
+            tab = read_table(p)
+            assert tab.shape[1] == len(spec.columns), spec.filename
+            rows[spec.stem] = tab
+    return rows
+
+
 def _require_shared() -> Path:
     if not SHARED.is_dir():
         raise RuntimeError(f"the shared regression data is missing: expected {SHARED}")

@@ -12,10 +12,8 @@ import time
 import numpy as np
 import pytest
 
-from conftest import ORACLE
+from conftest import ORACLE, complete_rows
 from cml_dluls.cli import main
-from cml_dluls.io.outputs import files_for_options, OutputOptions
-from cml_dluls.io.deck import read_deck
 from cml_dluls.io.tables import read_table
 
 
@@ -73,17 +71,7 @@ def test_sigint_flushes_outputs_and_exits_130(tmp_path):
         proc.kill()
         raise
     assert proc.returncode == 130, err.decode()
-    deck = read_deck(d)
-    rows = {}
-    for spec in files_for_options(OutputOptions.from_deck(deck)):
-        p = d / spec.filename
-        assert p.is_file(), spec.filename
-        text = p.read_text()
-        assert text == "" or text.endswith("\n"), spec.filename
-        if text:
-            tab = read_table(p)
-            assert tab.shape[1] == len(spec.columns), spec.filename
-            rows[spec.stem] = tab
+    rows = complete_rows(d)
     t_last = rows["fhhist"][-1, 0]
     for stem in ("hpoint", "hfloor", "wload", "cpressures", "contact", "impact", "imf", "electro"):
         assert rows[stem][-1, 0] == t_last, stem

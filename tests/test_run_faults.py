@@ -17,12 +17,12 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from conftest import ORACLE
+from conftest import ORACLE, complete_rows
 from cml_dluls.cli import main
 from cml_dluls.errors import NumericalError
 from cml_dluls.io.deck import read_deck, set_path
 from cml_dluls.io.deck.registry import DIALECTS
-from cml_dluls.io.outputs import OutputOptions, OutputSet, files_for_options
+from cml_dluls.io.outputs import OutputOptions, OutputSet
 from cml_dluls.io.tables import read_table
 from cml_dluls.simulation.controller import steps_to
 from cml_dluls.simulation.stepper import DIVERGED_CLEARANCE_M, Stepper
@@ -63,21 +63,6 @@ def _one_error(err: str) -> str:
     lines = [ln for ln in err.splitlines() if ln.startswith("error:")]
     assert len(lines) == 1, err
     return lines[0]
-
-
-def _complete_rows(d: Path) -> dict[str, np.ndarray]:
-    """Every time-history file of the run ends with a complete row of the right width."""
-    rows = {}
-    for spec in files_for_options(OutputOptions.from_deck(read_deck(d))):
-        p = d / spec.filename
-        assert p.is_file(), spec.filename
-        text = p.read_text()
-        assert text == "" or text.endswith("\n"), spec.filename
-        if text:
-            tab = read_table(p)
-            assert tab.shape[1] == len(spec.columns), spec.filename
-            rows[spec.stem] = tab
-    return rows
 
 
 def _deny_write(monkeypatch, *paths: Path) -> None:
@@ -157,7 +142,7 @@ def test_signal_in_the_loop_keeps_complete_rows(sig, rc, says, tmp_path):
     code, err = _finish(proc)
     assert code == rc, err
     assert says in err and "stopped after step" in err
-    rows = _complete_rows(d)
+    rows = complete_rows(d)
     t_last = rows["fhhist"][-1, 0]
     assert t_last > 0.0
     for stem in ("hpoint", "hfloor", "wload", "cpressures", "contact", "impact", "imf", "electro"):
@@ -239,7 +224,7 @@ def test_full_disk_mid_run_keeps_complete_rows(tmp_path, capsys, monkeypatch):
     assert rc == 3, err
     line = _one_error(err)
     assert "No space left on device" in line and "step" in line
-    rows = _complete_rows(d)
+    rows = complete_rows(d)
     assert len(rows["fhhist"]) >= 1
 
 
@@ -273,7 +258,7 @@ def test_huge_shock_is_divergence(tmp_path, capsys):
     line = _one_error(err)
     assert "numerical failure" in line and "step 1," in line and "t = " in line
     assert "inside the disk" in line
-    rows = _complete_rows(d)
+    rows = complete_rows(d)
     assert np.all(np.isfinite(rows["fhhist"]))
     assert rows["fhhist"][:, 5].min() > -DIVERGED_CLEARANCE_M
 
