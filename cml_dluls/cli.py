@@ -2,7 +2,8 @@
 
 Each command lives in its own module under :mod:`cml_dluls.commands` with two
 functions, ``add_arguments(parser)`` and ``run(args) -> int``.  This module
-only dispatches and turns exceptions into the documented exit statuses:
+only dispatches (importing the module of the command named on the command line,
+no other) and turns exceptions into the documented exit statuses:
 input errors print ``error: FILE:LINE: message`` and exit 2 (a bad command
 line too, as ``error: PROG: argument ...``), numerical failures exit 3,
 SIGINT exits 130 and SIGTERM 143 (128 + the signal number) with one line saying
@@ -54,7 +55,10 @@ def _on_sigterm(signum, frame):
     raise _Terminated("stopped during set-up; the output files were not touched")
 
 
-def build_parser() -> argparse.ArgumentParser:
+def build_parser(commands=None) -> argparse.ArgumentParser:
+    """The command-line parser.  ``commands``: the names of :data:`COMMANDS` whose modules
+    are imported and whose options are added (the others are listed without options);
+    ``None``: every command's."""
     parser = _Parser(
         prog="cml-dluls",
         description="CML Dynamic Load/Unload/Shock simulator (Python port of v5.1)")
@@ -63,11 +67,20 @@ def build_parser() -> argparse.ArgumentParser:
     sub = parser.add_subparsers(dest="command", metavar="COMMAND")
     sub.required = True
     for name, help_text in COMMANDS.items():
-        mod = importlib.import_module(f".commands.{name}", __package__)
         p = sub.add_parser(name, help=help_text, description=help_text)
-        mod.add_arguments(p)
-        p.set_defaults(_module=mod)
+        if commands is None or name in commands:
+            mod = importlib.import_module(f".commands.{name}", __package__)
+            mod.add_arguments(p)
+            p.set_defaults(_module=mod)
     return parser
+
+
+def _command_of(argv: list[str]) -> str | None:
+    """The command named on the command line: its first word that is not an option."""
+    for word in argv:
+        if not word.startswith("-"):
+            return word if word in COMMANDS else None
+    return None
 
 
 def _os_error_line(exc: OSError) -> str:
@@ -80,7 +93,9 @@ def _os_error_line(exc: OSError) -> str:
 
 
 def main(argv: list[str] | None = None) -> int:
-    parser = build_parser()
+    argv = sys.argv[1:] if argv is None else list(argv)
+    command = _command_of(argv)
+    parser = build_parser(() if command is None else (command,))
     args = parser.parse_args(argv)
     handler = logging.StreamHandler(sys.stderr)
     handler.setLevel(logging.WARNING)
