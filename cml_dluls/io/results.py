@@ -117,12 +117,24 @@ class Table:
 
 @dataclass
 class Results:
-    """The output files of one run directory."""
+    """The output files of one run directory.
+
+    Time histories listed in ``table_paths`` and not yet in ``tables`` are read on their
+    first use (``read_results(..., lazy=True)``)."""
     directory: Path | None
     dialect: str                               # "6.4" or "5.1"
     tables: dict[str, Table] = field(default_factory=dict)
     field_paths: dict[str, Path] = field(default_factory=dict)
     _fields: dict[str, np.ndarray] = field(default_factory=dict, repr=False)
+    table_paths: dict[str, Path] = field(default_factory=dict, repr=False)
+
+    def _names(self) -> list[str]:
+        return list(self.table_paths) + [s for s in self.tables if s not in self.table_paths]
+
+    def _table(self, stem: str) -> Table:
+        if stem not in self.tables and stem in self.table_paths:
+            self.tables[stem] = read_time_history(self.table_paths[stem], self.dialect)
+        return self.tables[stem]
 
     def __getitem__(self, key):
         if isinstance(key, tuple):
@@ -130,20 +142,21 @@ class Results:
             return self[fname][col]
         stem = _stem(key)
         try:
-            return self.tables[stem]
+            return self._table(stem)
         except KeyError:
             raise KeyError(f"no time-history file {stem}.dat in the results "
-                           f"(have: {', '.join(self.tables) or 'none'})") from None
+                           f"(have: {', '.join(self._names()) or 'none'})") from None
 
     def __contains__(self, key: str) -> bool:
-        return _stem(key) in self.tables
+        stem = _stem(key)
+        return stem in self.tables or stem in self.table_paths
 
     def __iter__(self) -> Iterator[str]:
-        return iter(self.tables)
+        return iter(self._names())
 
     def files(self) -> list[str]:
-        """File names of the time histories read, in the catalogue's order."""
-        return [f"{s}.dat" for s in self.tables]
+        """File names of the time histories, in the catalogue's order."""
+        return [f"{s}.dat" for s in self._names()]
 
     def get(self, file: str, column: str) -> np.ndarray:
         return self[file][column]
@@ -164,7 +177,7 @@ class Results:
     def until(self, t_max: float) -> "Results":
         """A copy with every time history cut to t <= t_max."""
         return Results(self.directory, self.dialect,
-                       {k: v.until(t_max) for k, v in self.tables.items()},
+                       {k: self._table(k).until(t_max) for k in self._names()},
                        dict(self.field_paths), dict(self._fields))
 
 
@@ -225,7 +238,7 @@ def read_time_history(path: str | os.PathLike, dialect: str = "6.4") -> Table:
 
 
 def read_results(directory: str | os.PathLike, dialect: str | None = None,
-                 files: Iterable[str] | None = None) -> Results:
+                 files: Iterable[str] | None = None, *, lazy: bool = False) -> Results:
     """Read the legacy output files of a run directory.
 
     ``dialect`` ('6.4' or '5.1') decides the layout of the files both sets
@@ -233,7 +246,9 @@ def read_results(directory: str | os.PathLike, dialect: str | None = None,
     (:func:`detect_dialect`).  ``files`` limits the time histories read
     (names with or without ``.dat``); by default every known time-history file
     present is read.  Field files (x, y, topog, press*, presf_*, disktop*, ...)
-    are listed and read on demand with :meth:`Results.field`.
+    are listed and read on demand with :meth:`Results.field`.  ``lazy``: the time
+    histories too are only listed, and read on their first use (a run's results then cost
+    no memory that grows with the run's length until they are used).
     """
     d = Path(directory)
     if not d.is_dir():
@@ -249,7 +264,10 @@ def read_results(directory: str | os.PathLike, dialect: str | None = None,
             if wanted is not None:
                 raise InputError(p, None, "output file not found")
             continue
-        res.tables[stem] = read_time_history(p, dialect)
+        if lazy:
+            res.table_paths[stem] = p
+        else:
+            res.tables[stem] = read_time_history(p, dialect)
     for stem in FIELD_FILES:
         p = d / f"{stem}.dat"
         if p.is_file():

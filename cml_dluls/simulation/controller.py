@@ -391,6 +391,6 @@ def run_case(path=".", profile="corrected", tf=None, *, out=None, air_bearing: s
     model = with_start(case, model, start)
     setup = time.perf_counter() - t0
     stats = run_model(model, out_dir, quiet=quiet, max_steps=max_steps)
-    res = read_results(out_dir)
+    res = read_results(out_dir, lazy=True)
     res.stats = {**stats, "setup": setup, "total": time.perf_counter() - t0}
     return res
