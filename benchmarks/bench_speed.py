@@ -28,7 +28,6 @@ average is printed: wall times scale with it, CPU times much less.
 from __future__ import annotations
 
 import argparse
-import inspect
 import os
 import re
 import shutil
@@ -55,8 +54,18 @@ _TIME_LINE = re.compile(r"dt\(s\)\s+tf\(s\)")
 
 
 # ------------------------------------------------------------------ one measurement
+#: GNU time: a small process that forks the measured one, so the peak RSS it reports is
+#: that program's own (a child forked from this Python process starts its high-water mark
+#: at this process's size: Linux keeps the larger of the two across exec); without it the
+#: figures come from ``os.wait4`` and a peak below this process's size is not seen
+GNU_TIME = "/usr/bin/time" if Path("/usr/bin/time").is_file() else None
+
+
 def _measure(cmd, cwd, env=None) -> dict:
     """Run ``cmd`` to its end: wall s, CPU s (user + system), peak RSS MiB, exit status."""
+    stats = Path(cwd) / ".bench-time"
+    if GNU_TIME:
+        cmd = [GNU_TIME, "-o", str(stats), "-f", "%U %S %M", *cmd]
     t0 = time.perf_counter()
     proc = subprocess.Popen(cmd, cwd=cwd, env=env, stdout=subprocess.DEVNULL,
                             stderr=subprocess.PIPE)
@@ -65,8 +74,13 @@ def _measure(cmd, cwd, env=None) -> dict:
     err = proc.stderr.read().decode(errors="replace")
     proc.stderr.close()
     proc.returncode = os.waitstatus_to_exitcode(status)
-    return {"wall": wall, "cpu": ru.ru_utime + ru.ru_stime, "rss": ru.ru_maxrss / 1024.0,
-            "rc": proc.returncode, "err": err.strip().splitlines()[-1:] if err.strip() else []}
+    cpu, rss = ru.ru_utime + ru.ru_stime, ru.ru_maxrss / 1024.0
+    if GNU_TIME and stats.is_file():
+        words = stats.read_text().split()[-3:]
+        cpu, rss = float(words[0]) + float(words[1]), float(words[2]) / 1024.0
+        stats.unlink()
+    return {"wall": wall, "cpu": cpu, "rss": rss, "rc": proc.returncode,
+            "err": err.strip().splitlines()[-1:] if err.strip() else []}
 
 
 def _deck_times(d: Path) -> tuple[float, float]:
@@ -83,7 +97,7 @@ def _copy_case(src: Path, dst: Path, dt=None, tf=None) -> Path:
             shutil.copy(f, dst / f.name)
     if dt is None and tf is None:
         return dst
-    deck = find_deck(dst)
+    deck = find_deck(dst)[0]
     lines = deck.read_text().splitlines(keepends=True)
     for i, line in enumerate(lines):
         if _TIME_LINE.search(line):
@@ -110,8 +124,13 @@ def _env(tree: Path) -> dict:
 
 
 def adaptive_supported() -> bool:
-    from cml_dluls.simulation.controller import run_case
-    return "time_step" in inspect.signature(run_case).parameters
+    """Whether ``run_case`` has a ``time_step`` option (asked in a child process, so this
+    one stays small)."""
+    code = ("import inspect; from cml_dluls.simulation.controller import run_case; "
+            "print('time_step' in inspect.signature(run_case).parameters)")
+    r = subprocess.run([sys.executable, "-c", code], env=_env(REPO), capture_output=True,
+                       text=True)
+    return r.stdout.strip() == "True"
 
 
 # ------------------------------------------------------------------ accuracy metrics
@@ -185,7 +204,7 @@ def startup(names, legacy_exe, compare_tree, repeat, tmp: Path) -> dict:
                 d = _copy_case(src, tmp / f"su-{rep}-{name}-{label}")
                 m = _measure(_port_cmd(d, d / "out", dt), d, _env(tree))
                 rows.setdefault((name, label), []).append(m)
-            if legacy_exe and find_deck(src).name == "dynluls.def":
+            if legacy_exe and find_deck(src)[0].name == "dynluls.def":
                 d = _copy_case(src, tmp / f"su-{rep}-{name}-legacy", tf=dt)
                 rows.setdefault((name, "legacy"), []).append(_measure([legacy_exe], d))
     print("\n== start-up: one-step run (min over repeats; CPU = user + system)")
@@ -226,7 +245,7 @@ def speed(names, tf_opt, legacy_exe, repeat, tol, tmp: Path, start_best: dict):
             for mode in modes:
                 tag = f"{rep}-{name}-{mode.replace('/', '')}"
                 if mode == "legacy":
-                    if find_deck(src).name != "dynluls.def":
+                    if find_deck(src)[0].name != "dynluls.def":
                         continue
                     d = _copy_case(src, tmp / tag, tf=tf)
                     m = _measure([legacy_exe], d)
@@ -311,7 +330,8 @@ def main(argv=None) -> int:
     compare = Path(a.compare_tree).resolve() if a.compare_tree else None
     print(f"python {sys.version.split()[0]}, load average {os.getloadavg()[0]:.1f}, "
           f"{os.cpu_count()} CPUs; PYTHONDONTWRITEBYTECODE="
-          f"{os.environ.get('PYTHONDONTWRITEBYTECODE', '')!r}")
+          f"{os.environ.get('PYTHONDONTWRITEBYTECODE', '')!r}; measured with "
+          f"{GNU_TIME or 'os.wait4 (no /usr/bin/time: peak RSS at least this process size)'}")
     # warm-up: the numba cache compiled and the bytecode of every tree written, untimed
     for tree in [REPO] + ([compare] if compare else []):
         subprocess.run([sys.executable, "-m", "compileall", "-q", str(tree / "cml_dluls")],
