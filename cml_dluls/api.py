@@ -17,7 +17,7 @@ from .airbearing.cmlair.problem import old_grid_size
 from .airbearing.cmlair.steady import steady_from_run_dat
 from .airbearing.fe.steady_fe import steady_fe_from_run_dat
 from .airbearing.steady_types import SteadyState
-from .errors import InputError, NotImplementedYet
+from .errors import InputError
 from .io.grid_files import read_grid_files
 from .io.rail import read_rail, read_user_geometries
 from .io.rundat import read_run_dat
@@ -52,10 +52,8 @@ def steady(path=".", *, nx=None, ny=None, uniform=False, air_bearing="fv",
         return steady_from_run_dat(rail, run, nx=nx, ny=ny, uniform=uniform,
                                    user_geometry=read_user_geometries(d),
                                    old_grid=_old_grid(d, run, nx, ny, uniform))
-    if air_bearing == "fe":
-        raise NotImplementedYet("steady --air-bearing fe for a dynamics deck (the FE air "
-                                "bearing is only wired for rail.dat + run.dat)")
-    return steady_from_deck(d, nx=nx, ny=ny, uniform=uniform, profile=profile)
+    return steady_from_deck(d, nx=nx, ny=ny, uniform=uniform, profile=profile,
+                            air_bearing=air_bearing)
 
 
 def _old_grid(d, run, nx, ny, uniform):

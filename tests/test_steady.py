@@ -409,11 +409,10 @@ def test_suspension_stiffness_targets(tfc3):
 
 def test_cli_fe_air_bearing_options():
     # the FE air bearing (airbearing/fe/steady_fe.py) adapts its own
-    # mesh: FV grid options are refused; decks have no FE steady path (exit 2 both)
+    # mesh: FV grid options are refused (exit 2); a deck's FE balance is in
+    # tests/test_fe_timeloop.py
     r = _cli(TFC3, "--air-bearing", "fe", "--nx", 65, "--ny", 65)
     assert r.returncode == 2 and "FE air bearing" in r.stderr
-    r = _cli(ORACLE / "flying", "--air-bearing", "fe")
-    assert r.returncode == 2 and "not implemented yet" in r.stderr
 
 
 def test_answer_independent_of_start_and_height_scale(tfc3):

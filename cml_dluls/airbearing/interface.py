@@ -12,8 +12,8 @@ loop keeps the accepted state of the previous step and passes it back to
 
 What the time loop uses, and nothing else: the grid ``x``, ``y``; :attr:`conditions`,
 :attr:`numbers` (current radius ``ra`` and internal skew ``ske``), :attr:`disk_moving`;
-:meth:`move` (a new actuator / spindle state); :meth:`clearance`, :meth:`step`,
-:meth:`forces`; the set-up also calls :meth:`solve_steady`.
+:meth:`move` (a new actuator / spindle state); :meth:`film_floor`, :meth:`clearance`,
+:meth:`step`, :meth:`forces`; the set-up also calls :meth:`solve_steady`.
 """
 from __future__ import annotations
 
@@ -85,6 +85,15 @@ class AirBearing(ABC):
         return self.set_conditions(replace(self.conditions, omega=omega, dact=dact, vact=vact))
 
     # ------------------------------------------------------------ film and pressure
+    def film_floor(self, topo, hfloor: np.ndarray, t: float, dfx: float, ra: float,
+                   ske: float):
+        """The ``floor`` argument of :meth:`clearance` for a disk topography / slider
+        roughness ``topo`` (:class:`~cml_dluls.geometry.topography.Topography`) whose node
+        floor at time ``t``, travel ``dfx``, radius ``ra`` (/L) and internal skew ``ske``
+        is ``hfloor``: here hfloor − hsad at the grid nodes; a solver with film points of
+        its own evaluates the surfaces there too."""
+        return topo.film_term(hfloor)
+
     @abstractmethod
     def clearance(self, attitude: Attitude, floor: Optional[np.ndarray] = None) -> Clearance:
         """Film clearance for ``attitude`` (and disk floor − slider roughness ``floor``)."""

@@ -48,6 +48,8 @@ import scipy.linalg as sla
 import scipy.sparse as sp
 import scipy.sparse.linalg as spla
 
+from ..errors import NumericalError
+
 
 def effective_modulus(e1: float, nu1: float, e2: float = np.inf, nu2: float = 0.0) -> float:
     """E* with 1/E* = (1 − ν1²)/E1 + (1 − ν2²)/E2 (E2 = inf: rigid counter-face)."""
@@ -307,3 +309,76 @@ def radius_of_effect_error(a: float, delta: float, e_star: float, radii_over_a,
         g = punch_grid(a, n_per_radius, e_star, radius=ra * a)
         out.append((solve_contact(g, d, add_penetrating=False).force - f_full) / f_full)
     return np.array(out)
+
+
+# ---------------------------------------------------------------------------
+# contact on scattered nodes (the nodes of an FE air-bearing mesh)
+
+@dataclass
+class NodalContact:
+    """Result of :func:`solve_nodal_contact`: nodal pressures (Pa), active nodes, force."""
+
+    p: np.ndarray
+    active: np.ndarray
+    force: float
+    iterations: int
+
+
+def nodal_influence(points: np.ndarray, areas: np.ndarray, e_star: float,
+                    radius: Optional[float] = None) -> np.ndarray:
+    """Influence matrix C_ij (m/Pa) between scattered nodes with lumped areas.
+
+    Node j carries a uniform pressure over its area A_j: off the diagonal the Boussinesq
+    point-load kernel A_j/(π E* r_ij), on it the centre displacement of a uniformly loaded
+    disk of the same area, 2 a_i/E* with a_i = sqrt(A_i/π) (∫∫ dA/r over the disk = 2π a).
+    ``radius``: the radius of effect, C_ij = 0 beyond it (dissertation section 3.4)."""
+    pts = np.asarray(points, float)
+    a = np.asarray(areas, float)
+    r = np.hypot(pts[:, None, 0] - pts[None, :, 0], pts[:, None, 1] - pts[None, :, 1])
+    np.fill_diagonal(r, 1.0)
+    c = a[None, :] / (np.pi * e_star * r)
+    np.fill_diagonal(c, 2.0 * np.sqrt(a / np.pi) / e_star)
+    if radius is not None:
+        far = r > radius
+        np.fill_diagonal(far, False)
+        c[far] = 0.0
+    return c
+
+
+def solve_nodal_contact(points: np.ndarray, areas: np.ndarray, interference: np.ndarray,
+                        e_star: float, radius: Optional[float] = None,
+                        max_iter: int = 100) -> NodalContact:
+    """Active-set solution of C_AA p_A = d_A, p ≥ 0 on scattered nodes (as
+    :func:`solve_contact` on a grid): start from the overlapping nodes (d > 0), drop
+    tensile nodes, re-admit overlapping nodes whose elastic displacement falls short of
+    their interference, until the set is unchanged.  Only overlapping nodes can be in
+    contact (the displacement is non-negative), so the problem lives on them."""
+    d = np.asarray(interference, float)
+    cand = np.nonzero(d > 0.0)[0]
+    p = np.zeros(d.size)
+    if cand.size == 0:
+        return NodalContact(p, np.zeros(d.size, bool), 0.0, 0)
+    c = nodal_influence(np.asarray(points)[cand], np.asarray(areas)[cand], e_star, radius)
+    dc = d[cand]
+    act = np.ones(cand.size, bool)
+    seen = set()
+    for it in range(1, max_iter + 1):
+        idx = np.nonzero(act)[0]
+        pc = np.zeros(cand.size)
+        if idx.size:
+            pc[idx] = np.linalg.solve(c[np.ix_(idx, idx)], dc[idx])
+        new = act & (pc >= 0.0)
+        if np.array_equal(new, act):
+            u = c @ pc
+            new = act | (dc - u > 1e-12 * dc.max())
+        key = new.tobytes()
+        if np.array_equal(new, act) or key in seen:
+            # unchanged, or a set seen before (a node dropped as tensile and re-admitted
+            # as penetrating): the present non-negative solution
+            p[cand] = np.maximum(pc, 0.0)
+            a = np.zeros(d.size, bool)
+            a[cand[act]] = True
+            return NodalContact(p, a, float((p * np.asarray(areas)).sum()), it)
+        seen.add(act.tobytes())
+        act = new
+    raise NumericalError("BEM active-set iteration did not converge")

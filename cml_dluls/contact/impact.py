@@ -166,7 +166,9 @@ class BulkImpactModel:
         return xr * xl * 1e3, yr * xl * 1e3, dxr * xl * 1e3, dyr * xl * 1e3, hred
 
     # -------------------------------------------------------------- model
-    def __call__(self, *, x, y, h, hm, xl, yl, xg, yg) -> ImpactResult:
+    def __call__(self, *, x, y, h, hm, xl, yl, xg, yg, clearance=None) -> ImpactResult:
+        """Impact force of the grid clearance ``h`` (``clearance``, the whole film the
+        time loop holds, is not used: the model samples ``h``)."""
         xr, yr, dx, dy, hred = self.coarse_grid(x, y, h, hm, xl)
         nodes = [(i, j) for i in range(NRED) for j in range(NRED) if hred[i, j] < 0.0]
         res = ImpactResult()

@@ -24,7 +24,7 @@ from ..airbearing.fv.clearance import Attitude
 from ..airbearing.steady_types import SteadyState, stiffness_si
 from ..airbearing.interface import AirBearingState
 from ..case import read_case
-from ..errors import InputError, NotImplementedYet, NumericalError, log
+from ..errors import InputError, NumericalError, log
 from ..profiles import NumericsProfile
 from ..structure.suspension_params import InitialState, SliderLoads
 from .setup import Model, build_model
@@ -142,9 +142,11 @@ class DeckEquilibrium:
 
 
 def deck_equilibrium(case, profile: NumericsProfile, *, max_iter=40,
-                     start=None) -> DeckEquilibrium:
-    """The balance of :func:`steady_from_deck` for a read case (its iteration, see there)."""
-    model = build_model(case, profile, air_bearing="fv", solver="newton")
+                     start=None, air_bearing: str = "fv") -> DeckEquilibrium:
+    """The balance of :func:`steady_from_deck` for a read case (its iteration, see there);
+    ``air_bearing`` the film balanced (``"fe"``: the FE film, whose loads, and hence the
+    Jacobian of the balance, are the FE film's own)."""
+    model = build_model(case, profile, air_bearing=air_bearing, solver="newton")
     if model.omega == 0.0:
         raise InputError(case.deck_path, None, "steady flying needs a spinning disk (rpm > 0)",
                          "rpm")
@@ -223,7 +225,7 @@ def deck_equilibrium(case, profile: NumericsProfile, *, max_iter=40,
             if err < 1.0e-4:
                 break            # at the noise floor of the Reynolds tolerance
             fails += 1
-            if fails >= STALL_FAILS and bearing[0] is model.bearing:
+            if fails >= STALL_FAILS and bearing[0] is model.bearing and air_bearing == "fv":
                 # the loads' noise from the Reynolds tolerance is above the stall acceptance
                 # (coarse grids): solve Reynolds STALL_TIGHTENING times tighter from here on
                 bearing[0] = _tighter(model.bearing)
@@ -249,7 +251,7 @@ def deck_equilibrium(case, profile: NumericsProfile, *, max_iter=40,
 
 
 def steady_from_deck(d, *, nx=None, ny=None, uniform=False, profile="corrected",
-                     max_iter=40, start=None) -> SteadyState:
+                     max_iter=40, start=None, air_bearing: str = "fv") -> SteadyState:
     """Steady attitude of a dynamics deck (docs/numerics.md §18.2.2): lulshock's air bearing
     (its grid, adapted once at the deck's attitude; its discretisation) balanced
     against the reduced suspension (:class:`DeckBalance`).
@@ -269,6 +271,9 @@ def steady_from_deck(d, *, nx=None, ny=None, uniform=False, profile="corrected",
     66 x 66): the Reynolds solves are then made ``STALL_TIGHTENING`` times tighter for the
     rest of the solve.
 
+    ``air_bearing``: ``"fv"`` (the run's grid) or ``"fe"`` (the FE film of ``run
+    --air-bearing fe`` on its mesh, the grid kept for the clearance report).
+
     ``start``: optional first guess (TEC fly height m, pitch rad, roll rad) of the
     balance; default the deck's initial attitude.  The grid is always adapted at the
     deck's initial attitude, as the time loop does, so the answer does not depend on
@@ -279,7 +284,7 @@ def steady_from_deck(d, *, nx=None, ny=None, uniform=False, profile="corrected",
                          "dynamics deck's grid is set by its grid-control menu", "nx")
     prof = NumericsProfile.from_name(profile) if isinstance(profile, str) else profile
     case = read_case(d)
-    eq = deck_equilibrium(case, prof, max_iter=max_iter, start=start)
+    eq = deck_equilibrium(case, prof, max_iter=max_iter, start=start, air_bearing=air_bearing)
     return steady_state(eq, adaptive=bool(case.deck.grid.iadapt))
 
 
@@ -306,6 +311,10 @@ def steady_state(eq: DeckEquilibrium, *, adaptive: bool) -> SteadyState:
     i, j = np.unravel_index(int(np.argmin(h[1:-1, 1:-1])), h[1:-1, 1:-1].shape)
     i, j = i + 1, j + 1
     a = st.forces
+    grid = {"nx": int(ab.x.size), "ny": int(ab.y.size), "adaptive": adaptive}
+    mesh = getattr(ab, "mesh", None)
+    if mesh is not None:
+        grid.update(fe_nodes=int(mesh.n_nodes), fe_elements=int(mesh.n_elements))
     return SteadyState(
         fh_tec_m=att.hmin * hm, pitch_rad=-att.hx0 * hm / xl, roll_rad=-att.hy * hm / xl,
         min_clearance_m=float(h[i, j]) * hm, min_x_m=float(ab.x[i]) * xl,
@@ -313,8 +322,9 @@ def steady_state(eq: DeckEquilibrium, *, adaptive: bool) -> SteadyState:
         force_imf_n=float(forces.imf.force), shear_x_n=a.fshear, shear_y_n=0.0, error=eq.error,
         stiffness=stiff,
         stiffness_si=stiffness_si(stiff),
-        grid={"nx": int(ab.x.size), "ny": int(ab.y.size), "adaptive": adaptive},
-        iterations=eq.iterations, reynolds_residual=float(st.residual), source="deck",
+        grid=grid,
+        iterations=eq.iterations, reynolds_residual=float(st.residual),
+        source="deck" if mesh is None else "deck (FE)",
         x=ab.x, y=ab.y, p=st.p)
 
 
@@ -336,9 +346,12 @@ def with_start(case, model: Model, start: str = "deck") -> Model:
     problem of ``cml-dluls steady`` with the actuator at rest: a deck with disk
     topography or an actuator moving at t = 0 starts from it and leaves it at once.
 
+    With the FE air bearing the balance is that of the FE film on the run's mesh, and
+    the run's bearing is solved once more at the balance's attitude (its pressure and
+    forces at t = 0 are then the FE ones).
+
     Refused: load/unload decks (``luls_opt`` 1, 2: the slider does not fly steadily at
-    t = 0, InputError) and the FE air bearing (the balance is finite-volume,
-    NotImplementedYet).
+    t = 0, InputError).
     """
     if start not in STARTS:
         raise InputError(None, None, f"unknown start {start!r} ({', '.join(STARTS)})", "start")
@@ -354,10 +367,7 @@ def with_start(case, model: Model, start: str = "deck") -> Model:
                          f"start = 'steady' needs a flying or shock deck (luls_opt = 0, found "
                          f"{model.luls_opt}): a load/unload run does not start in steady flight",
                          "luls_opt")
-    if model.air_bearing != "fv":
-        raise NotImplementedYet("start = 'steady' with the FE air bearing (the deck's steady "
-                                "balance is solved on the finite-volume air bearing)")
-    eq = deck_equilibrium(case, model.profile)
+    eq = deck_equilibrium(case, model.profile, air_bearing=model.air_bearing)
     g, gs = model.grid, eq.model.grid
     if not (np.array_equal(g.x, gs.x) and np.array_equal(g.y, gs.y)):
         raise NumericalError("start = 'steady': the steady balance's grid differs from the run's")
@@ -374,5 +384,8 @@ def with_start(case, model: Model, start: str = "deck") -> Model:
              "static equilibrium, velocities and accelerations zero", eq.iterations, eq.error,
              att.hmin * model.hm * 1e9, -att.hx0 * model.hm / model.xl * 1e6,
              -att.hy * model.hm / model.xl * 1e6, g.x.size, g.y.size)
-    return replace(model, init=init, attitude0=att, p0_steady=eq.bearing.p.copy(),
+    p0 = eq.bearing.p.copy()
+    if model.air_bearing != "fv":
+        p0 = model.bearing.solve_steady(att, clearance=model.bearing.clearance(att)).p
+    return replace(model, init=init, attitude0=att, p0_steady=p0,
                    initial_residual=float(eq.bearing.residual))

@@ -29,6 +29,7 @@ from ..airbearing.fv.reynolds import ReynoldsSettings
 from ..airbearing.interface import AirBearing
 from ..airbearing.types import Attitude
 from ..contact.asperity import AsperityParams, ContactZone
+from ..contact.fe_impact import FEImpactModel
 from ..contact.impact import BulkImpactModel
 from ..errors import InputError
 from ..geometry.grid import (Grid, GridControls, build_grid, controls_from_geometry,
@@ -166,7 +167,7 @@ class Model:
     surface: SurfaceForceParams
     friction: float               #: Coulomb coefficient of the contact shear (frcoe)
     asperity: Optional[AsperityParams]
-    impact: BulkImpactModel
+    impact: BulkImpactModel       #: or FEImpactModel under --air-bearing fe
     poi_x: np.ndarray
     poi_y: np.ndarray
     thh: np.ndarray
@@ -233,7 +234,8 @@ def _floor_t0(topo, bearing: AirBearing):
         return None
     b = bearing.numbers
     xl = bearing.conditions.xl
-    return topo.film_term(topo.node_floor(0.0, 0.0, b.ra / xl, b.ske))
+    return bearing.film_floor(topo, topo.node_floor(0.0, 0.0, b.ra / xl, b.ske), 0.0, 0.0,
+                              b.ra / xl, b.ske)
 
 
 def _reynolds_settings(deck, profile, mfp, solver) -> ReynoldsSettings:
@@ -337,7 +339,7 @@ def build_model(case, profile: NumericsProfile, *, air_bearing: str = "fv",
         # docs/numerics.md §13)
         att0 = Attitude(hmin_in, init.hx0, init.hy)
         guess = None
-    clr0 = bearing.clearance(att0, _floor_t0(topography, fv_bearing))
+    clr0 = bearing.clearance(att0, _floor_t0(topography, bearing))
     if clr0.crash:
         raise InputError(case.deck_path, deck.line_of("initial.hm"),
                          "the initial attitude puts the slider into the disk (crash at t = 0)",
@@ -369,6 +371,10 @@ def build_model(case, profile: NumericsProfile, *, air_bearing: str = "fv",
             yield_coefficient=1.282 + 1.158 * float(c.pratio), yield_strength=float(c.ydst))
     impact = BulkImpactModel(float(c.eyoung), float(c.pratio), profile,
                              source=(getattr(deck.source, "path", None), deck.line_of("contact.eyoung")))
+    if air_bearing == "fe":
+        # the boundary-element impact model on the FE nodes (cml_dluls.contact.fe_impact)
+        impact = FEImpactModel(bearing.mesh.nodes, bearing.node_areas, float(c.eyoung),
+                               float(c.pratio), fallback=impact, source=impact.source)
 
     rail = case.rail
     poi_x = length_nd(np.asarray(rail.poi_x[:4], float), xl)

@@ -141,7 +141,7 @@ class Stepper:
         b = self.m.bearing.numbers
         hf = self.topo.node_floor(t, dfx, b.ra / self.m.xl, b.ske)
         self.last_hfloor = hf
-        return self.topo.film_term(hf)
+        return self.m.bearing.film_floor(self.topo, hf, t, dfx, b.ra / self.m.xl, b.ske)
 
     def _clearance(self, att: SliderAttitude, st) -> Clearance:
         return self.m.bearing.clearance(att.for_bearing(self.m.xg), self._floor(st.t, st.dfx))
@@ -181,7 +181,8 @@ class Stepper:
         import time
         m = self.m
         t0 = time.perf_counter()
-        r = m.impact(x=self.x, y=self.y, h=clr.h, hm=m.hm, xl=m.xl, yl=m.yl, xg=m.xg, yg=m.yg)
+        r = m.impact(x=self.x, y=self.y, h=clr.h, hm=m.hm, xl=m.xl, yl=m.yl, xg=m.xg, yg=m.yg,
+                     clearance=clr)
         self.timers["contact"] += time.perf_counter() - t0
         return r
 

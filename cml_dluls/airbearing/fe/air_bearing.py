@@ -1,21 +1,30 @@
 """The FE air bearing behind :class:`~cml_dluls.airbearing.interface.AirBearing`.
 
 :class:`FEAirBearing` lets the time loop (and ``steady``) use the SUPG finite-element
-solver instead of the finite-volume one (``--air-bearing fe``).  The rest of the
-simulator works on the FV grid (contact, IMF, outputs), so the adapter wraps the
+solver instead of the finite-volume one (``--air-bearing fe``).  The outputs, the asperity
+contact and the surface forces work on the FV grid, so the adapter wraps the
 :class:`~cml_dluls.airbearing.fv.bearing_fv.FVAirBearing` of the case:
 
-* ``x``, ``y``, :meth:`clearance` (crash test, contact models), the operating point
-  (:attr:`conditions`) and the bearing numbers (:attr:`numbers`) are those of the FV
-  bearing; :meth:`set_conditions` moves both solvers to the new operating point;
+* ``x``, ``y``, the operating point (:attr:`conditions`) and the bearing numbers
+  (:attr:`numbers`) are those of the FV bearing; :meth:`set_conditions` moves both solvers
+  to the new operating point;
+* :meth:`clearance` is the FV grid clearance (outputs, asperity contact, minimum
+  clearance) carrying the FE film of the same attitude and floor
+  (:class:`FEGridClearance`); the slider has crashed when either has a clearance ≤ 0;
+* disk topography and slider roughness (:meth:`film_floor`): hfloor − hsad evaluated with
+  the same functions (:meth:`~cml_dluls.geometry.topography.Topography.point_floor`,
+  :meth:`~cml_dluls.geometry.topography.SliderSurface.roughness`) at the FE Gauss points
+  and nodes, at the same time, travel, radius and skew as the FV grid's nodes;
 * the pressure is solved on the FE mesh of the rail geometry (:mod:`.mesh`); the state's
   ``p`` is that solution interpolated to the grid nodes (outputs), the FE nodal solution
   rides along in :attr:`FEAirBearingState.fe` and is what the next step starts from;
 * forces are the FE element integrals (:meth:`FEBearing.forces`);
-* :meth:`step` is the trapezoidal rule (dissertation section 5.3), not backward Euler.
+* :meth:`step` is the trapezoidal rule (dissertation section 5.3), not backward Euler; a
+  crashed step clamps the FE film as the FV clamp does (docs/numerics.md §12.3);
+* :meth:`force_sensitivity` is the algorithmic stiffness of the FE step
+  (:meth:`FEBearing.load_stiffness`), for a coupling that uses the film's stiffness.
 
-Limitations: the disk floor (``floor``) enters the grid clearance only, not
-the FE film; the old-grid inserted point (``igp1``) has no meaning on the mesh.
+The old-grid inserted point (``igp1``) has no meaning on the mesh.
 """
 from __future__ import annotations
 
@@ -26,10 +35,41 @@ import numpy as np
 
 from ..bearing import BearingConditions, BearingNumbers
 from ..fv.bearing_fv import FVAirBearing
+from ..fv.clearance import CLAMP_BELOW_M, CLAMP_TO_M
 from ..interface import AirBearing, AirBearingState
 from ..types import Attitude, Clearance
 from .bearing_fe import FEBearing, FESolution
 from .mesh import FEMesh, MeshOptions, locate, mesh_slider
+from .reynolds import FEClearance
+
+
+@dataclass
+class FEFloor:
+    """hfloor − hsad (units of h_m) on the FV grid (nx, ny), at the FE Gauss points
+    (M, 3) and at the FE nodes (N,), for one time, travel, radius and skew."""
+
+    grid: np.ndarray
+    q: np.ndarray
+    nodes: np.ndarray
+
+    @property
+    def fe(self) -> tuple:
+        return self.q, self.nodes
+
+
+@dataclass
+class FEGridClearance(Clearance):
+    """The FV grid :class:`Clearance` with the FE film of the same attitude (``fe``) and
+    the floor term it includes (``fe_floor``: (Gauss points, nodes) or None)."""
+
+    fe: Optional[FEClearance] = None
+    fe_floor: Optional[tuple] = None
+
+    def copy(self) -> "FEGridClearance":
+        return FEGridClearance(self.h.copy(), self.hyd.copy(), self.hyu.copy(),
+                               self.eta.copy(), self.hxl.copy(), self.hxr.copy(),
+                               self.zta.copy(), self.crash, self.crash_at, self.fe,
+                               self.fe_floor)
 
 
 @dataclass
@@ -57,6 +97,12 @@ class FEAirBearing(AirBearing):
         bary = np.clip(bary, 0.0, 1.0)
         self._bary = bary / bary.sum(1, keepdims=True)
         self._last: Optional[FESolution] = None
+        self._last_grid: Optional[np.ndarray] = None
+        self._floor_key = None
+        self._floor_val = None
+        nq = self.fe.xq.shape[0] * self.fe.xq.shape[1]
+        self._points = np.concatenate([self.fe.xq.reshape(nq, 2), self.mesh.nodes])
+        self._nq = nq
 
     # the operating point is the FV bearing's (AirBearing interface)
     @property
@@ -77,35 +123,99 @@ class FEAirBearing(AirBearing):
         v = (p_nodes[self.mesh.tris[self._elem]] * self._bary).sum(1)
         return v.reshape(self.x.size, self.y.size)
 
-    def clearance(self, attitude: Attitude, floor=None) -> Clearance:
-        return self.fv.clearance(attitude, floor)
+    @property
+    def omega0(self) -> float:
+        return self.fv.omega0
+
+    @property
+    def node_areas(self) -> np.ndarray:
+        """(N,) lumped nodal areas (units of L²): a third of every adjacent triangle."""
+        m = self.mesh
+        a = 0.5 * np.abs(m.signed_area2(m.nodes, m.tris))
+        return np.bincount(m.tris.ravel(), weights=np.repeat(a / 3.0, 3),
+                           minlength=m.n_nodes)
+
+    def film_floor(self, topo, hfloor, t: float, dfx: float, ra: float, ske: float) -> FEFloor:
+        """hfloor − hsad on the grid (``hfloor`` the grid's node floor) and at the FE points
+        (module docstring); the FE part is kept for repeated calls at one time level."""
+        key = (id(topo), t, dfx, ra, ske)
+        if self._floor_key != key:
+            xp, yp = self._points[:, 0], self._points[:, 1]
+            f = topo.point_floor(xp, yp, t, dfx, ra, ske) - topo.slider.roughness(xp, yp)
+            self._floor_key = key
+            self._floor_val = (f[:self._nq].reshape(self.fe.xq.shape[:2]), f[self._nq:])
+        q, n = self._floor_val
+        return FEFloor(topo.film_term(hfloor), q, n)
+
+    def clearance(self, attitude: Attitude, floor=None) -> FEGridClearance:
+        """FV grid clearance with the FE film (:class:`FEGridClearance`); ``floor`` an
+        :class:`FEFloor`, or a grid floor (nx, ny), which then enters the grid only."""
+        fe_floor = floor.fe if isinstance(floor, FEFloor) else None
+        grid_floor = floor.grid if isinstance(floor, FEFloor) else floor
+        c = self.fv.clearance(attitude, grid_floor)
+        fe = self.fe.clearance(attitude, fe_floor)
+        crash_at = c.crash_at
+        return FEGridClearance(c.h, c.hyd, c.hyu, c.eta, c.hxl, c.hxr, c.zta,
+                               bool(c.crash or fe.crash), crash_at, fe, fe_floor)
+
+    def _film_of(self, clr: Optional[Clearance]):
+        """(floor, clamp) of the FE film that goes with the grid clearance ``clr``."""
+        fl = getattr(clr, "fe_floor", None)
+        fe = getattr(clr, "fe", None)
+        clamp = None
+        if fe is not None and fe.crash:
+            hm = self.conditions.hm
+            clamp = (CLAMP_BELOW_M / hm, CLAMP_TO_M / hm)
+        return fl, clamp
 
     def forces(self, p, clearance: Clearance, previous=None):
-        """Grid forces of a grid pressure (FV integration; the FE states carry their own
-        FE forces)."""
+        """Forces of a grid pressure: the FE forces when ``p`` is the grid image of the
+        last FE solution (the steady pressure at t = 0), else the FV integration of ``p``."""
+        last = self._last
+        if last is not None and self._last_grid is not None \
+                and np.shape(p) == self._last_grid.shape and np.array_equal(p, self._last_grid):
+            return last.forces
         return self.fv.forces(p, clearance, previous)
 
     def _state(self, attitude, sol: FESolution, clr: Clearance, dt=None) -> FEAirBearingState:
         self._last = sol
-        return FEAirBearingState(attitude, self.to_grid(sol.p), clr, sol.forces,
+        grid_p = self.to_grid(sol.p)
+        self._last_grid = grid_p
+        return FEAirBearingState(attitude, grid_p.copy(), clr, sol.forces,
                                  sol.stats.residual, sol.stats.iterations, dt, fe=sol)
 
     def solve_steady(self, attitude: Attitude, p_guess=None, *, floor=None,
                      clearance: Optional[Clearance] = None) -> FEAirBearingState:
         clr = clearance if clearance is not None else self.clearance(attitude, floor)
         guess = self._last.p if self._last is not None else None
-        sol = self.fe.solve(attitude, guess)
+        fl, clamp = self._film_of(clr)
+        sol = self.fe.solve(attitude, guess, floor=fl, clamp=clamp)
         return self._state(attitude, sol, clr)
 
     def step(self, attitude: Attitude, dt: float, previous: AirBearingState, p_guess=None, *,
              floor=None, clearance: Optional[Clearance] = None) -> FEAirBearingState:
         clr = clearance if clearance is not None else self.clearance(attitude, floor)
         prev = getattr(previous, "fe", None)
-        if prev is None:            # a grid state (e.g. the FV steady start): re-solve
-            prev = self.fe.solve(previous.attitude)
+        if prev is None:            # a grid state (e.g. the steady pressure at t = 0): re-solve
+            pfl, pclamp = self._film_of(previous.clearance)
+            prev = self.fe.solve(previous.attitude, floor=pfl, clamp=pclamp)
         if not self.disk_moving:
             return FEAirBearingState(attitude, previous.p.copy(), clr,
                                      self.forces(previous.p, clr, previous.forces),
                                      previous.residual, 0, dt, fe=prev)
-        sol = self.fe.step(attitude, dt, prev, self.fv.omega0, method=self.method)
+        fl, clamp = self._film_of(clr)
+        sol = self.fe.step(attitude, dt, prev, self.fv.omega0, method=self.method,
+                           floor=fl, clamp=clamp)
         return self._state(attitude, sol, clr, dt)
+
+    def force_sensitivity(self, state: AirBearingState) -> np.ndarray:
+        """3×3 derivative of (f N, f·xf N·L, f·yf N·L) with respect to the attitude
+        (hmin, hx0, hy) (units of h_m) at a solved state: the FE film's own stiffness,
+        for a time-step state the algorithmic stiffness of the trapezoidal step (the old
+        level held, dissertation section 5.3.11), three extra linear solves.  ``xf`` is
+        measured from the leading edge, ``yf`` from the centre line (units of L)."""
+        sol = getattr(state, "fe", None)
+        if sol is None:
+            sol = self.fe.solve(state.attitude)
+        c = self.conditions
+        return self.fe.load_stiffness(sol) * (c.p0 * c.xl * c.xl)

@@ -58,6 +58,10 @@ class FESolution:
     step_terms: Optional[tuple] = None
     #: the old-level residual of a trapezoidal step (None otherwise)
     extra: Optional[np.ndarray] = None
+    #: the film's floor term (Gauss points, nodes) and crash clamp (below, to) it was solved
+    #: with (None: smooth disk, no clamp)
+    floor: Optional[tuple] = None
+    clamp: Optional[tuple] = None
 
 
 class FEBearing:
@@ -102,16 +106,35 @@ class FEBearing:
     def plane(self, att: Attitude, x, y):
         return (att.hmin - att.hx0 * (1.0 - x)) + att.hy * (y - 0.5 * self.yl)
 
-    def clearance(self, att: Attitude) -> FEClearance:
+    def clearance(self, att: Attitude, floor=None) -> FEClearance:
+        """Film clearance for ``att``; ``floor`` optional ``(at Gauss points (M, 3), at
+        nodes (N,))`` of hfloor − hsad (units of h_m), added to the recess and the plane as
+        the FV clearance adds it at its nodes (docs/numerics.md §4.5)."""
         pq = self.plane(att, self.xq[..., 0], self.xq[..., 1])
         hn = self.recess_nodes + self.plane(att, self.mesh.nodes[:, 0], self.mesh.nodes[:, 1])
-        return self.solver.clearance_from_recess(self.recess_q, pq, hn)
+        if floor is None:
+            return self.solver.clearance_from_recess(self.recess_q, pq, hn)
+        fq, fn = floor
+        return self.solver.clearance_from_recess(self.recess_q + fq, pq, hn + fn)
 
-    def solve(self, att: Attitude, p_guess: Optional[np.ndarray] = None, tol: float = 1e-10
-              ) -> FESolution:
-        clr = self.clearance(att)
+    def clamp_crashed(self, clr: FEClearance, below: float, to: float) -> FEClearance:
+        """Every Gauss-point and nodal clearance below ``below`` set to ``to`` (units of
+        h_m): the FE film of a crashed step, as the FV clamp removes the film where the
+        slider touches the disk (docs/numerics.md §12.3)."""
+        hq = np.where(clr.hq < below, to, clr.hq)
+        hn = np.where(clr.h_nodes < below, to, clr.h_nodes)
+        return self.solver.clearance_from_recess(hq, np.zeros_like(hq), hn)
+
+    def film(self, att: Attitude, floor=None, clamp=None) -> FEClearance:
+        """:meth:`clearance` with ``floor``, clamped by ``clamp`` = (below, to) if given."""
+        clr = self.clearance(att, floor)
+        return clr if clamp is None else self.clamp_crashed(clr, *clamp)
+
+    def solve(self, att: Attitude, p_guess: Optional[np.ndarray] = None, tol: float = 1e-10,
+              *, floor=None, clamp=None) -> FESolution:
+        clr = self.film(att, floor, clamp)
         P, st = self.solver.solve(clr, p_guess, tol=tol)
-        return FESolution(att, P, clr, self.forces(P, clr), st)
+        return FESolution(att, P, clr, self.forces(P, clr), st, floor=floor, clamp=clamp)
 
     def forces(self, P: np.ndarray, clr: FEClearance) -> ABSForces:
         """Force, centres, positive/negative parts and Couette shear (docs/numerics.md §8.1)."""
@@ -161,18 +184,20 @@ class FEBearing:
         return out
 
     def attitude_derivative_of_residual(self, P, att: Attitude, eps: float = 1e-4,
-                                        sq: float = 0.0, old_q=None) -> np.ndarray:
+                                        sq: float = 0.0, old_q=None, floor=None,
+                                        clamp=None) -> np.ndarray:
         """(N, 3) ∂R/∂(hmin, hx0, hy) at fixed P (central differences of the residual in
-        the clearance: the residual is smooth in H); ``sq``/``old_q`` the time-step terms."""
+        the clearance: the residual is smooth in H); ``sq``/``old_q`` the time-step terms,
+        ``floor``/``clamp`` those of the film (:meth:`film`)."""
         out = np.zeros((self.mesh.n_nodes, 3))
         base = np.array([att.hmin, att.hx0, att.hy])
         for k in range(3):
             d = np.zeros(3)
             d[k] = eps
-            rp, _ = self.solver.assemble(P, self.clearance(Attitude(*(base + d))), sq, old_q,
-                                         jac=False)
-            rm, _ = self.solver.assemble(P, self.clearance(Attitude(*(base - d))), sq, old_q,
-                                         jac=False)
+            rp, _ = self.solver.assemble(P, self.film(Attitude(*(base + d)), floor, clamp), sq,
+                                         old_q, jac=False)
+            rm, _ = self.solver.assemble(P, self.film(Attitude(*(base - d)), floor, clamp), sq,
+                                         old_q, jac=False)
             out[:, k] = (rp - rm) / (2 * eps)
         return out
 
@@ -183,7 +208,8 @@ class FEBearing:
         step (section 5.3.11): the derivative of the step's load with respect to the
         attitude at the new level, the old level held fixed (the squeeze term included)."""
         sq, old_q = (sol.step_terms if sol.step_terms is not None else (0.0, None))
-        dr = self.attitude_derivative_of_residual(sol.p, sol.attitude, sq=sq, old_q=old_q)
+        dr = self.attitude_derivative_of_residual(sol.p, sol.attitude, sq=sq, old_q=old_q,
+                                                  floor=sol.floor, clamp=sol.clamp)
         dp = self.solver.sensitivities(sol.p, sol.clearance, dr, sq, old_q)
         return self.load_gradient() @ dp
 
@@ -216,16 +242,16 @@ class FEBearing:
 
     def step(self, att: Attitude, dt: float, previous: FESolution, omega0: float,
              p_guess: Optional[np.ndarray] = None, method: str = "trapezoidal",
-             tol: float = 1e-10) -> FESolution:
+             tol: float = 1e-10, *, floor=None, clamp=None) -> FESolution:
         """One time step of length ``dt`` (s) from ``previous`` (section 5.3).
 
         ``method``: ``"trapezoidal"`` (the dissertation's rule: the spatial residual
         averaged over the two levels, second order) or ``"euler"`` (backward Euler, as
         the FV solver).  The squeeze term is σ/ω0·∂(PH)/∂t with σ of
-        :meth:`squeeze_number`."""
+        :meth:`squeeze_number`.  ``floor``/``clamp``: the new level's film (:meth:`film`)."""
         if method not in ("trapezoidal", "euler"):
             raise ValueError(f"unknown time rule {method!r}")
-        clr = self.clearance(att)
+        clr = self.film(att, floor, clamp)
         sig = self.squeeze_number(omega0) / omega0
         pq_old = previous.p[self.mesh.tris] @ GAUSS_B.T
         old_q = pq_old * previous.clearance.hq
@@ -237,7 +263,7 @@ class FEBearing:
             extra = None
         P, st = self.solver.solve(clr, previous.p if p_guess is None else p_guess, sq=sq,
                                   old_q=old_q, extra=extra, tol=tol)
-        out = FESolution(att, P, clr, self.forces(P, clr), st)
-        out.step_terms = (sq, old_q) if extra is None else (sq, old_q)
+        out = FESolution(att, P, clr, self.forces(P, clr), st, floor=floor, clamp=clamp)
+        out.step_terms = (sq, old_q)
         out.extra = extra
         return out

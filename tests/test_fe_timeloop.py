@@ -1,0 +1,205 @@
+"""The FE air bearing as a full alternative to FV in the time loop (``--air-bearing fe``):
+disk topography and slider roughness in the FE film, the boundary-element impact model on
+the FE nodes, the FE film's own (algorithmic) stiffness, and the FE steady balance of a
+deck that an FE run starts from and stays at."""
+from __future__ import annotations
+
+import shutil
+from types import SimpleNamespace
+
+import numpy as np
+import pytest
+
+from conftest import ORACLE
+from cml_dluls.airbearing.fe import mesh as M
+from cml_dluls.airbearing.fe.air_bearing import FEAirBearing, FEFloor
+from cml_dluls.airbearing.fv.bearing_fv import FVAirBearing
+from cml_dluls.airbearing.fv.clearance import Attitude
+from cml_dluls.airbearing.fv.reynolds import ReynoldsSettings
+from cml_dluls.contact.bem import effective_modulus, hertz
+from cml_dluls.contact.fe_impact import FEImpactModel
+from cml_dluls.profiles import CORRECTED
+
+from _fe_conditions import COND, FK, YL
+from _fv_geometry import flat_recess
+
+FLYING = ORACLE / "flying"
+ATT = Attitude(3.0, -8.5, 0.0)
+
+NO_TOPO = """nf_wave nf_zone nf_asper
+0  0  0
+waves: ftype fmag fang fxwlth fywlth fxdm fydm fras frae
+zones: frp1 fht1 frp2 fht2 frp3 fht3
+asperities: fatype famag faang fxloc fyloc faxdm faydm
+"""
+NO_ROUGH = """ns_wave ns_asper
+0  0
+waves: stype smag sang sxwlth sywlth sxdm sydm
+asperities: satype samag saang sxloc syloc saxdm saydm
+"""
+#: waviness, a zone and a 3 nm asperity on the disk, waviness on the slider
+TOPO = """nf_wave nf_zone nf_asper
+1  1  1
+waves: ftype fmag fang fxwlth fywlth fxdm fydm fras frae
+0  5.0e-10  0.0  2.0e-4  0.0  0.0  0.0  0.020  0.030
+zones: frp1 fht1 frp2 fht2 frp3 fht3
+0.026  0.0  0.027  2.0e-10  0.028  0.0
+asperities: fatype famag faang fxloc fyloc faxdm faydm
+1  3.0e-9  0.0  -2.0e-4  0.0  4.0e-5  4.0e-5
+1.0e-7 2.0e-7 3.0e-7
+"""
+ROUGH = """ns_wave ns_asper
+1  0
+waves: stype smag sang sxwlth sywlth sxdm sydm
+0  1.0e-10  0.0  1.0e-4  0.0  0.0  0.0
+asperities: satype samag saang sxloc syloc saxdm saydm
+"""
+
+
+def _topography_case(tmp_path):
+    d = tmp_path / "topo"
+    d.mkdir()
+    for f in ("rail.dat", "susp_K.dat", "susp_M.dat", "susp_cords.dat"):
+        shutil.copy2(FLYING / f, d / f)
+    s = (FLYING / "dynluls.def").read_text()
+    assert NO_TOPO in s and NO_ROUGH in s
+    (d / "dynluls.def").write_text(s.replace(NO_TOPO, TOPO).replace(NO_ROUGH, ROUGH))
+    return d
+
+
+def _grid_mesh(x, y, yl):
+    """Two triangles per FV grid cell: every FE node is an FV grid node."""
+    X, Y = np.meshgrid(x, y, indexing="ij")
+    nodes = np.stack([X.ravel(), Y.ravel()], axis=1)
+    ny = y.size
+    i, j = np.meshgrid(np.arange(x.size - 1), np.arange(ny - 1), indexing="ij")
+    a = (i * ny + j).ravel()
+    b, c, d = a + ny, a + ny + 1, a + 1
+    tris = np.concatenate([np.stack([a, b, c], 1), np.stack([a, c, d], 1)])
+    return M.FEMesh(nodes, tris, np.zeros((0, 2), int), yl)
+
+
+def test_topography_enters_the_fe_film_as_the_fv_film_at_shared_nodes(tmp_path):
+    """Disk waviness, zone, asperity and slider roughness: at every node the FE film
+    shares with the FV grid, the floor term and the change of the clearance it causes are
+    those of the FV film (the FV values are the reference), at several times and travels."""
+    from cml_dluls.case import read_case
+    from cml_dluls.simulation.setup import build_model
+    model = build_model(read_case(_topography_case(tmp_path)), CORRECTED)
+    topo, fv = model.topography, model.bearing
+    assert topo is not None
+    fe = FEAirBearing(fv, model.geom, _grid_mesh(fv.x, fv.y, fv.conditions.yl))
+    b = fv.numbers
+    ra, ske = b.ra / model.xl, b.ske
+    att = model.attitude0
+    seen = 0.0
+    for t, dfx in ((0.0, 0.0), (3.0e-7, 0.4), (1.1e-6, 1.7)):
+        hf = topo.node_floor(t, dfx, ra, ske)
+        grid_term = topo.film_term(hf)            # what the FV film adds (stepper._floor)
+        fl = fe.film_floor(topo, hf, t, dfx, ra, ske)
+        assert isinstance(fl, FEFloor)
+        np.testing.assert_array_equal(fl.grid, grid_term)
+        np.testing.assert_array_equal(fl.nodes.reshape(grid_term.shape), grid_term)
+        seen = max(seen, float(np.abs(grid_term).max()))
+        # the clearance change at the nodes (corrected: boundary nodes too)
+        d_fv = fv.clearance(att, grid_term).h - fv.clearance(att).h
+        d_fe = (fe.clearance(att, fl).fe.h_nodes - fe.clearance(att).fe.h_nodes)
+        np.testing.assert_allclose(d_fe.reshape(d_fv.shape), d_fv, rtol=0, atol=1e-12)
+    assert seen > 0.05                              # > 0.5 nm somewhere: the test bites
+
+
+def test_fe_impact_is_the_bem_model_and_matches_hertz():
+    """Sphere (R = 1 mm) pressed 9 nm into the half-space, contact radius 3 um = 0.3 L on a
+    mesh of elements below 4e-4 L^2 (the full kernel): force within 3 % of Hertz, moments
+    those of the force at the sphere's centre (signs of the corrected impact model:
+    f (x - xg) L, f (y - yl/2 - yg) L).  A radius of effect drops coefficients, so the
+    displacement is under-estimated and the force over-estimated, less so for a larger
+    radius (dissertation section 3.4)."""
+    e, nu = 1.0e11, 0.3
+    xl, hm, R, delta = 1.0e-5, 1.0e-8, 1.0e-3, 9.0e-9
+    coarse = M.rectangle_mesh(1.0, 0.05)
+    mesh = M.refine(coarse, np.full(coarse.n_elements, 4e-4))
+    nodes = mesh.nodes
+    areas = np.bincount(mesh.tris.ravel(), weights=np.repeat(mesh.areas / 3.0, 3),
+                        minlength=mesh.n_nodes)
+    x0, y0, xg, yg, yl = 0.55, 0.45, 0.5, 0.0, 1.0
+    r2 = ((nodes[:, 0] - x0) ** 2 + (nodes[:, 1] - y0) ** 2) * xl * xl
+    h = (-delta + r2 / (2 * R)) / hm
+    clr = SimpleNamespace(fe=SimpleNamespace(h_nodes=h))
+    model = FEImpactModel(nodes, areas, e, nu, radius=None)
+    r = model(x=None, y=None, h=None, hm=hm, xl=xl, yl=yl, xg=xg, yg=yg, clearance=clr)
+    _a, f_hertz, _p0 = hertz(R, delta, effective_modulus(e, nu))
+    assert r.force == pytest.approx(f_hertz, rel=0.03)
+    # centre of the contact force within 0.01 L (3 % of the contact radius) of the sphere's
+    assert r.pitch_moment / (r.force * xl) + xg == pytest.approx(x0, abs=0.01)
+    assert r.roll_moment / (r.force * xl) + 0.5 * yl + yg == pytest.approx(y0, abs=0.01)
+    assert r.n_contact > 200
+    forces = []
+    for re_ in (0.2, 0.4):                      # 2/3 and 4/3 contact radii (units of L)
+        mr = FEImpactModel(nodes, areas, e, nu, radius=re_, dense_limit=0)
+        forces.append(mr(x=None, y=None, h=None, hm=hm, xl=xl, yl=yl, xg=xg, yg=yg,
+                         clearance=clr).force)
+    assert forces[0] > forces[1] > r.force
+    # no overlap: no force
+    clr0 = SimpleNamespace(fe=SimpleNamespace(h_nodes=h + 2 * delta / hm))
+    assert model(x=None, y=None, h=None, hm=hm, xl=xl, yl=yl, xg=xg, yg=yg,
+                 clearance=clr0).force == 0.0
+
+
+def test_build_model_uses_bem_impact_and_fe_film_under_fe():
+    from cml_dluls.case import read_case
+    from cml_dluls.contact.impact import BulkImpactModel
+    from cml_dluls.simulation.setup import build_model
+    case = read_case(FLYING)
+    m = build_model(case, CORRECTED, air_bearing="fe")
+    assert isinstance(m.impact, FEImpactModel) and isinstance(m.bearing, FEAirBearing)
+    assert m.impact.nodes.shape == m.bearing.mesh.nodes.shape
+    # the lumped areas tile the slider
+    assert m.impact.areas.sum() == pytest.approx(m.yl, rel=1e-9)
+    assert isinstance(build_model(case, CORRECTED).impact, BulkImpactModel)
+
+
+@pytest.fixture(scope="module")
+def bearings():
+    x = np.linspace(0, 1, 65)
+    y = np.linspace(0, YL, 53)
+    hxy, faces = flat_recess(x.size, y.size)
+    fv = FVAirBearing(x, y, hxy, faces, COND, ReynoldsSettings(FK))
+    fe = FEAirBearing(fv, None, M.rectangle_mesh(YL, 0.03))
+    return fv, fe
+
+
+def _loads(forces):
+    return np.array([forces.f, forces.f * forces.xf, forces.f * forces.yf])
+
+
+def test_coupling_stiffness_is_the_fe_steps_own(bearings):
+    """force_sensitivity of an FE time step = central differences of the FE step's own
+    loads in the attitude (old level held); the FV film's stiffness at the same attitude
+    differs by more than that tolerance, so a coupling fed with it would fail here."""
+    fv, fe = bearings
+    dt = 1.0e-7
+    s0 = fe.solve_steady(ATT)
+    st = fe.step(ATT, dt, s0)
+    k = fe.force_sensitivity(st)
+    base = np.array([ATT.hmin, ATT.hx0, ATT.hy])
+    eps = (1e-3, 1e-2, 1e-2)
+    fd = np.empty((3, 3))
+    fd_fv = np.empty((3, 3))
+    v0 = fv.solve_steady(ATT)
+    for j in range(3):
+        d = np.zeros(3)
+        d[j] = eps[j]
+        lp = _loads(fe.step(Attitude(*(base + d)), dt, s0).forces)
+        lm = _loads(fe.step(Attitude(*(base - d)), dt, s0).forces)
+        fd[:, j] = (lp - lm) / (2 * eps[j])
+        vp = _loads(fv.step(Attitude(*(base + d)), dt, v0).forces)
+        vm = _loads(fv.step(Attitude(*(base - d)), dt, v0).forces)
+        fd_fv[:, j] = (vp - vm) / (2 * eps[j])
+    scale = np.abs(fd).max(axis=0)
+    tol = 2e-3
+    assert np.all(np.abs(k - fd) <= tol * scale)
+    assert np.any(np.abs(fd_fv - fd) > 5 * tol * scale)
+    # the time-discretised stiffness is not the steady one (squeeze term)
+    ks = fe.force_sensitivity(s0)
+    assert np.any(np.abs(ks - k) > 10 * tol * scale)
