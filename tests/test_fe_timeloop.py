@@ -203,3 +203,52 @@ def test_coupling_stiffness_is_the_fe_steps_own(bearings):
     # the time-discretised stiffness is not the steady one (squeeze term)
     ks = fe.force_sensitivity(s0)
     assert np.any(np.abs(ks - k) > 10 * tol * scale)
+
+
+def _fh_pitch(d):
+    from cml_dluls.io.tables import read_table
+    a = read_table(d / "fhhist.dat")
+    return a[:, 0], a[:, 1], a[:, 2]
+
+
+def test_fe_run_from_the_fe_steady_balance_stays_there(tmp_path):
+    """``run --air-bearing fe --start steady``: the FE balance of the deck (FE loads, FE
+    Jacobian) is where the FE time loop (FE forces at t = 0 and in every step) stays; the FV
+    answer of the same deck (the oracle's settled run) is > 1 % away, so a balance or a
+    t = 0 force taken from the FV film would make the run drift by that much."""
+    from cml_dluls.case import read_case
+    from cml_dluls.simulation.controller import run_model
+    from cml_dluls.simulation.deck_steady import with_start
+    from cml_dluls.simulation.setup import build_model
+    case = read_case(FLYING)
+    model = with_start(case, build_model(case, CORRECTED, air_bearing="fe"), "steady")
+    run_model(model, tmp_path, max_steps=4)
+    t, fh, pitch = _fh_pitch(tmp_path)
+    att = model.attitude0
+    assert fh[0] == pytest.approx(att.hmin * model.hm, rel=1e-6)
+    assert pitch[0] == pytest.approx(-att.hx0 * model.hm / model.xl, rel=1e-6)
+    assert t.size == 5
+    np.testing.assert_allclose(fh, fh[0], rtol=2e-4)
+    np.testing.assert_allclose(pitch, pitch[0], rtol=2e-4)
+    _t, fh_fv, _p = _fh_pitch(FLYING / "expected-corrected")
+    assert abs(fh[0] - fh_fv[-1]) > 0.01 * fh_fv[-1]
+
+
+@pytest.mark.slow
+def test_fe_run_of_steady98_settles_at_the_fe_steady_solve(tmp_path):
+    """Acceptance: ``run --air-bearing fe`` of steady-98 from the deck's attitude, mean over
+    the last 50 us of the 600 us, within 0.1 % of ``steady --air-bearing fe`` of the deck on
+    the same mesh (FH and pitch)."""
+    from cml_dluls.api import steady
+    from cml_dluls.simulation import run
+    src = ORACLE / "steady-98"
+    d = tmp_path / "s98"
+    d.mkdir()
+    for f in ("dynluls.def", "rail.dat", "susp_K.dat", "susp_M.dat", "susp_cords.dat"):
+        shutil.copy2(src / f, d / f)
+    st = steady(d, air_bearing="fe")
+    run(d, air_bearing="fe", out=d)
+    t, fh, pitch = _fh_pitch(d)
+    last = t >= t[-1] - 50e-6
+    assert fh[last].mean() == pytest.approx(st.fh_tec_m, rel=1e-3)
+    assert pitch[last].mean() == pytest.approx(st.pitch_rad, rel=1e-3)

@@ -25,13 +25,15 @@ The BEM impact model of chapter 3 is :mod:`cml_dluls.contact.bem`.
 Scope and limits
 ----------------
 * Entry points: ``run --air-bearing fe`` (the model set-up of :mod:`cml_dluls.simulation`
-  wraps its FV bearing in :class:`~.air_bearing.FEAirBearing`) and ``steady --air-bearing
-  fe`` for rail.dat + run.dat (:func:`~.steady_fe.steady_fe_from_run_dat`); ``steady
-  --air-bearing fe`` of a dynamics deck is not supported.
-* The time loop's coupling treats the air bearing as a black box: the FE algorithmic
-  stiffness (``FEBearing.load_stiffness`` of a step) is not used there.
-* The disk floor (topography) is not in the FE film; the time loop's impact force is the
-  model of :mod:`cml_dluls.contact.impact`, not the BEM model.
+  wraps its FV bearing in :class:`~.air_bearing.FEAirBearing`), ``steady --air-bearing
+  fe`` for rail.dat + run.dat (:func:`~.steady_fe.steady_fe_from_run_dat`) and for a
+  dynamics deck (the deck balance of :mod:`cml_dluls.simulation.deck_steady` on the FE
+  film, also the start of ``run --air-bearing fe --start steady``).
+* The film's stiffness for a coupling is the FE one: ``FEAirBearing.force_sensitivity``
+  (``FEBearing.load_stiffness``, for a time step its algorithmic stiffness).
+* Disk topography and slider roughness enter the FE film at its Gauss points and nodes
+  (``FEAirBearing.film_floor``); the time loop's bulk impact force is the BEM model on the
+  FE nodes (:mod:`cml_dluls.contact.fe_impact`); docs/numerics.md §19.
 * Refinement (:mod:`.refine`): the six criteria in standard a-posteriori forms (flux jump
   and residual = the edge and interior halves of the residual estimator, pressure gradient
   = gradient jump), Dörfler bulk marking (θ 0.5, ≥ 5 %) for all, no marking below
