@@ -37,6 +37,7 @@ from ..profiles import NumericsProfile
 from .output_rows import CommonRows, Rows64, disktop_rows
 from .setup import Model, build_model
 from .state import FineMaxima, MinClearance, RunState
+from .adaptive import AdaptiveSettings, check_time_step
 from .stepper import Stepper
 from .v51_rows import RowsV51
 
@@ -274,11 +275,13 @@ _END_FIELDS = ("presf_ABS.dat", "presf_cont.dat", "disktop.dat")
 
 
 def run_model(model: Model, out_dir: Path, *, quiet: bool = True, max_steps: Optional[int] = None,
-              progress_stream=None) -> dict:
+              progress_stream=None, adaptive: Optional["AdaptiveSettings"] = None) -> dict:
     """Run the time loop of a built model, writing the legacy outputs into ``out_dir``.
 
     Returns timing statistics (steps, wall time, shares of air bearing, suspension and I/O).
-    ``max_steps`` stops after that many coarse steps (benchmarks, tests).
+    ``max_steps`` stops after that many coarse steps (benchmarks, tests); with
+    ``adaptive`` (error-controlled steps, docs/numerics.md §19) it is the number of rows
+    of the output grid.
 
     The output files are checked (writable, room for the rows) before any is touched, and
     written only once the t = 0 state is computed: a run that fails or is stopped before
@@ -292,6 +295,8 @@ def run_model(model: Model, out_dir: Path, *, quiet: bool = True, max_steps: Opt
     outputs = OutputSet(out_dir, m.output.options, staged=True)
     fields = _start_fields(m, out_dir)
     n_steps = min(max_steps or math.inf, math.ceil(m.tf / m.dt) + 1)
+    if adaptive is not None:
+        n_steps = min(max_steps or math.inf, math.ceil(m.tf / adaptive.output_dt) + 1)
     _check_output_files(out_dir, outputs.filenames + list(fields) + list(_END_FIELDS),
                         n_steps * outputs.bytes_per_step())
     writer = output_writer(m, outputs)
@@ -309,12 +314,17 @@ def run_model(model: Model, out_dir: Path, *, quiet: bool = True, max_steps: Opt
                 if write is not None:
                     write()
             outputs.commit(keep=list(fields))
+            loop = None if adaptive is None else adaptive.loop(m, stepper, writer, out_dir, max_steps)
             while True:
-                st = stepper.coarse_step(st)
+                st = stepper.coarse_step(st) if loop is None else loop.step(st)
                 progress.update(st)
                 if intr.requested:
                     raise RunInterrupted(intr.signum, f"stopped after step {st.step} (t = {st.t:.9g} s); "
                                                       "the outputs hold every row up to it")
+                if loop is not None:
+                    if loop.done:
+                        break
+                    continue
                 if not st.t <= m.tf:
                     break
                 if max_steps is not None and st.step >= max_steps:
@@ -337,10 +347,13 @@ def run_model(model: Model, out_dir: Path, *, quiet: bool = True, max_steps: Opt
             progress.update(st, force=True)
         progress.close()
         outputs.close()
+        if adaptive is not None:
+            adaptive.close()
     wall = time.perf_counter() - t_start
     cpu = time.process_time() - c_start
+    extra = {} if adaptive is None else adaptive.stats()
     return {"steps": st.step, "cpu": cpu, "fine_steps": st.fine_steps, "fine_intervals": st.fine_intervals,
-            "t": st.t, "wall": wall, "io": writer.io_time, **stepper.timers}
+            "t": st.t, "wall": wall, "io": writer.io_time, **stepper.timers, **extra}
 
 
 def steps_to(tf: float, dt: float) -> int:
@@ -354,7 +367,9 @@ def steps_to(tf: float, dt: float) -> int:
 
 def run_case(path=".", profile="corrected", tf=None, *, out=None, air_bearing: str = "fv",
              quiet: bool = True, solver: Optional[str] = None, max_steps: Optional[int] = None,
-             disk_reaction: bool = False, start: str = "deck"):
+             disk_reaction: bool = False, start: str = "deck", time_step: str = "fixed",
+             tol: Optional[float] = None, dt_max: Optional[float] = None,
+             output_dt: Optional[float] = None):
     """Read the run directory ``path``, run it, write the outputs to ``out`` (default
     ``path``) and return the :class:`~cml_dluls.io.results.Results`.
 
@@ -366,13 +381,17 @@ def run_case(path=".", profile="corrected", tf=None, *, out=None, air_bearing: s
     ``disk_reaction``: apply the slider's reaction to the FE disk (corrected profile only;
     the legacy disk is one-way coupled, see :mod:`.disk_coupling`).  ``start``: ``"deck"``
     (the deck's initial attitude) or ``"steady"`` (steady flight, see
-    :func:`~.deck_steady.with_start`)."""
+    :func:`~.deck_steady.with_start`).  ``time_step``: ``"fixed"`` (the deck's dt) or
+    ``"adaptive"`` (error-controlled steps of tolerance ``tol`` up to ``dt_max`` s, the
+    outputs on the grid of ``output_dt``, default the deck's dt; corrected profile only,
+    docs/numerics.md §19)."""
     from ..case import read_case
     from ..io.deck.checks import MAX_STEPS
     from ..io.results import read_results
     from .deck_steady import with_start
     t0 = time.perf_counter()
     prof = resolve_profile(profile)
+    check_time_step(time_step, prof, air_bearing, tol, dt_max, output_dt)
     out_dir = Path(path) if out is None else Path(out)
     case = read_case(path)
     check_output_directory(out_dir)
@@ -384,13 +403,16 @@ def run_case(path=".", profile="corrected", tf=None, *, out=None, air_bearing: s
         if tf / dt > MAX_STEPS:
             raise InputError("--tf", None, f"tf = {tf:g} s needs {tf / dt:.3g} steps of dt = {dt:g} s "
                                            f"(more than {MAX_STEPS:g})")
-        n = steps_to(tf, dt)
+        n = steps_to(tf, dt if output_dt is None else float(output_dt))
         max_steps = n if max_steps is None else min(max_steps, n)
     model = build_model(case, prof, air_bearing=air_bearing, tf=tf, solver=solver,
                         disk_reaction=disk_reaction)
     model = with_start(case, model, start)
     setup = time.perf_counter() - t0
-    stats = run_model(model, out_dir, quiet=quiet, max_steps=max_steps)
+    adaptive = None
+    if time_step == "adaptive":
+        adaptive = AdaptiveSettings.for_model(model, tol=tol, dt_max=dt_max, output_dt=output_dt)
+    stats = run_model(model, out_dir, quiet=quiet, max_steps=max_steps, adaptive=adaptive)
     res = read_results(out_dir)
     res.stats = {**stats, "setup": setup, "total": time.perf_counter() - t0}
     return res

@@ -129,8 +129,16 @@ class Stepper:
         self.last_hfloor = None
         # step counters for the timing breakdown of the benchmark
         self.timers = {"air_bearing": 0.0, "suspension": 0.0, "contact": 0.0}
+        #: suspension solves (coupling passes) and Reynolds iterations so far
+        self.counts = {"passes": 0, "reynolds": 0}
         deepest = float(np.max(model.hxy)) * model.hm if np.size(model.hxy) else 0.0
         self.fh_floor = -max(DIVERGED_DEPTH_FACTOR * deepest, DIVERGED_CLEARANCE_M)
+        #: the variable-step loop (:mod:`.adaptive`): the step of the current coarse_step, the
+        #: sub-steps of a crash interval and the matrix step of the suspension solves (None:
+        #: the deck's dt, dtfac and matrices)
+        self._step_dt = None
+        self._crash_nsub = None
+        self._matrix_dt = None
 
     # ------------------------------------------------------------------ helpers
     def _floor(self, t: float, dfx: float):
@@ -223,14 +231,17 @@ class Stepper:
         ab = self.m.bearing.step(att.for_bearing(self.m.xg), dt, st.accepted, p_guess,
                                  clearance=clr)
         self.timers["air_bearing"] += time.perf_counter() - t0
+        self.counts["reynolds"] += int(ab.iterations or 0)
         return ab
 
     def _solve_susp(self, st_susp, forces: ForceSet, act, shock, fine: bool, dt=None):
         import time
         t0 = time.perf_counter()
         tr = self.m.susp.solve(st_susp, self._loads(forces), vact=act.vact, aact=act.aact,
-                               dact=act.dact, shock=shock, fine=fine, dt=dt)
+                               dact=act.dact, shock=shock, fine=fine, dt=dt,
+                               matrix_dt=self._matrix_dt)
         self.timers["suspension"] += time.perf_counter() - t0
+        self.counts["passes"] += 1
         return tr
 
     def _attitude_from(self, trial) -> SliderAttitude:
@@ -365,10 +376,15 @@ class Stepper:
                                   self.profile)
 
     # ------------------------------------------------------------------ §12.2
-    def coarse_step(self, st: RunState) -> RunState:
-        """docs/numerics.md §12.2: one coarse step t_n -> t_n + dt (fine-stepped on a crash)."""
+    def coarse_step(self, st: RunState, dt=None, crash_substeps=None) -> RunState:
+        """docs/numerics.md §12.2: one coarse step t_n -> t_n + dt (fine-stepped on a crash).
+
+        ``dt`` (default the deck's): a step of that size with its own suspension matrix
+        (docs/numerics.md §19); a crash then takes ``crash_substeps`` sub-steps of it."""
         m = self.m
-        dt = m.dt
+        self._step_dt, self._crash_nsub = dt, crash_substeps
+        self._matrix_dt = None if dt is None else float(dt)
+        dt = m.dt if dt is None else float(dt)
         t_new = self._advance_clock(st.t, dt, st.step + 1)
         acc, comps = self._shock(t_new)
         st.acc_val = acc
@@ -429,8 +445,10 @@ class Stepper:
     def fine_steps(self, st: RunState, att: SliderAttitude, p_iter: np.ndarray) -> RunState:
         """docs/numerics.md §12.3: ``dtfac`` sub-steps of dt/dtfac from attitude ``att``."""
         m = self.m
-        nsub = m.dtfac
-        dtf = m.dt / float(nsub)
+        nsub = m.dtfac if self._crash_nsub is None else int(self._crash_nsub)
+        dtf = (m.dt if self._step_dt is None else self._step_dt) / float(nsub)
+        if self._step_dt is not None:
+            self._matrix_dt = dtf
         maxima = FineMaxima()
         mc = MinClearance()
         legacy = self.legacy_conv

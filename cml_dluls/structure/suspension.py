@@ -115,6 +115,9 @@ class NewmarkSolver:
         self.drops_acceleration = bool(drops_acceleration)
         self._a11: dict[float, tuple] = {}
 
+    #: structural factorisations kept (one per step size; a variable-step run may use many)
+    MAX_CACHED_STEPS = 32
+
     def effective_matrix(self, k: np.ndarray, dt: float) -> np.ndarray:
         p = self.p
         return self.mass * (1.0 + p.alpha_m * p.gamma * dt) + k * (p.beta * dt * dt
@@ -126,6 +129,8 @@ class NewmarkSolver:
         n = self.n
         lu = self._a11.get(dt)
         if lu is None:
+            if len(self._a11) >= self.MAX_CACHED_STEPS:
+                self._a11.clear()
             lu = sla.lu_factor(a[:n, :n])
             self._a11[dt] = lu
         return BlockFactor(a, n, lu)
@@ -282,16 +287,25 @@ class SuspensionModel:
             kk[r, r] = inv
         return kk
 
-    def _factor(self, closed, ramp_on, fine):
+    def _factor(self, closed, ramp_on, fine, matrix_dt=None):
         """(augmented stiffness, block factors) for a status, cached: a status
-        change costs one Schur-complement factorisation, a step none."""
-        key = (fine, tuple(bool(c) for c in closed), bool(ramp_on))
+        change costs one Schur-complement factorisation, a step none.  ``matrix_dt``:
+        the effective matrix of that step size with the coarse f_fac (variable steps),
+        instead of the deck's coarse / fine step."""
+        if matrix_dt is None:
+            key = (fine, tuple(bool(c) for c in closed), bool(ramp_on))
+        else:
+            key = (float(matrix_dt), tuple(bool(c) for c in closed), bool(ramp_on))
         hit = self._factors.get(key)
         if hit is None:
             if len(self._factors) > 64:
                 self._factors.clear()
-            kk = self.stiffness(closed, ramp_on, self.ffac_for(fine))
-            hit = (kk, self.solver.factor(kk, self.step_size(fine)))
+            if matrix_dt is None:
+                kk = self.stiffness(closed, ramp_on, self.ffac_for(fine))
+                hit = (kk, self.solver.factor(kk, self.step_size(fine)))
+            else:
+                kk = self.stiffness(closed, ramp_on, self.ffac_coarse)
+                hit = (kk, self.solver.factor(kk, float(matrix_dt)))
             self._factors[key] = hit
         return hit
 
@@ -410,7 +424,7 @@ class SuspensionModel:
 
     def solve(self, state: SuspensionState, loads: SliderLoads, *, vact: float = 0.0,
               aact: float = 0.0, dact: float = 0.0, shock=(0.0, 0.0, 0.0), fine: bool = False,
-              dt: float | None = None) -> TrialStep:
+              dt: float | None = None, matrix_dt: float | None = None) -> TrialStep:
         """One suspension solve (``solve_susp``, section 9.5); state is not changed.
 
         ``shock`` = (a_x, a_y, a_z) mm/s^2 from
@@ -419,13 +433,18 @@ class SuspensionModel:
         legacy, section 7.2).  ``fine`` selects the fine-step matrix
         (dtorig/dtfac); ``dt`` the step size used in the predictor/update
         (default: the matrix step; the legacy uses the current dt, = dtorig at
-        t = 0).
+        t = 0).  ``matrix_dt``: a step of that size with its own effective matrix and the
+        coarse f_fac (the variable-step loop; ``fine`` and ``dt`` are then ignored).
         """
         p = self.params
-        dts = self.step_size(fine) if dt is None else float(dt)
-        ffac = self.ffac_for(fine)
+        if matrix_dt is not None:
+            dts = float(matrix_dt)
+            ffac = self.ffac_coarse
+        else:
+            dts = self.step_size(fine) if dt is None else float(dt)
+            ffac = self.ffac_for(fine)
         st = self._rescaled(state, ffac)
-        kk, fac = self._factor(st.closed, st.ramp_on, fine)
+        kk, fac = self._factor(st.closed, st.ramp_on, fine, matrix_dt)
         n, d = self.n, p.dofs
         if p.mode in (LulsMode.LOAD, LulsMode.UNLOAD):
             ru, rv, ra = ramp_target_step(p.ramp, dact, self.static.ztab0, st.ramp_u, st.ramp_v, dts)

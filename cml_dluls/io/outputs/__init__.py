@@ -7,14 +7,14 @@
 The names below are the public interface of the three modules.
 """
 from .catalogue import (FIELD_FILES, LEGACY_FILES, TIME_HISTORY_ORDER, V51_FILES, Column,
-                        FileSpec, cestatii_spec, file_spec, vector_spec)
+                        FileSpec, TIMESTEP_FILE, cestatii_spec, file_spec, vector_spec)
 from .schedule import EVENTS, OutputOptions, files_for_options, writes_at
 from .writers import (OutputSet, TimeHistoryWriter, write_disk_mesh, write_disktop, write_field,
                       write_final_fields, write_floor_samples, write_pressure_field, write_topog)
 
 __all__ = [
     "Column", "FileSpec", "OutputOptions", "TimeHistoryWriter", "OutputSet",
-    "LEGACY_FILES", "V51_FILES", "TIME_HISTORY_ORDER", "FIELD_FILES",
+    "LEGACY_FILES", "V51_FILES", "TIMESTEP_FILE", "TIME_HISTORY_ORDER", "FIELD_FILES",
     "file_spec", "cestatii_spec", "vector_spec", "files_for_options", "EVENTS", "writes_at",
     "write_field", "write_topog", "write_pressure_field",
     "write_final_fields", "write_disktop", "write_floor_samples", "write_disk_mesh",

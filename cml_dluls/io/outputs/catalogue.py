@@ -28,7 +28,7 @@ from ..fortran_format import FortranFormat, fortran_format
 
 __all__ = [
     "Column", "FileSpec", "LEGACY_FILES", "V51_FILES", "TIME_HISTORY_ORDER", "FIELD_FILES",
-    "file_spec", "cestatii_spec", "cestatii_format", "vector_spec",
+    "file_spec", "cestatii_spec", "cestatii_format", "vector_spec", "TIMESTEP_FILE",
     "FMT_101", "FMT_SLIDER", "FMT_LULTAB", "FMT_BEAM", "FMT_ACTUATOR", "FMT_WIDE", "FMT_INTF",
     "FMT_GRID", "FMT_FIELD", "FMT_DISKTOP_K", "FMT_FLOOR", "FMT_DISK_NODE", "FMT_DISK_ELEM",
     "FMT_V51",
@@ -300,6 +300,18 @@ FIELD_FILES: dict[str, str] = {
 }
 
 
+#: timestep.dat (§7.3): one row per accepted step of a variable-step run (``--time-step
+#: adaptive``), not part of the legacy set
+TIMESTEP_FILE = FileSpec("timestep.dat", 80, "S", _cols(
+    ("t", "s", "time after the accepted step"),
+    ("dt", "s", "size of the accepted step"),
+    ("error", "-", "scaled Zienkiewicz-Xie local error estimate of the step"),
+    ("passes", "-", "coupling passes (suspension solves) of the accepted step"),
+    ("reynolds", "-", "Reynolds iterations of the accepted step"),
+    ("rejected", "-", "rejected attempts before the step was accepted"),
+), "(E16.9,5(3X,E16.9))", "step-size history of a variable-step run (§7.3)")
+
+
 def cestatii_spec(n_elements: int) -> FileSpec:
     """cestatii.dat for ``n_elements`` contact elements (§7.1.11; same in v5.1)."""
     cols = [Column(*T)]
@@ -330,6 +342,8 @@ def file_spec(name: str, dialect: str = "6.4", n_contact_elements: int | None = 
               n_values: int | None = None) -> FileSpec:
     """The :class:`FileSpec` of a time-history file (``'fhhist'`` or ``'fhhist.dat'``)."""
     stem = name[:-4] if name.endswith(".dat") else name
+    if stem == "timestep":
+        return TIMESTEP_FILE
     if stem == "cestatii":
         if n_contact_elements is None:
             raise ValueError("cestatii.dat needs the number of contact elements")
