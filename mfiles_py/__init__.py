@@ -7,8 +7,10 @@ the m-files (manual Appendix A.7); each reads the output files of the current di
 """
 from ._data import RunOutputs
 from .figures import actmot, cestat, displaceLUL, displaceSHOCK, force, lulbehav
+from .timestep import timestep
 
 #: The figures by name, as ``cml-dluls plot --what NAME`` selects them.
-FIGURES = {f.__name__: f for f in (displaceLUL, displaceSHOCK, force, cestat, lulbehav, actmot)}
+FIGURES = {f.__name__: f for f in (displaceLUL, displaceSHOCK, force, cestat, lulbehav, actmot,
+                                    timestep)}
 
-__all__ = ["displaceLUL", "displaceSHOCK", "force", "cestat", "lulbehav", "actmot", "FIGURES", "RunOutputs"]
+__all__ = ["displaceLUL", "displaceSHOCK", "force", "cestat", "lulbehav", "actmot", "timestep", "FIGURES", "RunOutputs"]

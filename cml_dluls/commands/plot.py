@@ -15,7 +15,7 @@ from __future__ import annotations
 
 from pathlib import Path
 
-NAMES = ("displaceLUL", "displaceSHOCK", "force", "cestat", "lulbehav", "actmot")
+NAMES = ("displaceLUL", "displaceSHOCK", "force", "cestat", "lulbehav", "actmot", "timestep")
 #: figures of a study folder (DIR = STUDY written by cml-dluls sweep): mfiles_py.studies
 STUDY_NAMES = ("safe-shock", "sweep")
 

@@ -76,6 +76,18 @@ def add_arguments(parser):
     parser.add_argument("--start", choices=("deck", "steady"), default="deck",
                         help="initial state: the deck's attitude (default) or steady flight "
                              "(the deck's steady balance, suspension at rest)")
+    parser.add_argument("--time-step", choices=("fixed", "adaptive"), default="fixed",
+                        dest="time_step",
+                        help="fixed: the deck's dt (default); adaptive: error-controlled steps "
+                             "(corrected profile; outputs stay on the deck's time grid)")
+    parser.add_argument("--tol", type=_final_time, default=None, metavar="TOL",
+                        help="adaptive steps: tolerance of the scaled local error per step "
+                             "(default 1e-3)")
+    parser.add_argument("--dt-max", type=_final_time, default=None, dest="dt_max", metavar="S",
+                        help="adaptive steps: largest step in s (default 16 x the deck's dt)")
+    parser.add_argument("--output-dt", type=_final_time, default=None, dest="output_dt",
+                        metavar="S", help="adaptive steps: output interval in s (default the "
+                                          "deck's dt)")
 
 
 def run(args) -> int:
@@ -92,7 +104,9 @@ def run(args) -> int:
     try:
         res = run_case(args.dir, profile=profile, tf=args.tf, out=args.out,
                        air_bearing=args.air_bearing, quiet=args.quiet, solver=args.solver,
-                       disk_reaction=args.disk_reaction, start=args.start)
+                       disk_reaction=args.disk_reaction, start=args.start,
+                       time_step=args.time_step, tol=args.tol, dt_max=args.dt_max,
+                       output_dt=args.output_dt)
     except OutputWriteError as exc:
         print(f"error: {exc}", file=sys.stderr)
         return 3
@@ -102,4 +116,7 @@ def run(args) -> int:
         print(f"done: {st['steps']} steps to t = {st['t']:.9g} s ({st['fine_intervals']} "
               f"fine-stepped intervals) in {st['total']:.1f} s ({setup}, time loop "
               f"{st['wall']:.1f} s)", file=sys.stderr)
+        if "accepted_steps" in st:
+            print(f"adaptive steps: {st['accepted_steps']} accepted, {st['rejected_steps']} "
+                  f"rejected (timestep.dat)", file=sys.stderr)
     return 0

@@ -22,7 +22,9 @@ def run(path=".", profile="corrected", tf=None, **kwargs):
     ``"newton"``), ``max_steps``, ``disk_reaction`` (corrected profile: the slider's
     reaction loads the FE disk, see :mod:`.disk_coupling`; default False = one-way),
     ``start`` (``"deck"``: the deck's initial attitude, default; ``"steady"``: steady
-    flight, see :func:`.deck_steady.with_start`).
+    flight, see :func:`.deck_steady.with_start`), ``time_step`` (``"fixed"``, the deck's
+    dt, default; ``"adaptive"``: error-controlled steps, docs/numerics.md §19) with ``tol``,
+    ``dt_max`` and ``output_dt``.
     """
     from .controller import run_case
     return run_case(path, profile=profile, tf=tf, **kwargs)

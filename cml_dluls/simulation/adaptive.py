@@ -27,6 +27,10 @@ from .step_control import (DEFAULT_DT_MAX_FACTOR, DEFAULT_TOL, DT_MIN_FACTOR, SH
                            ErrorNorm, StepController, breakpoints)
 from .stepper import MAX_COUPLING_ITERATIONS
 
+#: coupling passes of an accepted step from which the next step does not grow (a step whose
+#: coupling iteration reaches MAX_COUPLING_ITERATIONS passes is rejected)
+PASSES_NO_GROWTH = 8
+
 __all__ = ["Recorder", "AdaptiveLoop", "AdaptiveSettings", "output_times", "check_time_step",
            "ADAPTIVE_PROFILES"]
 
@@ -194,6 +198,9 @@ class AdaptiveLoop:
         nxt = self.ctrl.next_dt(0.0 if event else err, dt, True)
         if dt < proposed:                    # shortened onto a breakpoint
             nxt = max(nxt, self.ctrl.quantise(proposed))
+        if not event and passes >= PASSES_NO_GROWTH:
+            # the coupling iteration nears its pass limit: no growth (fewer rejections)
+            nxt = min(nxt, self.ctrl.quantise(dt))
         self.dt = nxt
         if self.timestep_writer is not None:
             self.timestep_writer.write(new.t, dt, err, float(passes), float(reyn),
