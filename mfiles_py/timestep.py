@@ -1,5 +1,5 @@
 """``timestep(n1, n2)``: the step-size history of an error-controlled run (``timestep.dat``,
-``docs/file-formats.md`` §7.3): a) the scaled local error estimate of every accepted step
+``docs/file-formats.md`` §7.7): a) the scaled local error estimate of every accepted step
 against the tolerance line 1 (as the error estimate figure of the dissertation), b) the
 step size, c) coupling passes and Reynolds iterations per step, d) rejected attempts."""
 from __future__ import annotations

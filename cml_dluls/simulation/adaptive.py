@@ -108,6 +108,8 @@ class AdaptiveLoop:
         self.timestep_writer = timestep_writer
         self.accepted = 0
         self.rejected = 0
+        #: rejected attempts by cause
+        self.causes = {"error": 0, "coupling": 0, "status": 0, "failure": 0}
         self.last_mc = MinClearance()
         self.done = False
 
@@ -167,6 +169,7 @@ class AdaptiveLoop:
                         raise
                     st = self._restore(saved)
                     rejected_here += 1
+                    self.causes["failure"] += 1
                     self.dt = self.ctrl.quantise(dt * SHRINK_MIN)
                     continue
                 n = m.susp.n
@@ -180,6 +183,7 @@ class AdaptiveLoop:
                     if dt > self.contact_dt * (1.0 + 1e-9):
                         st = self._restore(saved)
                         rejected_here += 1
+                        self.causes["status"] += 1
                         self.dt = max(self.contact_dt, self.ctrl.quantise(dt * 0.25))
                         continue
                 elif not at_min and (passes >= MAX_COUPLING_ITERATIONS
@@ -187,6 +191,7 @@ class AdaptiveLoop:
                     st = self._restore(saved)
                     rejected_here += 1
                     shrink = 0.5 if passes >= MAX_COUPLING_ITERATIONS else 1.0
+                    self.causes["coupling" if shrink < 1.0 else "error"] += 1
                     self.dt = self.ctrl.next_dt(err, dt * shrink, False)
                     continue
                 break
@@ -300,4 +305,5 @@ class AdaptiveSettings:
         if lp is None:
             return {}
         return {"accepted_steps": lp.accepted, "rejected_steps": lp.rejected,
+                "rejected_by": dict(lp.causes),
                 "time_step": "adaptive"}

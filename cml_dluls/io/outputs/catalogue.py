@@ -300,7 +300,7 @@ FIELD_FILES: dict[str, str] = {
 }
 
 
-#: timestep.dat (§7.3): one row per accepted step of a variable-step run (``--time-step
+#: timestep.dat (§7.7): one row per accepted step of a variable-step run (``--time-step
 #: adaptive``), not part of the legacy set
 TIMESTEP_FILE = FileSpec("timestep.dat", 80, "S", _cols(
     ("t", "s", "time after the accepted step"),
@@ -309,7 +309,7 @@ TIMESTEP_FILE = FileSpec("timestep.dat", 80, "S", _cols(
     ("passes", "-", "coupling passes (suspension solves) of the accepted step"),
     ("reynolds", "-", "Reynolds iterations of the accepted step"),
     ("rejected", "-", "rejected attempts before the step was accepted"),
-), "(E16.9,5(3X,E16.9))", "step-size history of a variable-step run (§7.3)")
+), "(E16.9,5(3X,E16.9))", "step-size history of a variable-step run (§7.7)")
 
 
 def cestatii_spec(n_elements: int) -> FileSpec:
