@@ -21,15 +21,18 @@ from typing import Optional
 import numpy as np
 
 from ..errors import InputError, NumericalError
-from .dense_output import min_clearance_at, state_at
-from .state import MinClearance, RunState
-from .step_control import (DEFAULT_DT_MAX_FACTOR, DEFAULT_TOL, DT_MIN_FACTOR, SHRINK_MIN,
+from .dense_output import susp_rates, min_clearance_at, state_at
+from .state import MinClearance, RunState, SliderAttitude
+from .step_control import (DEFAULT_DT_MAX_FACTOR, DEFAULT_TOL, DT_MIN_FACTOR, LADDER, SHRINK_MIN,
                            ErrorNorm, StepController, breakpoints)
-from .stepper import MAX_COUPLING_ITERATIONS
+from .stepper import MAX_COUPLING_ITERATIONS, CrashInStep
 
 #: coupling passes of an accepted step from which the next step does not grow (a step whose
 #: coupling iteration reaches MAX_COUPLING_ITERATIONS passes is rejected)
 PASSES_NO_GROWTH = 8
+#: accepted steps after which the coupling ceiling rises by one rung of the ladder
+CAP_RAISE_STEPS = 8
+LADDER_RUNG = 2.0 ** (1.0 / LADDER)
 
 __all__ = ["Recorder", "AdaptiveLoop", "AdaptiveSettings", "output_times", "check_time_step",
            "ADAPTIVE_PROFILES"]
@@ -110,6 +113,10 @@ class AdaptiveLoop:
         self.rejected = 0
         #: rejected attempts by cause
         self.causes = {"error": 0, "coupling": 0, "status": 0, "failure": 0}
+        #: step ceiling from the last coupling failure (one ladder rung below the failed
+        #: step), raised by a rung every CAP_RAISE_STEPS accepted steps
+        self.cap = math.inf
+        self._since_cap = 0
         self.last_mc = MinClearance()
         self.done = False
 
@@ -137,6 +144,18 @@ class AdaptiveLoop:
         return dataclasses.replace(sv.st, p=sv.st.p.copy(),
                                    spa=None if sv.st.spa is None else sv.st.spa.copy())
 
+    def _predicted(self, st: RunState, dt: float) -> RunState:
+        """The state with the coupling iteration's first attitude moved along the
+        suspension's velocity and acceleration (u + dt v + dt^2/2 a of the slider DOFs):
+        a start closer to the new level than the old attitude, for fewer passes."""
+        if st.step == 0:
+            return st
+        v, a = susp_rates(self.m, st.susp.v), susp_rates(self.m, st.susp.a)
+        d = dt * v + 0.5 * dt * dt * a
+        att = st.attitude
+        pred = SliderAttitude(att.zc + float(d[0]), att.hx0 + float(d[1]), att.hy + float(d[2]))
+        return dataclasses.replace(st, attitude=pred)
+
     # ------------------------------------------------------------ one accepted step
     def _limited(self, t: float, dt: float) -> float:
         """dt shortened to land on the next breakpoint (or stretched onto it when the
@@ -160,10 +179,18 @@ class AdaptiveLoop:
                 dt = self._limited(st.t, proposed)
                 saved = self._save(st)
                 self.recorder.reset()
-                nsub = max(1, math.ceil(dt / self.contact_dt - 1e-9))
+                # a crash is accepted only at the contact step, in one sub-step; a larger
+                # step stops at the crash (CrashInStep) and is redone smaller
+                nsub = 1 if dt <= self.contact_dt * (1.0 + 1e-9) else 0
                 at_min = dt <= self.ctrl.dt_min * (1.0 + 1e-12)
                 try:
-                    new = s.coarse_step(st, dt=dt, crash_substeps=nsub)
+                    new = s.coarse_step(self._predicted(st, dt), dt=dt, crash_substeps=nsub)
+                except CrashInStep:
+                    st = self._restore(saved)
+                    rejected_here += 1
+                    self.causes["status"] += 1
+                    self.dt = max(self.contact_dt, self.ctrl.quantise(dt * 0.25))
+                    continue
                 except NumericalError:
                     if at_min:
                         raise
@@ -190,9 +217,14 @@ class AdaptiveLoop:
                                      or not self.ctrl.accept(err, dt)):
                     st = self._restore(saved)
                     rejected_here += 1
-                    shrink = 0.5 if passes >= MAX_COUPLING_ITERATIONS else 1.0
-                    self.causes["coupling" if shrink < 1.0 else "error"] += 1
-                    self.dt = self.ctrl.next_dt(err, dt * shrink, False)
+                    if passes >= MAX_COUPLING_ITERATIONS:
+                        self.causes["coupling"] += 1
+                        self.cap = self.ctrl.quantise(dt / LADDER_RUNG)
+                        self._since_cap = 0
+                        self.dt = min(self.cap, self.ctrl.next_dt(err, dt, False))
+                    else:
+                        self.causes["error"] += 1
+                        self.dt = self.ctrl.next_dt(err, dt, False)
                     continue
                 break
         finally:
@@ -206,7 +238,12 @@ class AdaptiveLoop:
         if not event and passes >= PASSES_NO_GROWTH:
             # the coupling iteration nears its pass limit: no growth (fewer rejections)
             nxt = min(nxt, self.ctrl.quantise(dt))
-        self.dt = nxt
+        elif math.isfinite(self.cap):
+            self._since_cap += 1
+            if self._since_cap >= CAP_RAISE_STEPS:
+                self.cap = self.cap * LADDER_RUNG
+                self._since_cap = 0
+        self.dt = min(nxt, max(self.cap, self.ctrl.dt_min))
         if self.timestep_writer is not None:
             self.timestep_writer.write(new.t, dt, err, float(passes), float(reyn),
                                        float(rejected_here))

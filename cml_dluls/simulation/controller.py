@@ -353,7 +353,8 @@ def run_model(model: Model, out_dir: Path, *, quiet: bool = True, max_steps: Opt
     cpu = time.process_time() - c_start
     extra = {} if adaptive is None else adaptive.stats()
     return {"steps": st.step, "cpu": cpu, "fine_steps": st.fine_steps, "fine_intervals": st.fine_intervals,
-            "t": st.t, "wall": wall, "io": writer.io_time, **stepper.timers, **extra}
+            "t": st.t, "wall": wall, "io": writer.io_time, **stepper.timers, **extra,
+            "coupling_passes": stepper.counts["passes"], "reynolds_iterations": stepper.counts["reynolds"]}
 
 
 def steps_to(tf: float, dt: float) -> int:

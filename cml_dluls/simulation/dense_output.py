@@ -17,7 +17,7 @@ import numpy as np
 from ..structure.shock import shock_acceleration
 from .state import MinClearance, RunState, SliderAttitude
 
-__all__ = ["hermite", "lerp", "state_at", "min_clearance_at"]
+__all__ = ["hermite", "lerp", "state_at", "min_clearance_at", "susp_rates"]
 
 
 def hermite(t0: float, t1: float, y0, y1, v0, v1, t: float):
@@ -65,7 +65,7 @@ def _susp_attitude(m, u):
                      -(u[d.rotx] - s.rslider0 + p.roll_static) * xl / hm])
 
 
-def _susp_rates(m, v):
+def susp_rates(m, v):
     p = m.susp.params
     d = p.dofs
     hm, xl = p.height_scale, p.slider_length
@@ -87,7 +87,7 @@ def state_at(m, prev: RunState, new: RunState, t: float, step: int) -> RunState:
     a0 = np.array([prev.attitude.zc, prev.attitude.hx0, prev.attitude.hy])
     a1 = np.array([new.attitude.zc, new.attitude.hx0, new.attitude.hy])
     q0, q1 = _susp_attitude(m, s0.u), _susp_attitude(m, s1.u)
-    herm = hermite(t0, t1, q0, q1, _susp_rates(m, s0.v), _susp_rates(m, s1.v), t)
+    herm = hermite(t0, t1, q0, q1, susp_rates(m, s0.v), susp_rates(m, s1.v), t)
     att = herm + lerp(a0 - q0, a1 - q1, s)
     trial = new.trial
     if prev.trial is not None and trial is not None:

@@ -51,7 +51,13 @@ from .disk_coupling import ZERO_READING, disk_step
 from .setup import Model
 from .state import FineMaxima, ForceSet, MinClearance, RunState, SliderAttitude
 
-__all__ = ["Stepper", "MAX_COUPLING_ITERATIONS", "relative_changes", "not_converged"]
+__all__ = ["Stepper", "MAX_COUPLING_ITERATIONS", "relative_changes", "not_converged",
+           "CrashInStep"]
+
+
+class CrashInStep(Exception):
+    """A crash inside a variable step whose crash sub-steps are 0 (the loop redoes the
+    step smaller, docs/numerics.md §19.5)."""
 
 #: at most 12 coupling passes per step (docs/numerics.md §12.2 f, §15)
 MAX_COUPLING_ITERATIONS = 12
@@ -445,6 +451,8 @@ class Stepper:
     def fine_steps(self, st: RunState, att: SliderAttitude, p_iter: np.ndarray) -> RunState:
         """docs/numerics.md §12.3: ``dtfac`` sub-steps of dt/dtfac from attitude ``att``."""
         m = self.m
+        if self._crash_nsub == 0:
+            raise CrashInStep()
         nsub = m.dtfac if self._crash_nsub is None else int(self._crash_nsub)
         dtf = (m.dt if self._step_dt is None else self._step_dt) / float(nsub)
         if self._step_dt is not None:
