@@ -9,8 +9,8 @@ from ._data import RunOutputs
 from .figures import actmot, cestat, displaceLUL, displaceSHOCK, force, lulbehav
 from .timestep import timestep
 
-#: The figures by name, as ``cml-dluls plot --what NAME`` selects them.
-FIGURES = {f.__name__: f for f in (displaceLUL, displaceSHOCK, force, cestat, lulbehav, actmot,
-                                    timestep)}
+#: The m-file figures by name, as ``cml-dluls plot --what NAME`` selects them (``timestep``,
+#: the steps of an adaptive run, has no m-file counterpart and is not listed here).
+FIGURES = {f.__name__: f for f in (displaceLUL, displaceSHOCK, force, cestat, lulbehav, actmot)}
 
 __all__ = ["displaceLUL", "displaceSHOCK", "force", "cestat", "lulbehav", "actmot", "timestep", "FIGURES", "RunOutputs"]

@@ -22,16 +22,6 @@ from cml_dluls.simulation.step_control import (GROW_MAX, SAFETY, StepController,
 T_ST, T_SH = 2.0e-6, 3.0e-6
 
 
-def _newmark_sdof(omega, dt, beta=0.25, gamma=0.5):
-    """One Newmark step of x'' + omega^2 x = 0 from x = 1, v = 0 (a0 = -omega^2)."""
-    u0, v0, a0 = 1.0, 0.0, -omega ** 2
-    ut = u0 + dt * v0 + 0.5 * (1 - 2 * beta) * dt * dt * a0
-    vt = v0 + (1 - gamma) * dt * a0
-    a1 = -omega ** 2 * ut / (1 + beta * dt * dt * omega ** 2)
-    u1 = ut + beta * dt * dt * a1
-    return u1, a0, a1
-
-
 @pytest.mark.parametrize("beta", [0.25, 0.3025])
 def test_zx_estimate_matches_true_local_error_of_an_oscillator(beta):
     # exact solution cos(omega t); the Newmark local error is (beta - 1/6) dt^3 x''' + O(dt^4)
@@ -201,3 +191,22 @@ def test_adaptive_matches_fixed_step_shock(shared, tmp_path, case_copy, case, tf
     assert fh[:, 2].min() == pytest.approx(ref[:, 2].min(), rel=0.01)
     assert fh[:, 2].max() == pytest.approx(ref[:, 2].max(), rel=0.01)
     assert abs(fh[:, 5].min() - ref[:, 5].min()) <= max(0.01 * abs(ref[:, 5].min()), 1e-11)
+
+
+def test_study_engine_passes_time_step_and_tol():
+    from cml_dluls.studies.definition import run_accepts
+    assert run_accepts("time_step") and run_accepts("tol")
+
+
+def test_time_step_options_are_checked():
+    from cml_dluls.profiles import NumericsProfile
+    from cml_dluls.simulation.adaptive import check_time_step
+    corr = NumericsProfile.from_name("corrected")
+    check_time_step("adaptive", corr, "fv", 1e-4, 1e-6, None)
+    for args in (("sometimes", corr, "fv", None, None, None),
+                 ("adaptive", NumericsProfile.from_name("legacy"), "fv", None, None, None),
+                 ("adaptive", corr, "fe", None, None, None),
+                 ("adaptive", corr, "fv", -1.0, None, None),
+                 ("fixed", corr, "fv", None, 1e-6, None)):
+        with pytest.raises(InputError):
+            check_time_step(*args)

@@ -58,7 +58,7 @@ def run(args) -> int:
     if not any((run_dir / f"{stem}.dat").is_file() for stem in TIME_HISTORY_ORDER):
         raise InputError(run_dir, None, "no output files of a run here: run `cml-dluls run DIR` "
                          "first, or give the --out folder of the run")
-    func = mfiles_py.FIGURES[args.what]
+    func = mfiles_py.timestep if args.what == "timestep" else mfiles_py.FIGURES[args.what]
     n1, n2 = args.range
     extra = ()
     if args.comment:
