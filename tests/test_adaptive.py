@@ -210,3 +210,51 @@ def test_time_step_options_are_checked():
                  ("fixed", corr, "fv", None, 1e-6, None)):
         with pytest.raises(InputError):
             check_time_step(*args)
+
+
+def _opening_time(d):
+    ce = read_table(d / "cestatii.dat")
+    k = np.flatnonzero((ce[:-1, 1] == 1) & (ce[1:, 1] == 0))
+    return ce[k[0] + 1, 0] if k.size else None
+
+
+def _last_50us(tab):
+    return tab[tab[:, 0] >= tab[-1, 0] - 50e-6]
+
+
+@pytest.mark.slow
+def test_adaptive_dimple_opening_shock_steady(shared, case_copy):
+    from cml_dluls.simulation.controller import run_case
+    d = case_copy(shared / "oracle" / "shock-steady")
+    run_case(d, time_step="adaptive")
+    ref = _opening_time(shared / "oracle" / "shock-steady" / "expected-corrected")
+    assert abs(_opening_time(d) - ref) <= 1e-6
+
+
+@pytest.mark.slow
+def test_adaptive_steady_98_settles_as_fixed(shared, case_copy):
+    from cml_dluls.simulation.controller import run_case
+    d = case_copy(shared / "oracle" / "steady-98")
+    ref = read_table(shared / "oracle" / "steady-98" / "expected-corrected" / "fhhist.dat")
+    run_case(d, time_step="adaptive")
+    fh = read_table(d / "fhhist.dat")
+    for col in (1, 2):
+        assert _last_50us(fh)[:, col].mean() == pytest.approx(_last_50us(ref)[:, col].mean(),
+                                                              rel=5e-4)
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("case,what", [("unload-liftoff", "lift_off"), ("load-landing", "landing")])
+def test_adaptive_load_unload_times(shared, case_copy, case, what):
+    from cml_dluls.simulation.controller import run_case
+    from cml_dluls.simulation.loadunload import landing_time, lift_off_time
+    d = case_copy(shared / "oracle" / case)
+    ref = read_table(shared / "oracle" / case / "expected-corrected" / "fhhist.dat")
+    run_case(d, time_step="adaptive")
+    fh = read_table(d / "fhhist.dat")
+    if what == "lift_off":
+        t_ref, t = lift_off_time(ref[:, 0], ref[:, 1]), lift_off_time(fh[:, 0], fh[:, 1])
+    else:
+        t_ref = landing_time(ref[:, 0], ref[:, 1], float(ref[-1, 1]))
+        t = landing_time(fh[:, 0], fh[:, 1], float(fh[-1, 1]))
+    assert abs(t - t_ref) <= 1e-6
