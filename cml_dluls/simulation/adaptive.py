@@ -31,7 +31,7 @@ from .stepper import MAX_COUPLING_ITERATIONS, CrashInStep
 #: coupling iteration reaches MAX_COUPLING_ITERATIONS passes is rejected)
 PASSES_NO_GROWTH = 8
 #: accepted steps after which the coupling ceiling rises by one rung of the ladder
-CAP_RAISE_STEPS = 8
+CAP_RAISE_STEPS = 24
 LADDER_RUNG = 2.0 ** (1.0 / LADDER)
 
 __all__ = ["Recorder", "AdaptiveLoop", "AdaptiveSettings", "output_times", "check_time_step",
