@@ -116,6 +116,8 @@ class AdaptiveLoop:
         #: step ceiling from the last coupling failure (one ladder rung below the failed
         #: step), raised by a rung every CAP_RAISE_STEPS accepted steps
         self.cap = math.inf
+        #: suspension accelerations before the last accepted step (None after a status change)
+        self.a_prev = None
         self._since_cap = 0
         self.last_mc = MinClearance()
         self.done = False
@@ -202,7 +204,7 @@ class AdaptiveLoop:
                 n = m.susp.n
                 a0 = saved.st.susp.a if saved.st.step > 0 or saved.st.trial is None \
                     else saved.st.trial.a
-                err = self.norm(dt, a0[:n], new.susp.a[:n])
+                err = self.norm(dt, a0[:n], new.susp.a[:n], self.a_prev)
                 passes = s.counts["passes"] - saved.counts["passes"]
                 crash = new.fine_intervals > saved.st.fine_intervals
                 event = bool(self.recorder.events) or crash
@@ -231,6 +233,7 @@ class AdaptiveLoop:
             s.sink = real_sink
         self.rejected += rejected_here
         self.accepted += 1
+        self.a_prev = None if event else np.array(a0[:m.susp.n], dtype=float)
         reyn = s.counts["reynolds"] - saved.counts["reynolds"]
         nxt = self.ctrl.next_dt(0.0 if event else err, dt, True)
         if dt < proposed:                    # shortened onto a breakpoint

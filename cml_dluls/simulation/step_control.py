@@ -34,10 +34,12 @@ GROW_MAX = 2.0
 SHRINK_MIN = 0.2
 #: natural scales: fly height scale within [FH_SCALE_MIN, FH_SCALE_MAX] (m), pitch scale
 #: within [PITCH_SCALE_MIN, PITCH_SCALE_MAX] (rad); the other suspension DOFs are measured
-#: in SUSPENSION_SCALE times those (a suspension node moves far more than the film allows)
+#: in SUSPENSION_SCALE times those: the slider DOFs drive the control, the others guard
+#: against gross errors only (their high modes, excited by a tab landing on the ramp, are
+#: resolved no better by the deck's fixed step, and the slider does not feel them)
 FH_SCALE_MIN, FH_SCALE_MAX = 1.0e-9, 5.0e-8
 PITCH_SCALE_MIN, PITCH_SCALE_MAX = 1.0e-5, 1.0e-3
-SUSPENSION_SCALE = 10.0
+SUSPENSION_SCALE = 1000.0
 
 
 def zx_local_error(beta: float, dt: float, a0: np.ndarray, a1: np.ndarray) -> np.ndarray:
@@ -49,7 +51,8 @@ def zx_local_error(beta: float, dt: float, a0: np.ndarray, a1: np.ndarray) -> np
 @dataclass(frozen=True)
 class ErrorNorm:
     """Scaled norm of the local error: max of |e_z| / s_h, |e_pitch| / s_p,
-    |e_roll| / s_p over the slider DOFs and of the RMS of the other structural DOFs,
+    |e_roll| / s_p over the slider DOFs and of the RMS of the other structural DOFs (the
+    lift tab excluded),
     each over its scale (translations s_h, rotations s_p, times SUSPENSION_SCALE).
     Suspension units: mm and rad."""
 
@@ -70,17 +73,28 @@ class ErrorNorm:
         s_h = min(max(fh0, FH_SCALE_MIN), FH_SCALE_MAX)
         pitch0 = abs(m.attitude0.hx0) * m.hm / m.xl
         s_p = min(max(pitch0, PITCH_SCALE_MIN), PITCH_SCALE_MAX)
-        slider = set(d.slider)
-        others = np.array([i for i in range(susp.n) if i not in slider], dtype=int)
+        # the tab DOF follows the ramp's prescribed motion while on it: its acceleration
+        # jumps are the constraint's, not a truncation error
+        skip = set(d.slider) | {d.tab}
+        others = np.array([i for i in range(susp.n) if i not in skip], dtype=int)
         types = susp.dof_type[others] if others.size else np.zeros(0, dtype=int)
         return cls(beta=float(susp.params.newmark.beta), uz=d.uz, rotx=d.rotx, roty=d.roty,
                    others_trans=others[(types >= 1) & (types <= 3)],
                    others_rot=others[types >= 4], s_h_mm=s_h * 1e3, s_p=s_p)
 
-    def __call__(self, dt: float, a0: np.ndarray, a1: np.ndarray) -> float:
+    def __call__(self, dt: float, a0: np.ndarray, a1: np.ndarray,
+                 a_prev: np.ndarray | None = None) -> float:
+        """The scaled error of a step from accelerations a0 to a1.  ``a_prev``: the
+        acceleration before a0; the other suspension DOFs then use the two-step means
+        (a1 + a0)/2 - (a0 + a_prev)/2 = (a1 - a_prev)/2 as the acceleration change, which
+        removes the period-2 chatter of the non-dissipative rule (β = 1/4) on stiff,
+        light DOFs (a displacement of nanometres with alternating accelerations) and equals
+        a1 - a0 to leading order for a smooth solution."""
         e = zx_local_error(self.beta, dt, a0, a1)
         parts = [abs(e[self.uz]) / self.s_h_mm, abs(e[self.roty]) / self.s_p,
                  abs(e[self.rotx]) / self.s_p]
+        if a_prev is not None:
+            e = zx_local_error(self.beta, dt, 0.5 * np.asarray(a_prev, float), 0.5 * np.asarray(a1, float))
         for idx, s in ((self.others_trans, self.s_h_mm), (self.others_rot, self.s_p)):
             if idx.size:
                 parts.append(float(np.sqrt(np.mean((e[idx] / (SUSPENSION_SCALE * s)) ** 2))))
