@@ -204,7 +204,9 @@ class AdaptiveLoop:
                 n = m.susp.n
                 a0 = saved.st.susp.a if saved.st.step > 0 or saved.st.trial is None \
                     else saved.st.trial.a
-                err = self.norm(dt, a0[:n], new.susp.a[:n], self.a_prev)
+                att = new.attitude
+                err = self.norm(dt, a0[:n], new.susp.a[:n], self.a_prev,
+                                fh=att.hmin(m.xg) * m.hm, pitch=att.hx0 * m.hm / m.xl)
                 passes = s.counts["passes"] - saved.counts["passes"]
                 crash = new.fine_intervals > saved.st.fine_intervals
                 event = bool(self.recorder.events) or crash

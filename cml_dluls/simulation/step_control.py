@@ -83,16 +83,19 @@ class ErrorNorm:
                    others_rot=others[types >= 4], s_h_mm=s_h * 1e3, s_p=s_p)
 
     def __call__(self, dt: float, a0: np.ndarray, a1: np.ndarray,
-                 a_prev: np.ndarray | None = None) -> float:
+                 a_prev: np.ndarray | None = None, fh: float = 0.0, pitch: float = 0.0) -> float:
         """The scaled error of a step from accelerations a0 to a1.  ``a_prev``: the
         acceleration before a0; the other suspension DOFs then use the two-step means
         (a1 + a0)/2 - (a0 + a_prev)/2 = (a1 - a_prev)/2 as the acceleration change, which
         removes the period-2 chatter of the non-dissipative rule (β = 1/4) on stiff,
         light DOFs (a displacement of nanometres with alternating accelerations) and equals
-        a1 - a0 to leading order for a smooth solution."""
+        a1 - a0 to leading order for a smooth solution.  ``fh`` (m) and ``pitch`` (rad): the
+        slider's current fly height and pitch; a slider flying higher or steeper than at
+        t = 0 (load/unload) is measured against those instead."""
         e = zx_local_error(self.beta, dt, a0, a1)
-        parts = [abs(e[self.uz]) / self.s_h_mm, abs(e[self.roty]) / self.s_p,
-                 abs(e[self.rotx]) / self.s_p]
+        s_h = max(self.s_h_mm, abs(fh) * 1e3)
+        s_p = max(self.s_p, abs(pitch))
+        parts = [abs(e[self.uz]) / s_h, abs(e[self.roty]) / s_p, abs(e[self.rotx]) / s_p]
         if a_prev is not None:
             e = zx_local_error(self.beta, dt, 0.5 * np.asarray(a_prev, float), 0.5 * np.asarray(a1, float))
         for idx, s in ((self.others_trans, self.s_h_mm), (self.others_rot, self.s_p)):
