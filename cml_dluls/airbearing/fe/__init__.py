@@ -33,7 +33,7 @@ Scope and limits
   (``FEBearing.load_stiffness``, for a time step its algorithmic stiffness).
 * Disk topography and slider roughness enter the FE film at its Gauss points and nodes
   (``FEAirBearing.film_floor``); the time loop's bulk impact force is the BEM model on the
-  FE nodes (:mod:`cml_dluls.contact.fe_impact`); docs/numerics.md §19.
+  FE nodes (:mod:`cml_dluls.contact.fe_impact`); docs/numerics.md §20.
 * Refinement (:mod:`.refine`): the six criteria in standard a-posteriori forms (flux jump
   and residual = the edge and interior halves of the residual estimator, pressure gradient
   = gradient jump), Dörfler bulk marking (θ 0.5, ≥ 5 %) for all, no marking below
