@@ -323,6 +323,19 @@ def mesh_from_lines(segs: np.ndarray, yl: float, options: MeshOptions = MeshOpti
     return FEMesh(t["vertices"], t["triangles"], t["segments"], yl)
 
 
+def uniform_mesh(geom: SliderGeometry, max_area: float, *, min_angle: float = 28.0,
+                 walls: bool = True, merge_tol: float = 2e-4) -> FEMesh:
+    """Quality mesh of the slider with one element-area limit ``max_area`` (units of L²)
+    everywhere, conforming to the outline, rail edges and (``walls``) outer wall lines
+    (the lines are not subdivided; Triangle adds the points the area limit and the
+    ``min_angle`` bound need, so elements are smaller only where short rail pieces or
+    narrow gaps between lines force them)."""
+    V, E = clean_pslg(geometry_lines(geom, walls), merge_tol)
+    t = triangle.triangulate(dict(vertices=V, segments=E),
+                             f"pq{min_angle:g}a{float(max_area):.12f}Q")
+    return FEMesh(t["vertices"], t["triangles"], t["segments"], geom.yl)
+
+
 def outline_lines(yl: float) -> np.ndarray:
     """The four outline segments of the slider rectangle."""
     c = np.array([[0, 0], [1, 0], [1, yl], [0, yl]], float)

@@ -66,10 +66,11 @@ from .bearing_fe import FEBearing, FESolution, bearing_numbers_at
 from .inverse import InverseResult, LoadTarget, solve_attitude_newton
 from .mesh import FEMesh, prolong, refine_marked
 from ...errors import NumericalError
+from .indicators import CRITERIA, dissertation_indicator
 from .reynolds import GAUSS_B, GAUSS_B_INV, P_FLOOR, qn_and_derivative
 
-CRITERIA = ("pressure", "clearance", "pressure_gradient", "flux_jump",
-            "streamwise_clearance", "residual")
+#: the two criterion sets of :func:`indicator`
+FORMS = ("standard", "dissertation")
 
 
 @dataclass
@@ -115,10 +116,17 @@ def element_diameter(m: FEMesh) -> np.ndarray:
     return np.sqrt((d ** 2).sum(-1)).max(1)
 
 
-def indicator(b: FEBearing, sol: FESolution, criterion: str) -> np.ndarray:
-    """Element indicator η (M,) of ``criterion`` (see module docstring)."""
+def indicator(b: FEBearing, sol: FESolution, criterion: str,
+              forms: str = "standard") -> np.ndarray:
+    """Element indicator η (M,) of ``criterion``: ``forms`` ``"standard"`` the
+    a-posteriori forms of the module docstring, ``"dissertation"`` eqs. 4.59-4.64
+    (:func:`.indicators.dissertation_indicator`)."""
     if criterion not in CRITERIA:
         raise ValueError(f"unknown refinement criterion {criterion!r} ({', '.join(CRITERIA)})")
+    if forms == "dissertation":
+        return dissertation_indicator(b, sol, criterion)
+    if forms != "standard":
+        raise ValueError(f"unknown criterion set {forms!r} ({', '.join(FORMS)})")
     s = b.solver
     m = b.mesh
     P = sol.p
@@ -289,3 +297,56 @@ def adapt(make_bearing: Callable[[FEMesh], FEBearing], mesh: FEMesh, target: Loa
         prev_mesh, prev_p = mesh, res.solution.p
         mesh = refine_marked(mesh, marked, factor)
     return run
+
+
+@dataclass
+class ForwardStep:
+    """One mesh of :func:`adapt_forward`: its node count, the load vector
+    ∫(P − 1)(1, x, y − yl/2) dA of its solution, and the number of marked elements."""
+
+    n_nodes: int
+    load: np.ndarray
+    solution: FESolution
+    marked: int = 0
+
+
+def _forward_solve(make_bearing, mesh, att, prev_mesh, prev_p):
+    """Forward solve on ``mesh``, with the local repair of :func:`_solve_with_repair`
+    when nodes pin at P_FLOOR.  Returns (bearing, solution, mesh)."""
+    for _ in range(MAX_REPAIRS + 1):
+        b = make_bearing(mesh)
+        guess = prolong(prev_mesh, prev_p, mesh) if prev_mesh is not None else None
+        s = b.solve(att, guess)
+        if s.stats.converged:
+            return b, s, mesh
+        floor = np.nonzero(s.p <= 1.5 * P_FLOOR)[0]
+        if floor.size == 0:
+            break
+        mesh = refine_marked(mesh, np.isin(mesh.tris, floor).any(1), 0.25)
+    raise NumericalError("FE refinement: the film does not converge on the refined mesh "
+                         f"({mesh.n_nodes} nodes)")
+
+
+def adapt_forward(make_bearing: Callable[[FEMesh], FEBearing], mesh: FEMesh, att: Attitude,
+                  criterion: str, *, forms: str = "standard", max_nodes: int = 40000,
+                  factor: float = 0.25, max_steps: int = 15,
+                  marking: Optional[Marking] = None, h_min: float = H_MIN) -> list:
+    """Forward problem at the fixed attitude ``att``: solve, mark by ``criterion`` of the
+    set ``forms`` (:func:`indicator`), refine the marked elements to ``factor`` of their
+    area, repeat until ``max_nodes``; returns the :class:`ForwardStep` list (one per mesh).
+    Marking and the element-size floor ``h_min`` as in :func:`adapt`."""
+    marking = marking or Marking()
+    steps = []
+    prev_mesh = prev_p = None
+    for _ in range(max_steps):
+        b, s, mesh = _forward_solve(make_bearing, mesh, att, prev_mesh, prev_p)
+        steps.append(ForwardStep(mesh.n_nodes, b.load_vector(s.p), s))
+        if mesh.n_nodes >= max_nodes:
+            break
+        marked = marking(indicator(b, s, criterion, forms), element_diameter(mesh) > h_min)
+        if not marked.any():
+            break
+        steps[-1].marked = int(marked.sum())
+        prev_mesh, prev_p = mesh, s.p
+        mesh = refine_marked(mesh, marked, factor)
+    return steps

@@ -116,12 +116,14 @@ class FEReynolds:
     """
 
     def __init__(self, mesh: FEMesh, flow: FlowModel, lam_q: np.ndarray, *, supg: bool = True,
-                 linear_solver: str = "direct"):
+                 linear_solver: str = "direct", dc: float = 0.0, dc_eps: float = 1.0):
         if linear_solver not in ("direct", "gmres"):
             raise ValueError(f"unknown linear solver {linear_solver!r}")
         self.mesh = mesh
         self.flow = flow
         self.supg = supg
+        self.dc = float(dc)
+        self.dc_eps = float(dc_eps)
         self.linear_solver = linear_solver
         nodes, tris = mesh.nodes, mesh.tris
         p = nodes[tris]                                   # (M, 3, 2)
@@ -207,17 +209,46 @@ class FEReynolds:
                 rq = rq + sres
             rs = rq.sum(1)
             R += (w[:, 0] * tau * rs)[:, None] * bn
-            if jac:
+            if jac or self.dc > 0.0:
                 drq = hq[:, :, None] * ln + lgh[:, :, None] * GAUSS_B[None]   # (e, q, j)
                 if sq > 0.0:
                     drq = drq + sq * hq[:, :, None] * GAUSS_B[None]
                 drs = drq.sum(1)                                            # (e, j)
+            if self.dc > 0.0:
+                self._discontinuity_capturing(R, Jm, rs, drs, gp, dg, he, ok, jac)
+            if jac:
                 dtau_dk = fac * dxi * (-pe / kc)
                 dkc = np.einsum("eq,qj->ej", dkq, GAUSS_B) / 3.0
                 dtau = dtau_dk[:, None] * dkc                              # (e, j)
                 Jm += w[:, :, None] * bn[:, :, None] * (tau[:, None, None] * drs[:, None, :]
                                                        + rs[:, None, None] * dtau[:, None, :])
         return R, Jm
+
+    def _discontinuity_capturing(self, R, Jm, rs, drs, gp, dg, he, ok, jac):
+        """Add the isotropic discontinuity-capturing diffusion κ_dc ∫ ∇N_i·∇P dA to the
+        element residuals ``R`` (and its exact derivative to ``Jm``), in place.
+
+        κ_dc = ½ c h_e |r̄| / |∇P|_ε (c = ``dc``; h_e the SUPG streamline length; r̄ the
+        mean strong residual of the SUPG term over the Gauss points; |r̄| smoothed as
+        sqrt(r̄² + δ²) and |∇P|_ε = sqrt(|∇P|² + ε²), ε = ``dc_eps``, so κ_dc stays finite
+        where P is flat).  It vanishes with the residual, so the scheme stays consistent;
+        it adds diffusion only where the discrete solution leaves the equation, which is
+        where SUPG over- and undershoots next to clearance steps (Hughes-Mallet /
+        Codina type).  The dissertation's own form was not available; this is the
+        standard residual-based choice."""
+        rbar = rs / 3.0
+        delta = 1e-12 * (np.abs(rbar).max() + 1e-300)
+        rho = np.sqrt(rbar * rbar + delta * delta)
+        g2 = (gp * gp).sum(1) + self.dc_eps ** 2
+        g = np.sqrt(g2)
+        kap = np.where(ok, 0.5 * self.dc * he * rho / g, 0.0)
+        a = self.area
+        R += (a * kap)[:, None] * dg
+        if jac:
+            # dκ/dP_j = κ (r̄ dr̄_j / ρ² − (∇P·∇N_j) / |∇P|_ε²)
+            dk = kap[:, None] * ((rbar / (rho * rho))[:, None] * drs / 3.0 - dg / g2[:, None])
+            Jm += a[:, None, None] * (kap[:, None, None] * self.gg
+                                      + dg[:, :, None] * dk[:, None, :])
 
     def assemble(self, P, clr: FEClearance, sq: float = 0.0, old_q=None, jac=True, extra=None):
         """Global residual (N,) and Jacobian (CSR, N × N) (Dirichlet rows not removed).

@@ -1,0 +1,230 @@
+"""The dissertation's mesh-refinement experiment (its Fig. 4.38) on the available sliders.
+
+Run:  python benchmarks/bench_fe_dissertation.py [--sliders tfc-TFC3 ...] [--forms dissertation standard]
+                                                 [--markings bulk fraction] [--max-nodes 40000]
+                                                 [--reference] [--figure docs/fe-refinement.png]
+
+Forward problem at a fixed attitude (no inverse): the operating point of the dissertation's
+Table 4.3 (nominal fly height 6 nm at the trailing edge, pitch 150 urad, roll 0, radius
+23 mm, skew -9.1 deg in run.dat's convention, 10 000 rpm), each slider's run.dat air and
+slip model, CML Air's rail interpretation (as ``steady --air-bearing fe``).  Every strategy
+starts from the same uniform coarse mesh: Triangle, maximum element area 5e-4 L^2, 28 deg
+quality bound, conforming to the outline and the rail edges (wall lines not meshed, so the
+wall profiles lie inside elements as in a uniform mesh).  Each pass marks by the criterion
+(``--forms``: the dissertation's eqs. 4.59-4.64, :mod:`cml_dluls.airbearing.fe.indicators`,
+or the standard a-posteriori forms of :mod:`cml_dluls.airbearing.fe.refine`) and the marking
+(``bulk``: Doerfler theta 0.5, at least 5 % of the elements; ``fraction``: the 20 % largest),
+refines the marked elements to 1/4 of their area (Triangle re-meshing), solves again from the
+prolonged pressure, until ``--max-nodes``.
+
+Errors: the pressure force F = integral of (P - 1) dA and the pitch moment about the slider
+centre M = integral of (P - 1)(x - 1/2) dA, relative to the reference.  Reference: a very
+fine dense-edge mesh (edge 0.001 L, interior 0.005 L, walls meshed); ``--reference`` solves
+it and one finer mesh (edge 0.0007 L, interior 0.0035 L) to show it converged, plus the
+uniform meshes of area 5e-4 / 4^k L^2 (k = 0..2) for comparison, and prints the values that
+are stored in REFERENCE below.
+
+Ranking: for each criterion the node count of the mesh from which both |F| and |M| errors
+stay below 1 % (and 0.5 %) for all later meshes of the run ('>N' when the last mesh of N
+nodes does not reach it).  The results are written as JSON (``--json``) and plotted
+(``--figure``: error against nodes, one curve per criterion, one row per slider).
+"""
+from __future__ import annotations
+
+import argparse
+import json
+import math
+import sys
+import time
+from pathlib import Path
+
+import numpy as np
+
+from cml_dluls.airbearing.bearing import BearingConditions
+from cml_dluls.airbearing.cmlair.air import cmlair_air
+from cml_dluls.airbearing.fe import mesh as M
+from cml_dluls.airbearing.fe.bearing_fe import FEBearing
+from cml_dluls.airbearing.fe.refine import CRITERIA, Marking, adapt_forward
+from cml_dluls.airbearing.fe.steady_fe import HM, flow_model
+from cml_dluls.airbearing.fv.clearance import Attitude
+from cml_dluls.geometry.rails import CMLAIR_OPTIONS, prepare_geometry
+from cml_dluls.io.rail import read_rail
+from cml_dluls.io.rundat import read_run_dat
+
+SLIDERS = Path(__file__).resolve().parents[2] / "shared" / "data" / "sliders"
+#: Table 4.3: nominal FH (m), pitch (rad), roll (rad), radius (m), skew (deg), rpm
+TABLE_4_3 = (6.0e-9, 150e-6, 0.0, 0.023, -9.1, 10000.0)
+START_AREA = 5e-4
+REF_OPTIONS = M.MeshOptions(edge_h=0.001, h_max=0.005)
+CHECK_OPTIONS = M.MeshOptions(edge_h=0.0007, h_max=0.0035)
+#: reference (F, M) on the REF_OPTIONS mesh, measured by ``--reference`` (2026-12-21)
+REFERENCE = {}
+MARKINGS = {"bulk": Marking("bulk", theta=0.5, min_fraction=0.05),
+            "fraction": Marking("fraction", fraction=0.2)}
+
+
+def setup(case: str):
+    """Geometry, bearing conditions, flow model and attitude of ``case`` at Table 4.3."""
+    rail = read_rail(SLIDERS / case / "rail.dat")
+    run = read_run_dat(SLIDERS / case / "run.dat")
+    air = cmlair_air(run, run.altitudes[0])
+    flow = flow_model(int(run.imodel), air.mfp)
+    geom = prepare_geometry(rail, hm=HM, options=CMLAIR_OPTIONS)
+    fh, pitch, roll, ra, skew, rpm = TABLE_4_3
+    cond = BearingConditions(omega=2 * math.pi * rpm / 60.0, ra=ra, ske=-math.radians(skew),
+                             xg=0.5, yl=geom.yl, xl=geom.xl, amu=air.mu, p0=air.p0, hm=HM)
+    att = Attitude.from_physical(fh, pitch, roll, geom.xl, HM)
+    return geom, cond, flow, att
+
+
+def fm(load):
+    """(F, M about the centre) from the load vector (F, M about the leading edge, roll)."""
+    return float(load[0]), float(load[1] - 0.5 * load[0])
+
+
+def solve_on(mesh, geom, cond, flow, att):
+    b = FEBearing(mesh, geom, cond, flow)
+    t = time.perf_counter()
+    s = b.solve(att)
+    return b, s, time.perf_counter() - t
+
+
+def reference(case):
+    geom, cond, flow, att = setup(case)
+    out = {}
+    for name, mesh in (("uniform k=%d" % k, M.uniform_mesh(geom, START_AREA / 4 ** k,
+                                                           walls=False)) for k in range(3)):
+        b, s, dt = solve_on(mesh, geom, cond, flow, att)
+        out[name] = (mesh.n_nodes, *fm(b.load_vector(s.p)), dt)
+        print(case, name, out[name], flush=True)
+    for name, opts in (("reference", REF_OPTIONS), ("check", CHECK_OPTIONS)):
+        mesh = M.mesh_slider(geom, opts)
+        b, s, dt = solve_on(mesh, geom, cond, flow, att)
+        c = s.clearance
+        out[name] = (mesh.n_nodes, *fm(b.load_vector(s.p)), dt)
+        print(case, name, out[name], f"min clearance {c.hq.min() * HM * 1e9:.3f} nm "
+              f"(Gauss points), Pmin {s.p.min():.4f}, converged {s.stats.converged}", flush=True)
+    r, c = out["reference"], out["check"]
+    print(f"{case}: reference -> check: F {100 * (c[1] / r[1] - 1):+.3f} %, "
+          f"M {100 * (c[2] / r[2] - 1):+.3f} %", flush=True)
+    return out
+
+
+def nodes_within(rows, ref, tol):
+    ok = [max(abs(f / ref[0] - 1), abs(m / ref[1] - 1)) * 100 < tol for _, f, m in rows]
+    for k in range(len(rows)):
+        if all(ok[k:]):
+            return rows[k][0]
+    return None
+
+
+def run_case(case, forms_list, markings, max_nodes, ref):
+    geom, cond, flow, att = setup(case)
+    m0 = M.uniform_mesh(geom, START_AREA, walls=False)
+    res = {}
+    for forms in forms_list:
+        for mk in markings:
+            for crit in CRITERIA:
+                t = time.perf_counter()
+                try:
+                    steps = adapt_forward(lambda m: FEBearing(m, geom, cond, flow), m0, att,
+                                          crit, forms=forms, max_nodes=max_nodes,
+                                          marking=MARKINGS[mk])
+                    rows = [(s.n_nodes, *fm(s.load)) for s in steps]
+                    note = ""
+                except Exception as exc:          # reported, ranked last
+                    rows, note = [], f"failed: {exc}"
+                dt = time.perf_counter() - t
+                res[f"{forms}/{mk}/{crit}"] = dict(rows=rows, seconds=dt, note=note)
+                errs = " ".join(f"{n}:{100 * (f / ref[0] - 1):+.2f}/{100 * (m / ref[1] - 1):+.2f}"
+                                for n, f, m in rows)
+                print(f"{case} {forms}/{mk}/{crit} ({dt:.0f} s) {note} {errs}", flush=True)
+    return res
+
+
+def ranking(res, ref, key_prefix):
+    out = []
+    for key, r in res.items():
+        if not key.startswith(key_prefix):
+            continue
+        rows = r["rows"]
+        n1, n05 = nodes_within(rows, ref, 1.0), nodes_within(rows, ref, 0.5)
+        last = rows[-1] if rows else (0, np.nan, np.nan)
+        elast = max(abs(last[1] / ref[0] - 1), abs(last[2] / ref[1] - 1)) * 100
+        out.append((n1 if n1 is not None else math.inf, n05 if n05 is not None else math.inf,
+                    elast, key.split("/")[-1], last[0]))
+    out.sort()
+    return out
+
+
+def figure(all_res, refs, path, forms, marking):
+    import matplotlib
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+    cases = list(all_res)
+    fig, axes = plt.subplots(len(cases), 2, figsize=(10, 3.2 * len(cases)), squeeze=False)
+    for i, case in enumerate(cases):
+        ref = refs[case]
+        for j, (lab, k) in enumerate((("pressure force", 1), ("pitch moment", 2))):
+            ax = axes[i, j]
+            for crit in CRITERIA:
+                rows = all_res[case].get(f"{forms}/{marking}/{crit}", {}).get("rows", [])
+                if rows:
+                    n = [r[0] for r in rows]
+                    e = [max(abs(r[k] / ref[k - 1] - 1) * 100, 1e-3) for r in rows]
+                    ax.loglog(n, e, "o-", ms=3, label=crit.replace("_", " "))
+            ax.axhline(1.0, color="0.6", lw=0.7)
+            ax.axhline(0.5, color="0.6", lw=0.7, ls="--")
+            ax.set_title(f"{case}: {lab}", fontsize=9)
+            ax.set_xlabel("nodes")
+            ax.set_ylabel("|error| %")
+            ax.grid(True, which="both", lw=0.3)
+    axes[0, 0].legend(fontsize=7)
+    fig.suptitle(f"Grid convergence at the Table 4.3 attitude, {forms} indicators, "
+                 f"{marking} marking (start: uniform, area 5e-4 L^2)", fontsize=10)
+    fig.tight_layout()
+    fig.savefig(path, dpi=110)
+
+
+def main():
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--sliders", nargs="+",
+                    default=["tfc-TFC3", "flying-td-model-1", "flying-td-model-2b"])
+    ap.add_argument("--forms", nargs="+", default=["dissertation"],
+                    choices=["dissertation", "standard"])
+    ap.add_argument("--markings", nargs="+", default=["bulk", "fraction"], choices=list(MARKINGS))
+    ap.add_argument("--max-nodes", type=int, default=40000)
+    ap.add_argument("--reference", action="store_true", help="solve the reference meshes")
+    ap.add_argument("--json", default="fe_dissertation.json")
+    ap.add_argument("--figure", default=None)
+    args = ap.parse_args()
+    refs = {}
+    if args.reference:
+        for case in args.sliders:
+            out = reference(case)
+            refs[case] = out["reference"][1:3]
+    else:
+        refs = {c: REFERENCE[c] for c in args.sliders}
+    all_res = {}
+    for case in args.sliders:
+        all_res[case] = run_case(case, args.forms, args.markings, args.max_nodes, refs[case])
+    for case in args.sliders:
+        for forms in args.forms:
+            for mk in args.markings:
+                print(f"\n{case}, {forms} indicators, {mk} marking: nodes from which F and M "
+                      "stay within 1 % / 0.5 %")
+                for i, (n1, n05, el, crit, last) in enumerate(
+                        ranking(all_res[case], refs[case], f"{forms}/{mk}/"), 1):
+                    s1 = str(n1) if math.isfinite(n1) else f">{last}"
+                    s05 = str(n05) if math.isfinite(n05) else f">{last}"
+                    print(f"{i:<3}{crit:22s} {s1:>8} {s05:>8}   last {last:6d} max err {el:.2f} %")
+    Path(args.json).write_text(json.dumps(dict(refs=refs, results=all_res), indent=1))
+    if args.figure:
+        for forms in args.forms:
+            for mk in args.markings:
+                p = Path(args.figure)
+                figure(all_res, refs, p.with_name(f"{p.stem}-{forms}-{mk}{p.suffix}"), forms, mk)
+
+
+if __name__ == "__main__":
+    sys.exit(main())
