@@ -58,7 +58,15 @@ START_AREA = 5e-4
 REF_OPTIONS = M.MeshOptions(edge_h=0.001, h_max=0.005)
 CHECK_OPTIONS = M.MeshOptions(edge_h=0.0007, h_max=0.0035)
 #: reference (F, M) on the REF_OPTIONS mesh, measured by ``--reference`` (2026-12-21)
-REFERENCE = {}
+REFERENCE = {"tfc-TFC3": (0.153820, 0.052632),
+             "flying-td-model-1": (0.41206468759976483, 0.11960813969791226),
+             "flying-td-model-2b": (0.41206468759976483, 0.11960813969791226)}
+#: error levels of the ranking (%); the order of the ranking is by the first ones
+TOLERANCES = (1.0, 0.5, 2.0, 5.0, 10.0)
+#: uniform meshes of area START_AREA / 4^k (k = 0..4): (nodes, F, M), measured by ``--reference``
+UNIFORM = {"tfc-TFC3": [(1476, 0.046984, 0.017025), (5281, 0.087045, 0.026972),
+                        (20648, 0.122729, 0.040108), (81618, 0.143258, 0.048253),
+                        (325252, 0.150232, 0.051101)]}
 MARKINGS = {"bulk": Marking("bulk", theta=0.5, min_fraction=0.05),
             "fraction": Marking("fraction", fraction=0.2)}
 
@@ -89,24 +97,31 @@ def solve_on(mesh, geom, cond, flow, att):
     return b, s, time.perf_counter() - t
 
 
-def reference(case):
+def richardson(v):
+    """Extrapolated limit and observed order of three values on meshes halving h."""
+    d1, d2 = v[1] - v[0], v[2] - v[1]
+    order = math.log2(abs(d1 / d2))
+    return v[2] + d2 / (2.0 ** order - 1.0), order
+
+
+def reference(case, ks=(2, 3, 4)):
+    """The uniform meshes of area START_AREA / 4^k and their Richardson limit, and the two
+    dense-edge meshes (REF_OPTIONS, CHECK_OPTIONS) beside them."""
     geom, cond, flow, att = setup(case)
     out = {}
-    for name, mesh in (("uniform k=%d" % k, M.uniform_mesh(geom, START_AREA / 4 ** k,
-                                                           walls=False)) for k in range(3)):
+    for k in ks:
+        mesh = M.uniform_mesh(geom, START_AREA / 4 ** k, walls=False)
         b, s, dt = solve_on(mesh, geom, cond, flow, att)
-        out[name] = (mesh.n_nodes, *fm(b.load_vector(s.p)), dt)
-        print(case, name, out[name], flush=True)
-    for name, opts in (("reference", REF_OPTIONS), ("check", CHECK_OPTIONS)):
-        mesh = M.mesh_slider(geom, opts)
-        b, s, dt = solve_on(mesh, geom, cond, flow, att)
-        c = s.clearance
-        out[name] = (mesh.n_nodes, *fm(b.load_vector(s.p)), dt)
-        print(case, name, out[name], f"min clearance {c.hq.min() * HM * 1e9:.3f} nm "
-              f"(Gauss points), Pmin {s.p.min():.4f}, converged {s.stats.converged}", flush=True)
-    r, c = out["reference"], out["check"]
-    print(f"{case}: reference -> check: F {100 * (c[1] / r[1] - 1):+.3f} %, "
-          f"M {100 * (c[2] / r[2] - 1):+.3f} %", flush=True)
+        out[f"uniform k={k}"] = (mesh.n_nodes, *fm(b.load_vector(s.p)), dt)
+        print(case, f"uniform k={k}", out[f"uniform k={k}"],
+              f"min clearance {s.clearance.hq.min() * HM * 1e9:.3f} nm (Gauss points), "
+              f"Pmin {s.p.min():.4f}, converged {s.stats.converged}", flush=True)
+    u = [out[f"uniform k={k}"] for k in ks]
+    (f_inf, pf), (m_inf, pm) = richardson([r[1] for r in u]), richardson([r[2] for r in u])
+    out["richardson"] = (f_inf, m_inf, pf, pm)
+    print(f"{case}: Richardson limit F {f_inf:.6f} (order {pf:.2f}), M {m_inf:.6f} "
+          f"(order {pm:.2f}); finest uniform mesh off by F {100 * (u[-1][1] / f_inf - 1):+.2f} %, "
+          f"M {100 * (u[-1][2] / m_inf - 1):+.2f} %", flush=True)
     return out
 
 
@@ -118,13 +133,13 @@ def nodes_within(rows, ref, tol):
     return None
 
 
-def run_case(case, forms_list, markings, max_nodes, ref):
+def run_case(case, forms_list, markings, max_nodes, ref, criteria=CRITERIA):
     geom, cond, flow, att = setup(case)
     m0 = M.uniform_mesh(geom, START_AREA, walls=False)
     res = {}
     for forms in forms_list:
         for mk in markings:
-            for crit in CRITERIA:
+            for crit in criteria:
                 t = time.perf_counter()
                 try:
                     steps = adapt_forward(lambda m: FEBearing(m, geom, cond, flow), m0, att,
@@ -148,11 +163,11 @@ def ranking(res, ref, key_prefix):
         if not key.startswith(key_prefix):
             continue
         rows = r["rows"]
-        n1, n05 = nodes_within(rows, ref, 1.0), nodes_within(rows, ref, 0.5)
+        ns = [nodes_within(rows, ref, tol) for tol in TOLERANCES]
         last = rows[-1] if rows else (0, np.nan, np.nan)
         elast = max(abs(last[1] / ref[0] - 1), abs(last[2] / ref[1] - 1)) * 100
-        out.append((n1 if n1 is not None else math.inf, n05 if n05 is not None else math.inf,
-                    elast, key.split("/")[-1], last[0]))
+        out.append((*[n if n is not None else math.inf for n in ns], elast,
+                    key.split("/")[-1], last[0]))
     out.sort()
     return out
 
@@ -161,6 +176,7 @@ def figure(all_res, refs, path, forms, marking):
     import matplotlib
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
+    import matplotlib.ticker
     cases = list(all_res)
     fig, axes = plt.subplots(len(cases), 2, figsize=(10, 3.2 * len(cases)), squeeze=False)
     for i, case in enumerate(cases):
@@ -173,6 +189,11 @@ def figure(all_res, refs, path, forms, marking):
                     n = [r[0] for r in rows]
                     e = [max(abs(r[k] / ref[k - 1] - 1) * 100, 1e-3) for r in rows]
                     ax.loglog(n, e, "o-", ms=3, label=crit.replace("_", " "))
+            uni = UNIFORM.get(case)
+            if uni:
+                ax.loglog([r[0] for r in uni], [abs(r[k] / ref[k - 1] - 1) * 100 for r in uni],
+                          "k--", lw=1, label="uniform refinement")
+            ax.xaxis.set_minor_formatter(matplotlib.ticker.NullFormatter())
             ax.axhline(1.0, color="0.6", lw=0.7)
             ax.axhline(0.5, color="0.6", lw=0.7, ls="--")
             ax.set_title(f"{case}: {lab}", fontsize=9)
@@ -193,31 +214,40 @@ def main():
     ap.add_argument("--forms", nargs="+", default=["dissertation"],
                     choices=["dissertation", "standard"])
     ap.add_argument("--markings", nargs="+", default=["bulk", "fraction"], choices=list(MARKINGS))
-    ap.add_argument("--max-nodes", type=int, default=40000)
+    ap.add_argument("--max-nodes", type=int, default=30000)
+    ap.add_argument("--criteria", nargs="+", default=list(CRITERIA), choices=CRITERIA)
     ap.add_argument("--reference", action="store_true", help="solve the reference meshes")
     ap.add_argument("--json", default="fe_dissertation.json")
     ap.add_argument("--figure", default=None)
+    ap.add_argument("--from-json", nargs="+", default=None,
+                    help="rank and plot the results of earlier runs (raw F, M rows)")
     args = ap.parse_args()
     refs = {}
     if args.reference:
         for case in args.sliders:
-            out = reference(case)
-            refs[case] = out["reference"][1:3]
-    else:
-        refs = {c: REFERENCE[c] for c in args.sliders}
+            refs[case] = reference(case)["richardson"][:2]
+        return 0
+    refs = {c: REFERENCE[c] for c in args.sliders}
     all_res = {}
-    for case in args.sliders:
-        all_res[case] = run_case(case, args.forms, args.markings, args.max_nodes, refs[case])
+    if args.from_json:
+        for path in args.from_json:
+            for case, res in json.loads(Path(path).read_text())["results"].items():
+                all_res.setdefault(case, {}).update(res)
+        all_res = {c: all_res[c] for c in args.sliders if c in all_res}
+    else:
+        for case in args.sliders:
+            all_res[case] = run_case(case, args.forms, args.markings, args.max_nodes,
+                                     refs[case], args.criteria)
     for case in args.sliders:
         for forms in args.forms:
             for mk in args.markings:
                 print(f"\n{case}, {forms} indicators, {mk} marking: nodes from which F and M "
-                      "stay within 1 % / 0.5 %")
-                for i, (n1, n05, el, crit, last) in enumerate(
-                        ranking(all_res[case], refs[case], f"{forms}/{mk}/"), 1):
-                    s1 = str(n1) if math.isfinite(n1) else f">{last}"
-                    s05 = str(n05) if math.isfinite(n05) else f">{last}"
-                    print(f"{i:<3}{crit:22s} {s1:>8} {s05:>8}   last {last:6d} max err {el:.2f} %")
+                      "stay within " + " / ".join(f"{t:g} %" for t in TOLERANCES))
+                for i, row in enumerate(ranking(all_res[case], refs[case], f"{forms}/{mk}/"), 1):
+                    *ns, el, crit, last = row
+                    cols = " ".join(f"{(str(n) if math.isfinite(n) else '>' + str(last)):>8}"
+                                    for n in ns)
+                    print(f"{i:<3}{crit:22s} {cols}   last {last:6d} max err {el:.2f} %")
     Path(args.json).write_text(json.dumps(dict(refs=refs, results=all_res), indent=1))
     if args.figure:
         for forms in args.forms:
