@@ -42,17 +42,11 @@ the film does not converge on a refined mesh (the SUPG undershoot of a coarse el
 next to newly refined ones pins a node at the Newton floor P_FLOOR), the elements around
 the pinned nodes are refined and the solve repeated (:func:`_solve_with_repair`).
 
-Measured on TFC3 (benchmarks/bench_fe_refinement.py, BENCHMARKS.md, FE air bearing): the geometric criteria (clearance, streamwise clearance) and the residual
-reduce the fly-height/pitch error fastest (their order depends on the marking), flux jump
-is fourth, pressure and pressure gradient stall near 3-4 % in fly height.  The pressure-type criteria mark where the
-pressure error *is* (on the coarse mesh their marked 5 % hold 65-76 % of ∫|P_h − P|,
-the optimum is 81 %), but at bearing numbers ~1e5 the error is made at the clearance
-steps and walls and carried downstream along the streamlines, so refining where it shows
-does not remove it.  This differs from the dissertation's Fig. 4.38 (pressure gradient
-and flux jump fastest).
-
-Decision: the dissertation's exact formulas of the six criteria were not
-available; the definitions above are the standard forms matching the criteria's names.
+The dissertation's own forms of the six criteria (eqs. 4.59-4.64) are the second criterion
+set, ``forms="dissertation"`` of :func:`indicator` (:mod:`.indicators`).  :func:`adapt`
+refines for the inverse problem (the attitude carrying a load), :func:`adapt_forward` for
+the forward problem at a fixed attitude (the dissertation's Fig. 4.38 experiment,
+benchmarks/bench_fe_dissertation.py; rankings in BENCHMARKS.md, FE refinement).
 """
 from __future__ import annotations
 
