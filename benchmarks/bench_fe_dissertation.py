@@ -217,6 +217,8 @@ def main():
     ap.add_argument("--max-nodes", type=int, default=30000)
     ap.add_argument("--criteria", nargs="+", default=list(CRITERIA), choices=CRITERIA)
     ap.add_argument("--reference", action="store_true", help="solve the reference meshes")
+    ap.add_argument("--levels", nargs=3, type=int, default=[2, 3, 4],
+                    help="uniform levels k of the reference's Richardson extrapolation")
     ap.add_argument("--json", default="fe_dissertation.json")
     ap.add_argument("--figure", default=None)
     ap.add_argument("--from-json", nargs="+", default=None,
@@ -225,7 +227,7 @@ def main():
     refs = {}
     if args.reference:
         for case in args.sliders:
-            refs[case] = reference(case)["richardson"][:2]
+            refs[case] = reference(case, tuple(args.levels))["richardson"][:2]
         return 0
     refs = {c: REFERENCE[c] for c in args.sliders}
     all_res = {}

@@ -50,11 +50,11 @@ from cml_dluls.airbearing.fv.clearance import Attitude  # noqa: E402
 DISSERTATION_FASTEST = {"pressure_gradient", "flux_jump"}
 
 
-def run_criterion(crit, m0, geom, cond, flow, target, max_nodes, marking):
+def run_criterion(crit, m0, geom, cond, flow, target, max_nodes, marking, forms="standard"):
     t = time.perf_counter()
     try:
         run = adapt(lambda m: FEBearing(m, geom, cond, flow), m0, target, START, crit,
-                    max_nodes=max_nodes, marking=marking)
+                    max_nodes=max_nodes, marking=marking, forms=forms)
         rows = [(s.n_nodes, *fh_pitch(s.theta)) for s in run.steps]
         note = ""
     except Exception as exc:        # a criterion that fails is ranked last, and said so
@@ -102,6 +102,8 @@ def main():
     ap.add_argument("--max-nodes", type=int, default=60000)
     ap.add_argument("--marking", choices=("bulk", "fraction"), default="bulk")
     ap.add_argument("--theta", type=float, default=0.5)
+    ap.add_argument("--forms", choices=("standard", "dissertation"), default="standard",
+                    help="criterion set (refine.indicator)")
     ap.add_argument("--fraction", type=float, default=0.2)
     ap.add_argument("--ref-fh", type=float, default=REF_FH)
     ap.add_argument("--ref-pitch", type=float, default=REF_PITCH)
@@ -118,7 +120,7 @@ def main():
     results = {}
     for crit in args.criteria:
         rows, dt, note = run_criterion(crit, m0, geom, cond, flow, target, args.max_nodes,
-                                       marking)
+                                       marking, args.forms)
         results[crit] = rows
         print(f"\n{crit} ({dt:.0f} s){' ' + note if note else ''}")
         print(f"{'nodes':>8} {'FH nm':>8} {'FH err %':>9} {'pitch err %':>12}")

@@ -260,10 +260,11 @@ def adapt(make_bearing: Callable[[FEMesh], FEBearing], mesh: FEMesh, target: Loa
           start: Attitude, criterion: str, *, max_nodes: int = 40000,
           fraction: Optional[float] = None, factor: float = 0.25, max_steps: int = 12,
           tol: float = 1e-6, marking: Optional[Marking] = None,
-          h_min: float = H_MIN) -> AdaptiveRun:
+          h_min: float = H_MIN, forms: str = "standard") -> AdaptiveRun:
     """Solve the inverse problem, refine by ``criterion``, repeat up to ``max_nodes``.
 
-    ``marking`` the marking strategy (default Dörfler bulk, :class:`Marking`);
+    ``forms`` the criterion set of :func:`indicator`; ``marking`` the marking strategy
+    (default Dörfler bulk, :class:`Marking`);
     ``fraction`` (legacy keyword) selects fixed-fraction marking of that fraction.
     Elements with a diameter below ``h_min`` are not marked (:data:`H_MIN`).  A mesh on
     which the film does not converge is repaired locally (:func:`_solve_with_repair`)."""
@@ -283,7 +284,7 @@ def adapt(make_bearing: Callable[[FEMesh], FEBearing], mesh: FEMesh, target: Loa
         att = Attitude(*res.theta)
         if mesh.n_nodes >= max_nodes:
             break
-        eta = indicator(b, res.solution, criterion)
+        eta = indicator(b, res.solution, criterion, forms)
         marked = marking(eta, element_diameter(mesh) > h_min)
         if not marked.any():
             break
