@@ -57,16 +57,21 @@ TABLE_4_3 = (6.0e-9, 150e-6, 0.0, 0.023, -9.1, 10000.0)
 START_AREA = 5e-4
 REF_OPTIONS = M.MeshOptions(edge_h=0.001, h_max=0.005)
 CHECK_OPTIONS = M.MeshOptions(edge_h=0.0007, h_max=0.0035)
-#: reference (F, M) on the REF_OPTIONS mesh, measured by ``--reference`` (2026-12-21)
+#: reference (F, M): Richardson limit of the uniform meshes k = 2, 3, 4 (``--reference``,
+#: measured 2026-12-21); flying-td-model-2b from k = 2, 3 with model 1's observed orders
+#: (1.69 for F, 1.57 for M; its k = 1 mesh does not converge, and k = 4 did not fit the budget)
 REFERENCE = {"tfc-TFC3": (0.153820, 0.052632),
-             "flying-td-model-1": (0.41206468759976483, 0.11960813969791226),
-             "flying-td-model-2b": (0.41206468759976483, 0.11960813969791226)}
+             "flying-td-model-1": (0.430951, 0.126566),
+             "flying-td-model-2b": (0.396424, 0.110030)}
 #: error levels of the ranking (%); the order of the ranking is by the first ones
 TOLERANCES = (1.0, 0.5, 2.0, 5.0, 10.0)
-#: uniform meshes of area START_AREA / 4^k (k = 0..4): (nodes, F, M), measured by ``--reference``
+#: uniform meshes of area START_AREA / 4^k (k = 0..4; the flying-td k = 0, 1 meshes do not converge): (nodes, F, M), measured by ``--reference``
 UNIFORM = {"tfc-TFC3": [(1476, 0.046984, 0.017025), (5281, 0.087045, 0.026972),
                         (20648, 0.122729, 0.040108), (81618, 0.143258, 0.048253),
-                        (325252, 0.150232, 0.051101)]}
+                        (325252, 0.150232, 0.051101)],
+           "flying-td-model-1": [(20954, 0.412065, 0.119608), (82668, 0.425116, 0.124229),
+                                 (328264, 0.429148, 0.125781)],
+           "flying-td-model-2b": [(20861, 0.378468, 0.103611), (82677, 0.390859, 0.107868)]}
 MARKINGS = {"bulk": Marking("bulk", theta=0.5, min_fraction=0.05),
             "fraction": Marking("fraction", fraction=0.2)}
 
@@ -183,12 +188,12 @@ def figure(all_res, refs, path, forms, marking):
         ref = refs[case]
         for j, (lab, k) in enumerate((("pressure force", 1), ("pitch moment", 2))):
             ax = axes[i, j]
-            for crit in CRITERIA:
+            for ci, crit in enumerate(CRITERIA):
                 rows = all_res[case].get(f"{forms}/{marking}/{crit}", {}).get("rows", [])
                 if rows:
                     n = [r[0] for r in rows]
                     e = [max(abs(r[k] / ref[k - 1] - 1) * 100, 1e-3) for r in rows]
-                    ax.loglog(n, e, "o-", ms=3, label=crit.replace("_", " "))
+                    ax.loglog(n, e, "o-", ms=3, color=f"C{ci}", label=crit.replace("_", " "))
             uni = UNIFORM.get(case)
             if uni:
                 ax.loglog([r[0] for r in uni], [abs(r[k] / ref[k - 1] - 1) * 100 for r in uni],

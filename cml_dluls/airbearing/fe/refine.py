@@ -65,6 +65,14 @@ from .reynolds import GAUSS_B, GAUSS_B_INV, P_FLOOR, qn_and_derivative
 
 #: the two criterion sets of :func:`indicator`
 FORMS = ("standard", "dissertation")
+#: (criterion, set) for the steady inverse problem (``steady --air-bearing fe``): on TFC3 from
+#: a dense-edge start mesh it reaches 2 % / 1 % of the converged attitude with the fewest
+#: nodes (BENCHMARKS.md, FE air bearing)
+STEADY_CRITERION = ("clearance", "standard")
+#: (criterion, set) for forward solves at a given attitude (the time loop's film): eq. 4.61;
+#: in the Fig. 4.38 experiment it is first on both flying-td sliders with both markings and
+#: second/third on TFC3, the best worst-case rank of the six (BENCHMARKS.md, FE refinement)
+FORWARD_CRITERION = ("pressure_gradient", "dissertation")
 
 
 @dataclass
