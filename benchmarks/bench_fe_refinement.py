@@ -1,9 +1,10 @@
-"""Issue 9 acceptance 4: the six refinement criteria of section 4.4.4 ranked on TFC3
-(as the dissertation's Fig. 4.38): error of the steady fly height and pitch against the
-number of nodes.
+"""The six refinement criteria of section 4.4.4 ranked on TFC3 for the inverse problem:
+error of the steady fly height and pitch against the number of nodes (the dissertation's
+own experiment, a forward problem, is benchmarks/bench_fe_dissertation.py).
 
 Run:  python benchmarks/bench_fe_refinement.py [--criteria ...] [--max-nodes 60000]
                                                [--marking bulk|fraction]
+                                               [--forms standard|dissertation]
 
 Same conditions and reference as bench_fe_tfc3.py: the FV solver's grid-converged answer
 (1281 x 1281 rail-snapped grid, 1.6 M nodes; measured by bench_fe_tfc3.py, passed here

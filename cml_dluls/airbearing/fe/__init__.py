@@ -13,7 +13,8 @@ Modules
                     (trapezoidal / backward Euler) and the algorithmic stiffness.
 :mod:`.inverse`     steady attitude: method 1 (Newton over forward solves + Broyden) and
                     method 2 (arrowhead (P, θ) Newton system).
-:mod:`.refine`      the six refinement criteria of dissertation section 4.4.4 and the adaptive loop.
+:mod:`.indicators`  the dissertation's six refinement indicators (eqs. 4.59-4.64).
+:mod:`.refine`      the standard forms of the six criteria, marking and the adaptive loops.
 :mod:`.transient`   rigid slider on suspension springs coupled to the FE film, free
                     vibration and the linearised eigen-model (dissertation section 5.4).
 :mod:`.air_bearing` :class:`FEAirBearing`, the FE solver behind the ``AirBearing``
@@ -32,24 +33,14 @@ Scope and limits
   stiffness (``FEBearing.load_stiffness`` of a step) is not used there.
 * The disk floor (topography) is not in the FE film; the time loop's impact force is the
   model of :mod:`cml_dluls.contact.impact`, not the BEM model.
-* Refinement (:mod:`.refine`): the six criteria in standard a-posteriori forms (flux jump
-  and residual = the edge and interior halves of the residual estimator, pressure gradient
-  = gradient jump), Dörfler bulk marking (θ 0.5, ≥ 5 %) for all, no marking below
-  H_MIN = 1e-3 L, Triangle re-meshing with area limits, local repair of a mesh whose film
-  pins at P_FLOOR.  The default criterion of the steady FE solve is ``clearance``
-  (:func:`~.steady_fe.steady_fe_from_run_dat`).  On TFC3 the FE solve reaches 2 % of the
-  FV grid-converged answer (1281² rail-snapped grid) with 15 500 / 15 800 FE nodes
-  (dense-edge start mesh + clearance / streamwise-clearance refinement) against 31 300 for
-  the best FV grid (177² rail-snapped; CML Air's adaptive grids need 66 000; flux-jump
-  refinement needs 37 000); benchmarks/bench_fe_tfc3.py.  The dissertation's ranking of
-  the criteria (its Fig. 4.38: pressure gradient and flux jump fastest) is not reproduced:
-  on TFC3 the geometric criteria (streamwise clearance, clearance) and the residual are
-  fastest, flux jump fourth, pressure gradient and pressure stall at about 4 % fly-height
-  error, with bulk and with fixed-fraction marking alike (benchmarks/bench_fe_refinement.py,
-  BENCHMARKS.md).  The cause: at bearing numbers ~1e5 the pressure error is made at the
-  clearance steps and carried downstream; the pressure-type criteria mark where it shows
-  (76 % of it on the coarse mesh), which removes far less load error than refining the
-  steps.
+* Refinement (:mod:`.refine`): two sets of the six criteria, standard a-posteriori forms
+  and the dissertation's eqs. 4.59-4.64 (:mod:`.indicators`); Dörfler bulk or fixed-fraction
+  marking, no marking below H_MIN = 1e-3 L, Triangle re-meshing with area limits, local
+  repair of a mesh whose film pins at P_FLOOR; :func:`~.refine.adapt` (inverse problem) and
+  :func:`~.refine.adapt_forward` (fixed attitude).  Defaults from the measurements in
+  BENCHMARKS.md: ``clearance`` (standard) for the steady inverse problem, ``pressure_gradient``
+  (eq. 4.61) for forward solves (``refine.STEADY_CRITERION``, ``refine.FORWARD_CRITERION``).
 * A mesh too coarse for a thin film can make the SUPG undershoot reach P_FLOOR and the
-  Newton iteration stall (reported as not converged); discontinuity capturing would fix it.
+  Newton iteration stall (reported as not converged); the optional discontinuity-capturing
+  term (``FEReynolds.dc``, off by default) removes the undershoot.
 """
