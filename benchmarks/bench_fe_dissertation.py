@@ -1,8 +1,13 @@
 """The dissertation's mesh-refinement experiment (its Fig. 4.38) on the available sliders.
 
-Run:  python benchmarks/bench_fe_dissertation.py [--sliders tfc-TFC3 ...] [--forms dissertation standard]
-                                                 [--markings bulk fraction] [--max-nodes 40000]
-                                                 [--reference] [--figure docs/fe-refinement.png]
+Run:  python benchmarks/bench_fe_dissertation.py [--sliders tfc-TFC3 ...]
+          [--forms dissertation standard] [--markings bulk fraction] [--criteria ...]
+          [--max-nodes 30000] [--figure docs/fe-refinement.png] [--from-json a.json ...]
+      python benchmarks/bench_fe_dissertation.py --reference [--levels 2 3 4] [--dense-check]
+
+Measured runs (BENCHMARKS.md): the default run of the three sliders, and for TFC3 the bulk
+residual and pressure-gradient runs continued with ``--max-nodes 100000``; ranked and
+plotted together with ``--from-json``.
 
 Forward problem at a fixed attitude (no inverse): the operating point of the dissertation's
 Table 4.3 (nominal fly height 6 nm at the trailing edge, pitch 150 urad, roll 0, radius
@@ -18,11 +23,11 @@ refines the marked elements to 1/4 of their area (Triangle re-meshing), solves a
 prolonged pressure, until ``--max-nodes``.
 
 Errors: the pressure force F = integral of (P - 1) dA and the pitch moment about the slider
-centre M = integral of (P - 1)(x - 1/2) dA, relative to the reference.  Reference: a very
-fine dense-edge mesh (edge 0.001 L, interior 0.005 L, walls meshed); ``--reference`` solves
-it and one finer mesh (edge 0.0007 L, interior 0.0035 L) to show it converged, plus the
-uniform meshes of area 5e-4 / 4^k L^2 (k = 0..2) for comparison, and prints the values that
-are stored in REFERENCE below.
+centre M = integral of (P - 1)(x - 1/2) dA, relative to the reference.  Reference: the
+Richardson limit of the uniform meshes of area 5e-4 / 4^k L^2 (``--levels``, default
+k = 2, 3, 4; the finest of them is not converged to 0.5 % here); ``--reference`` solves them
+and prints the limit and its observed order (stored in REFERENCE below), ``--dense-check``
+also the dense-edge meshes edge 0.001 / interior 0.005 L and 0.0007 / 0.0035 L beside it.
 
 Ranking: for each criterion the node count of the mesh from which both |F| and |M| errors
 stay below 1 % (and 0.5 %) for all later meshes of the run ('>N' when the last mesh of N
@@ -65,7 +70,8 @@ REFERENCE = {"tfc-TFC3": (0.153820, 0.052632),
              "flying-td-model-2b": (0.396424, 0.110030)}
 #: error levels of the ranking (%); the order of the ranking is by the first ones
 TOLERANCES = (1.0, 0.5, 2.0, 5.0, 10.0)
-#: uniform meshes of area START_AREA / 4^k (k = 0..4; the flying-td k = 0, 1 meshes do not converge): (nodes, F, M), measured by ``--reference``
+#: uniform meshes of area START_AREA / 4^k, (nodes, F, M), measured by ``--reference``
+#: (k = 0..4; on flying-td k = 2..4, its k = 0, 1 meshes do not converge)
 UNIFORM = {"tfc-TFC3": [(1476, 0.046984, 0.017025), (5281, 0.087045, 0.026972),
                         (20648, 0.122729, 0.040108), (81618, 0.143258, 0.048253),
                         (325252, 0.150232, 0.051101)],
@@ -109,9 +115,9 @@ def richardson(v):
     return v[2] + d2 / (2.0 ** order - 1.0), order
 
 
-def reference(case, ks=(2, 3, 4)):
-    """The uniform meshes of area START_AREA / 4^k and their Richardson limit, and the two
-    dense-edge meshes (REF_OPTIONS, CHECK_OPTIONS) beside them."""
+def reference(case, ks=(2, 3, 4), dense=False):
+    """The uniform meshes of area START_AREA / 4^k and their Richardson limit; ``dense``:
+    the two dense-edge meshes (REF_OPTIONS, CHECK_OPTIONS) beside them."""
     geom, cond, flow, att = setup(case)
     out = {}
     for k in ks:
@@ -127,6 +133,12 @@ def reference(case, ks=(2, 3, 4)):
     print(f"{case}: Richardson limit F {f_inf:.6f} (order {pf:.2f}), M {m_inf:.6f} "
           f"(order {pm:.2f}); finest uniform mesh off by F {100 * (u[-1][1] / f_inf - 1):+.2f} %, "
           f"M {100 * (u[-1][2] / m_inf - 1):+.2f} %", flush=True)
+    for name, opts in ((("dense-edge 0.001", REF_OPTIONS), ("dense-edge 0.0007", CHECK_OPTIONS))
+                       if dense else ()):
+        mesh = M.mesh_slider(geom, opts)
+        b, s, dt = solve_on(mesh, geom, cond, flow, att)
+        out[name] = (mesh.n_nodes, *fm(b.load_vector(s.p)), dt)
+        print(case, name, out[name], flush=True)
     return out
 
 
@@ -222,6 +234,8 @@ def main():
     ap.add_argument("--max-nodes", type=int, default=30000)
     ap.add_argument("--criteria", nargs="+", default=list(CRITERIA), choices=CRITERIA)
     ap.add_argument("--reference", action="store_true", help="solve the reference meshes")
+    ap.add_argument("--dense-check", action="store_true",
+                    help="with --reference: also the two dense-edge meshes")
     ap.add_argument("--levels", nargs=3, type=int, default=[2, 3, 4],
                     help="uniform levels k of the reference's Richardson extrapolation")
     ap.add_argument("--json", default="fe_dissertation.json")
@@ -232,7 +246,7 @@ def main():
     refs = {}
     if args.reference:
         for case in args.sliders:
-            refs[case] = reference(case, tuple(args.levels))["richardson"][:2]
+            refs[case] = reference(case, tuple(args.levels), args.dense_check)["richardson"][:2]
         return 0
     refs = {c: REFERENCE[c] for c in args.sliders}
     all_res = {}
