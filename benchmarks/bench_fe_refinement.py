@@ -1,9 +1,10 @@
-"""Issue 9 acceptance 4: the six refinement criteria of section 4.4.4 ranked on TFC3
-(as the dissertation's Fig. 4.38): error of the steady fly height and pitch against the
-number of nodes.
+"""The six refinement criteria of section 4.4.4 ranked on TFC3 for the inverse problem:
+error of the steady fly height and pitch against the number of nodes (the dissertation's
+own experiment, a forward problem, is benchmarks/bench_fe_dissertation.py).
 
 Run:  python benchmarks/bench_fe_refinement.py [--criteria ...] [--max-nodes 60000]
                                                [--marking bulk|fraction]
+                                               [--forms standard|dissertation]
 
 Same conditions and reference as bench_fe_tfc3.py: the FV solver's grid-converged answer
 (1281 x 1281 rail-snapped grid, 1.6 M nodes; measured by bench_fe_tfc3.py, passed here
@@ -50,11 +51,11 @@ from cml_dluls.airbearing.fv.clearance import Attitude  # noqa: E402
 DISSERTATION_FASTEST = {"pressure_gradient", "flux_jump"}
 
 
-def run_criterion(crit, m0, geom, cond, flow, target, max_nodes, marking):
+def run_criterion(crit, m0, geom, cond, flow, target, max_nodes, marking, forms="standard"):
     t = time.perf_counter()
     try:
         run = adapt(lambda m: FEBearing(m, geom, cond, flow), m0, target, START, crit,
-                    max_nodes=max_nodes, marking=marking)
+                    max_nodes=max_nodes, marking=marking, forms=forms)
         rows = [(s.n_nodes, *fh_pitch(s.theta)) for s in run.steps]
         note = ""
     except Exception as exc:        # a criterion that fails is ranked last, and said so
@@ -102,6 +103,8 @@ def main():
     ap.add_argument("--max-nodes", type=int, default=60000)
     ap.add_argument("--marking", choices=("bulk", "fraction"), default="bulk")
     ap.add_argument("--theta", type=float, default=0.5)
+    ap.add_argument("--forms", choices=("standard", "dissertation"), default="standard",
+                    help="criterion set (refine.indicator)")
     ap.add_argument("--fraction", type=float, default=0.2)
     ap.add_argument("--ref-fh", type=float, default=REF_FH)
     ap.add_argument("--ref-pitch", type=float, default=REF_PITCH)
@@ -118,7 +121,7 @@ def main():
     results = {}
     for crit in args.criteria:
         rows, dt, note = run_criterion(crit, m0, geom, cond, flow, target, args.max_nodes,
-                                       marking)
+                                       marking, args.forms)
         results[crit] = rows
         print(f"\n{crit} ({dt:.0f} s){' ' + note if note else ''}")
         print(f"{'nodes':>8} {'FH nm':>8} {'FH err %':>9} {'pitch err %':>12}")
