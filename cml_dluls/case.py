@@ -31,8 +31,9 @@ past the actuator position, actuator motion disabled by nap <= 1) become
 ``Case.warnings`` and the run log.
 
 File reading is done by the io layer (readers of :mod:`cml_dluls.io`); the hub /
-housing / base matrices of the 6.4 disk support are only checked for presence here and
-listed in ``Case.files``.
+housing / base matrices of the 6.4 disk support (supp_opt 1-3) are read with
+:func:`cml_dluls.io.support_files.read_support_files`, which also checks the deck's
+support rows against them.
 """
 from __future__ import annotations
 
@@ -89,6 +90,8 @@ class Case:
         disk_matrices: the v5.1 disk matrices (``disk_*.txt``,
             :class:`~cml_dluls.io.disk_files.DiskMatrices`) when the disk is in the loop
             and the files are present, else None (the built-in disk).
+        support_matrices: the disk-support bodies (``"hub"``, ``"housing"``, ``"base"`` ->
+            :class:`~cml_dluls.io.support_files.BodyMatrices`) supp_opt 1-3 needs, else {}.
         warnings: non-fatal findings (also logged).
     """
     directory: Path
@@ -103,6 +106,7 @@ class Case:
     wave_profiles: dict[int, RadialProfileFile] = field(default_factory=dict)
     asperity_profiles: dict[int, RadialProfileFile] = field(default_factory=dict)
     disk_matrices: DiskMatrices | None = None
+    support_matrices: dict = field(default_factory=dict)
     warnings: list = field(default_factory=list)
 
     @property
@@ -323,13 +327,17 @@ def read_case(dirpath: str | Path = ".") -> Case:
             and all(n in files for n in V51_DISK_FILES):
         disk_matrices = read_disk_files([files[n] for n in V51_DISK_FILES],
                                         int(deck.disk51.disksize))
+    support = {}
+    if disk_is_modelled(deck) and deck.source.dialect == "6.4" and deck.support.supp_opt >= 1:
+        from .io.support_files import read_support_files
+        support = read_support_files(d, deck)
 
     for w in warnings:
         log.warning("%s: %s", deck.file_name, w)
     return Case(directory=d, deck=deck, dialect=deck.source.dialect, rail=rail, suspension=susp,
                 grid=grid, files=files, shock_table=shock_table, track_profile=track,
                 wave_profiles=waves, asperity_profiles=asps, disk_matrices=disk_matrices,
-                warnings=warnings)
+                support_matrices=support, warnings=warnings)
 
 
 def read_surface_files(deck: Deck, files: dict[str, Path]):

@@ -53,6 +53,7 @@ from ..errors import InputError
 from ..profiles import NumericsProfile
 from ..structure.disk import (TABLE_6_1, DiskModel, DiskParams, disk_params_from_deck,
                               disk_under_slider, shape_functions)
+from ..structure.disk_supports import SupportedDisk, support_layout_from_deck
 from ..structure.disk_axisymmetric import (StationDisk, axisymmetric_plate,
                                            disk_under_slider_v51, station_disk_from_files)
 from ..structure.shock import pi_value
@@ -117,7 +118,19 @@ class DiskCoupling:
 
     @property
     def is_plate(self) -> bool:
-        return isinstance(self.plate, DiskModel)
+        return isinstance(self.plate, (DiskModel, SupportedDisk))
+
+    @property
+    def is_supported(self) -> bool:
+        """The plate on its hub / spindle / base model (supp_opt 1-3)."""
+        return isinstance(self.plate, SupportedDisk)
+
+    @staticmethod
+    def _shifted(r: float, th: float, centre: tuple[float, float]) -> tuple[float, float]:
+        """Polar position of (r, th) relative to a moved disk centre."""
+        x, y = r * math.cos(th) - centre[0], r * math.sin(th) - centre[1]
+        a = math.atan2(y, x)
+        return math.hypot(x, y), a + 2.0 * math.pi if a < 0.0 else a
 
     # -------------------------------------------------------------- slider position
     def slider_position(self, ra: float) -> tuple[float, float]:
@@ -145,7 +158,18 @@ class DiskCoupling:
         self.prv = self.cur
         r, th = self.slider_position(ra)
         acc = acc_val * self.shock_scale
-        if self.is_plate:
+        if self.is_supported:
+            # docs/numerics.md §11.1: the support model maps the shock direction itself;
+            # the ramp is located from the centre of the last step, the slider from the new one
+            point = None
+            if self.limiter is not None:
+                rr, ang = self._shifted(*self.ramp_polar, self.plate.centre(t_new - dt))
+                point = (rr, self.plate.reading_angle(ang, t_new) % (2.0 * math.pi))
+            ramp = self.plate.step(dt, acc_val, None, limiter=self.limiter, ramp_point=point,
+                                   t=t_new)
+            rs, ths = self._shifted(r, th, self.plate.centre(t_new))
+            d = disk_under_slider(self.plate, rs, ths, t_new, ske)
+        elif self.is_plate:
             ext = None
             if self.reaction and slider_force is not None:
                 if self.f0 is None:
@@ -231,9 +255,11 @@ def build_disk_coupling(case, deck, profile: NumericsProfile, *, xact: float, le
         # v5.1: the shock is along +z in G (docs/file-formats.md §3, shock menu)
         return DiskCoupling(plate, profile, xact=xact, len_c2c=len_c2c, base_ang=base_ang,
                             shock_dir_z=1.0, reaction=False), note
-    if int(deck.support.supp_opt) != 0:
-        from ..errors import NotImplementedYet
-        raise NotImplementedYet("the spindle / housing / base disk support (supp_opt 1-3)")
+    supp = int(deck.support.supp_opt)
+    if supp >= 1 and reaction:
+        raise InputError(case.deck_path if case is not None else None, None,
+                         "the slider reaction on the disk is not available with the disk "
+                         "supports (supp_opt 1-3)", field="disk_reaction")
     limiter, ramp_polar, note = None, None, ""
     if int(deck.ramp.ramp_opt) != 0:
         from ..structure.ramp import DiskRampLimiter
@@ -247,6 +273,12 @@ def build_disk_coupling(case, deck, profile: NumericsProfile, *, xact: float, le
                 f"clearance {limiter.clearance:g} m")
     params: DiskParams = disk_params_from_deck(deck)
     plate = DiskModel(params, profile)
+    if supp >= 1:
+        bodies = getattr(case, "support_matrices", None) or {}
+        plate = SupportedDisk(plate, bodies, support_layout_from_deck(deck),
+                              np.nan_to_num(np.asarray(shock_dir, dtype=float)))
+        note = (f", on the {('', 'rotating hub', 'spindle motor', 'full drive')[supp]} "
+                f"(supp_opt = {supp}, {plate.n} DOFs)") + note
     return DiskCoupling(plate, profile, xact=xact, len_c2c=len_c2c, base_ang=base_ang,
                         shock_dir_z=dz, reaction=reaction, limiter=limiter,
                         ramp_polar=ramp_polar), (

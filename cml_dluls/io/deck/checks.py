@@ -18,7 +18,6 @@ import logging
 import math
 import re
 
-from ...errors import NotImplementedYet
 
 log = logging.getLogger("cml_dluls.deck")
 
@@ -342,10 +341,9 @@ def _check_disk(deck, fail) -> None:
     if supp < 0:
         raise fail("support.supp_opt", "cannot be used with the disk model (disk_opt = 1): the disk "
                                        "needs supp_opt = 0 (disk clamped at the hub radius)")
-    if supp > 0:
-        line = deck.line_of("support.supp_opt")
-        raise NotImplementedYet(f"{deck.file_name}:{line}: the disk supports hub / spindle motor / "
-                                f"base plate (supp_opt = {supp}); use supp_opt = 0")
+    if supp > 3:
+        raise fail("support.supp_opt", "must be 0 (fixed disk), 1 (hub), 2 (spindle motor) or 3 "
+                                       "(full drive) with the disk model")
 
 
 def _num(v) -> str:
