@@ -21,7 +21,9 @@ Two disk models:
 
 * the 6.4 ``disk_opt = 1`` route (``luls_opt = 0``, ``supp_opt = 0``): the 2-D
   annular plate :class:`~cml_dluls.structure.disk.DiskModel` from the deck's disk
-  menu;
+  menu; with ``supp_opt`` 1-3 the plate on its hub / spindle motor / base plate,
+  :class:`~cml_dluls.structure.disk_supports.SupportedDisk` (docs/numerics.md §11.1),
+  from the support matrices read with the case (:attr:`cml_dluls.case.Case.support_matrices`);
 * the v5.1 ``idmod = 1`` route: :class:`~cml_dluls.structure.disk_axisymmetric.StationDisk`
   from the ``disk_mass.txt`` / ``disk_stiffness.txt`` / ``disk_coords.txt`` matrices
 read with the case (:attr:`cml_dluls.case.Case.disk_matrices`) or, without them, the

@@ -165,6 +165,14 @@ class CommonRows(RowSet):
         if "w_disk" in self.out and self.m.disk is not None:
             # §7.1.16: t, then every disk DOF (4 per node, SI)
             self.out["w_disk"].write(st.t, *self.m.disk.plate.w)
+        dk = self.m.disk
+        if "disk_intf" in self.out and dk is not None and dk.is_supported \
+                and st.t > 0.0 and st.disk is dk.cur:
+            # §7.1.17, coarse steps only (a fine sub-step carries an interpolated reading):
+            # t, hub x, y, z of each interface row; t, the bearing DOFs
+            plate = dk.plate
+            self.out["disk_intf"].write(st.t, *plate.interface_displacements().ravel())
+            self.out["w_FDB"].write(st.t, *plate.bearing_displacements())
 
 
 class Rows64(RowSet):

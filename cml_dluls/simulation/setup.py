@@ -121,9 +121,12 @@ class OutputParams:
     pressure_times: tuple
 
     @classmethod
-    def from_deck(cls, deck, n_disk_dofs: int) -> "OutputParams":
+    def from_deck(cls, deck, n_disk_dofs: int, n_disk_intf_dofs: int = 0,
+                  n_fdb_values: int = 0) -> "OutputParams":
         luls = deck.luls
-        return cls(options=OutputOptions.from_deck(deck, n_disk_dofs=n_disk_dofs),
+        return cls(options=OutputOptions.from_deck(deck, n_disk_dofs=n_disk_dofs,
+                                                   n_disk_intf_dofs=n_disk_intf_dofs,
+                                                   n_fdb_values=n_fdb_values),
                    v51=getattr(deck.source, "dialect", "6.4") == "5.1",
                    pressure_snapshots=luls.outp_opt == 1,
                    pressure_times=tuple(ms_to_s(float(v))
@@ -382,6 +385,10 @@ def build_model(case, profile: NumericsProfile, *, air_bearing: str = "fv",
     warnings = list(getattr(case, "warnings", [])) + topo_notes
     t_final = float(pr.tf if tf is None else tf)
     n_disk = int(getattr(getattr(disk, "plate", None), "ndof", 0) or 0)
+    n_intf = n_fdb = 0
+    if disk is not None and disk.is_supported:      # disk_intf.dat / w_FDB.dat row lengths
+        n_intf = len(disk.plate.layout.intf)
+        n_fdb = int(disk.plate.bearing_displacements().size)
     return Model(profile=profile, air_bearing=air_bearing, xl=xl, yl=yl, xg=xg, yg=yg, zg=zg,
                  dt=float(pr.dt), tf=t_final, dtfac=int(deck.suspension.i_dtfac),
                  emax=float(deck.solution.emax), luls_opt=int(deck.luls.luls_opt), grid=grid,
@@ -393,5 +400,5 @@ def build_model(case, profile: NumericsProfile, *, air_bearing: str = "fv",
                  friction=float(deck.contact.frcoe), asperity=asperity, impact=impact,
                  poi_x=poi_x, poi_y=poi_y, thh=thh, attitude0=att0, p0_steady=p_steady,
                  initial_residual=float(res0), write_mesh=build.write_mesh, omega=omega,
-                 output=OutputParams.from_deck(deck, n_disk), warnings=warnings, disk=disk,
+                 output=OutputParams.from_deck(deck, n_disk, n_intf, n_fdb), warnings=warnings, disk=disk,
                  topography=topography)
