@@ -238,3 +238,20 @@ def test_deck_rows_checked_against_support_files(tmp_path):
     with pytest.raises(InputError) as e:
         read_case(case_dir)
     assert e.value.line is not None and "999" in str(e.value) and "hub" in str(e.value)
+
+
+def test_ramp_limiter_holds_the_supported_disk_at_the_clearance(tmp_path):
+    """With the disk-ramp constraint active the plate under the ramp point ends the step
+    exactly on the clearance, on the supported system too (supp_opt 2)."""
+    from cml_dluls.structure.ramp import DiskRampLimiter
+    case = read_case(make_case(tmp_path / "s2", 2))
+    disk = DiskModel(disk_params_from_deck(case.deck), CORRECTED)
+    s = SupportedDisk(disk, case.support_matrices, support_layout_from_deck(case.deck), [0, 0, 1])
+    lim = DiskRampLimiter(2, 1e-9)
+    point = (0.045, 1.0)
+    forces = []
+    for k in range(40):
+        forces.append(s.step(1e-6, 9.81 * 200, limiter=lim, ramp_point=point, t=(k + 1) * 1e-6))
+    w = float(disk.point_coefficients(*point) @ disk.w)
+    assert any(f != 0.0 for f in forces)
+    assert abs(abs(w) - 1e-9) < 1e-15

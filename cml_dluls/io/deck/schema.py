@@ -420,11 +420,13 @@ class SpindleMotor:
 
 @dataclass
 class DiskInterfaceRow:
-    """One disk-hub interface row: an ignored real, two disk DOFs and the hub DOF."""
+    """One disk-hub interface row: an ignored real, the hub x and y DOFs of the interface
+    node (their mean over the rows is the disk-centre motion) and the hub z DOF that carries
+    the disk's w there (docs/file-formats.md §2.21)."""
     dummy: float = fld(0.0, "-", "ignored")
-    disk_dof1: int = fld(0, "-", "disk-model DOF 1")
-    disk_dof2: int = fld(0, "-", "disk-model DOF 2")
-    hub_dof: int = fld(0, "-", "hub DOF tied to them")
+    disk_dof1: int = fld(0, "-", "hub x DOF of the interface node")
+    disk_dof2: int = fld(0, "-", "hub y DOF of the interface node")
+    hub_dof: int = fld(0, "-", "hub z DOF tied to the disk's w")
 
 
 @dataclass
