@@ -420,9 +420,7 @@ class SpindleMotor:
 
 @dataclass
 class DiskInterfaceRow:
-    """One disk-hub interface row: an ignored real, the hub x and y DOFs of the interface
-    node (their mean over the rows is the disk-centre motion) and the hub z DOF that carries
-    the disk's w there (docs/file-formats.md §2.21)."""
+    """One disk-hub interface row: an ignored real, then the hub x, y and z DOFs."""
     dummy: float = fld(0.0, "-", "ignored")
     disk_dof1: int = fld(0, "-", "hub x DOF of the interface node")
     disk_dof2: int = fld(0, "-", "hub y DOF of the interface node")
