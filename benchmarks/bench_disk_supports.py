@@ -7,6 +7,7 @@ w_trn), when it happens, the largest hub z motion at the disk clamp and disk-cen
 in-plane motion (disk_intf.dat), the lowest minimum clearance (fhhist.dat), and the run's wall time.
 
 Run: python benchmarks/bench_disk_supports.py [--tf 4e-5] [--out /tmp/supports]
+     [--dt 1e-6 --width 2e-4 --amplitude 100 --direction 0,0,1]
 """
 import argparse
 import shutil
@@ -26,11 +27,19 @@ ROOT = Path(__file__).resolve().parents[1]
 SRC = ROOT.parent / "shared" / "oracle" / "shock-disk"
 
 
-def make_case(dst: Path, level: int) -> Path:
+def make_case(dst: Path, level: int, dt=None, width=None, amplitude=None, sdir=None) -> Path:
     dst.mkdir(parents=True, exist_ok=True)
     for f in ("rail.dat", "susp_K.dat", "susp_M.dat", "susp_cords.dat"):
         shutil.copy(SRC / f, dst / f)
     deck = read_dynluls_def(SRC / "dynluls.def")
+    if dt is not None:
+        deck.problem.dt = dt
+    if width is not None:
+        deck.shock.T_sh = width
+    if amplitude is not None:
+        deck.shock.acc_amp = amplitude
+    if sdir is not None:
+        deck.shock.sx, deck.shock.sy, deck.shock.sz = sdir
     if level >= 1:
         m = spindle_model(level, deck.disk.ri_disk)
         apply_to_deck(deck, m)
@@ -45,10 +54,15 @@ def main():
     ap.add_argument("--tf", type=float, default=4e-5)
     ap.add_argument("--out", type=Path, default=Path("/tmp/bench-disk-supports"))
     ap.add_argument("--levels", default="0,1,2,3")
+    ap.add_argument("--dt", type=float, default=None, help="coarse step (s); default the deck's")
+    ap.add_argument("--width", type=float, default=None, help="half-sine duration (s)")
+    ap.add_argument("--amplitude", type=float, default=None, help="shock amplitude (G)")
+    ap.add_argument("--direction", default=None, help="shock direction sx,sy,sz")
     a = ap.parse_args()
     rows = []
     for level in [int(v) for v in a.levels.split(",")]:
-        case = make_case(a.out / f"case{level}", level)
+        sdir = None if a.direction is None else [float(v) for v in a.direction.split(",")]
+        case = make_case(a.out / f"case{level}", level, a.dt, a.width, a.amplitude, sdir)
         out = a.out / f"out{level}"
         t0 = time.perf_counter()
         r = subprocess.run([sys.executable, "-m", "cml_dluls", "run", str(case), "--tf", str(a.tf),

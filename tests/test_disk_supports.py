@@ -255,3 +255,15 @@ def test_ramp_limiter_holds_the_supported_disk_at_the_clearance(tmp_path):
     w = float(disk.point_coefficients(*point) @ disk.w)
     assert any(f != 0.0 for f in forces)
     assert abs(abs(w) - 1e-9) < 1e-15
+
+
+def test_fixed_disk_path_is_the_plain_plate():
+    """supp_opt 0 (the oracle's shock-disk): no support files read, the coupling advances the
+    plain clamped plate (its outputs are the oracle-checked ones of tests/test_disk_coupling.py)."""
+    from cml_dluls.simulation.disk_coupling import build_disk_coupling
+    case = read_case(SRC)
+    assert case.support_matrices == {}
+    coupling, note = build_disk_coupling(case, case.deck, CORRECTED, xact=0.03, len_c2c=0.04,
+                                         base_ang=0.0, shock_dir=[0.0, 0.0, 1.0])
+    assert type(coupling.plate) is DiskModel and not coupling.is_supported
+    assert "supp_opt" not in note
