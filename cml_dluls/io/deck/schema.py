@@ -420,11 +420,11 @@ class SpindleMotor:
 
 @dataclass
 class DiskInterfaceRow:
-    """One disk-hub interface row: an ignored real, two disk DOFs and the hub DOF."""
+    """One disk-hub interface row: an ignored real, then the hub x, y and z DOFs."""
     dummy: float = fld(0.0, "-", "ignored")
-    disk_dof1: int = fld(0, "-", "disk-model DOF 1")
-    disk_dof2: int = fld(0, "-", "disk-model DOF 2")
-    hub_dof: int = fld(0, "-", "hub DOF tied to them")
+    disk_dof1: int = fld(0, "-", "hub x DOF of the interface node")
+    disk_dof2: int = fld(0, "-", "hub y DOF of the interface node")
+    hub_dof: int = fld(0, "-", "hub z DOF tied to the disk's w")
 
 
 @dataclass
