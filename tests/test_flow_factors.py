@@ -110,3 +110,34 @@ def test_vectorised_shape_kept():
     out = m5.qn(pn)
     assert out.shape == (3, 4)
     assert out[1, 2] == m5.qn(np.array([pn[1, 2]]))[0]
+
+
+@pytest.mark.parametrize("mfp,hm", [(MFP, HM), (65.0e-9, 8.254895e-9), (40.0e-9, 1.0e-8)])
+def test_fk_table_index_without_logarithm(mfp, hm):
+    """The batch kernels find the FK table index through a bucket table, not the
+    logarithm: they must give the logarithm's index, hence the same bits, everywhere --
+    random arguments over nine decades, every argument within 40 ulps of an index step,
+    and the special values (which take the logarithm)."""
+    from cml_dluls.airbearing.flow_factors import flow_qn_batch, flow_qn_deriv_batch
+    m5 = FlowModel.from_mean_free_path(5, mfp, hm)
+    par = m5.params()
+    assert par[8].size > FK_TABLE_SIZE                  # the table is in use
+    np.testing.assert_array_equal(par[8][:FK_TABLE_SIZE], m5.zdat)
+    plain = par[:8] + (m5.zdat, m5.qndat)               # the logarithm
+    rng = np.random.default_rng(3)
+    pn = np.exp(rng.uniform(math.log(1e-4), math.log(1e5), 100000)) / m5.d0
+    lut = par[8][FK_TABLE_SIZE:]
+    nb = int(lut[1])
+    steps = lut[2 + nb:][np.isfinite(lut[2 + nb:])]
+    assert steps.size > 790                             # one per table index
+    near = (steps.view(np.int64)[:, None] + np.arange(-40, 41)[None, :]).ravel().view(np.float64)
+    pn = np.concatenate([pn, near, [0.0, -0.0, -1.0, np.inf, np.nan, 1e-310, 1e300]])
+    q, q0 = pn.copy(), pn.copy()
+    flow_qn_batch(q, q.size, *par)
+    flow_qn_batch(q0, q0.size, *plain)
+    np.testing.assert_array_equal(q, q0)
+    q, dq, q0, dq0 = pn.copy(), np.empty_like(pn), pn.copy(), np.empty_like(pn)
+    flow_qn_deriv_batch(q, dq, q.size, *par)
+    flow_qn_deriv_batch(q0, dq0, q0.size, *plain)
+    np.testing.assert_array_equal(q, q0)
+    np.testing.assert_array_equal(dq, dq0)

@@ -37,6 +37,10 @@ NTER = 11
 #: Size of the Fukui-Kaneko table and its log spacing (``create_dbase``).
 FK_TABLE_SIZE = 801
 FK_Z_START = 0.01
+#: bucket of the index look-up table: the bit pattern of pn shifted by this (sign,
+#: exponent and the 7 leading mantissa bits; a bucket spans at most 2**-7 = 0.78 %
+#: relative, less than the 1.16 % between two table indices)
+LUT_SHIFT = 45
 
 
 def _fk_series_coefficients() -> tuple[np.ndarray, np.ndarray]:
@@ -115,11 +119,45 @@ def _qn_asymptotic(pn, t1, t2, t3, t4):
 
 
 @njit(cache=True, error_model="numpy")
+def _table_index(z0):
+    """The legacy table index ``dint(200 log10|z0| + 401)`` (1-based; truncation toward zero)."""
+    return int(200.0 * np.log10(abs(z0)) + 401.0)
+
+
+@njit(cache=True, error_model="numpy", inline="always")
+def _lut_index(pn, bits, z0, zdat):
+    """:func:`_table_index` of ``z0 = d0 pn`` through the bucket table that
+    :func:`build_index_lut` appends to ``zdat`` (no logarithm): the bucket of ``pn`` by
+    its sign, exponent and 7 leading mantissa bits (``bits`` = its IEEE-754 bit pattern)
+    holds the index at the bucket's start and the smallest ``pn`` of the bucket with the
+    next index (at most one index step per bucket).  Below the buckets the index is < 1,
+    above them ≥ 801; zero, negative and non-finite arguments take the logarithm."""
+    idx = (bits >> LUT_SHIFT) - int(zdat[FK_TABLE_SIZE])
+    nb = int(zdat[FK_TABLE_SIZE + 1])
+    if idx >= 0 and idx < nb:
+        loc = int(zdat[FK_TABLE_SIZE + 2 + idx])
+        if pn >= zdat[FK_TABLE_SIZE + 2 + nb + idx]:
+            loc += 1
+        return loc
+    if idx < 0 and pn > 0.0:
+        return 0
+    if idx >= nb and pn < np.inf:
+        return FK_TABLE_SIZE
+    return _table_index(z0)
+
+
+@njit(cache=True, error_model="numpy")
 def _qn_table(pn, t1, t2, t3, t4, d0, zdat, qndat):
     """iqpo 5: linear interpolation in the FK table, asymptotic / log branches outside."""
     z0 = d0 * pn
     # dint: truncation toward zero; the legacy index is 1-based
-    loc = int(200.0 * np.log10(abs(z0)) + 401.0)
+    loc = _table_index(z0)
+    return _qn_table_at(loc, pn, z0, t1, t2, t3, t4, zdat, qndat)
+
+
+@njit(cache=True, error_model="numpy", inline="always")
+def _qn_table_at(loc, pn, z0, t1, t2, t3, t4, zdat, qndat):
+    """:func:`_qn_table` once the table index ``loc`` of ``z0 = d0 pn`` is known."""
     if loc >= FK_TABLE_SIZE:
         return _qn_asymptotic(pn, t1, t2, t3, t4)
     if loc < 1:
@@ -176,6 +214,13 @@ def flow_qn_batch(pn, n, iqpo, t1, t2, t3, t4, d0, fa, fb, zdat, qndat):
     elif iqpo == 4:
         for k in range(n):
             pn[k] = fk_full_qn(pn[k], d0, fa, fb)
+    elif zdat.size > FK_TABLE_SIZE:
+        bits = pn.view(np.int64)
+        for k in range(n):
+            v = pn[k]
+            z0 = d0 * v
+            pn[k] = _qn_table_at(_lut_index(v, bits[k], z0, zdat), v, z0, t1, t2, t3, t4,
+                                 zdat, qndat)
     else:
         for k in range(n):
             pn[k] = _qn_table(pn[k], t1, t2, t3, t4, d0, zdat, qndat)
@@ -201,6 +246,70 @@ def build_fk_table(d0: float) -> tuple[np.ndarray, np.ndarray]:
     qndat = _flow_qn_array(zdat / d0, 4, 0.0, 0.0, 0.0, 0.0, d0, FK_A, FK_B,
                            np.zeros(1), np.zeros(1))
     return zdat, qndat
+
+
+@njit(cache=True)
+def _float_of_bits(b):
+    a = np.empty(1, dtype=np.int64)
+    a[0] = b
+    return a.view(np.float64)[0]
+
+
+@njit(cache=True)
+def _bits_of_float(v):
+    a = np.empty(1)
+    a[0] = v
+    return a.view(np.int64)[0]
+
+
+@njit(cache=True, error_model="numpy")
+def _build_index_lut(d0, b_lo, nb, out, check_ulps):
+    """Fill ``out`` (2 + 2 nb) with the bucket table of :func:`_lut_index`; False if the
+    index is not a monotone step function of pn on the buckets (then no table is used)."""
+    out[0] = b_lo
+    out[1] = nb
+    if _table_index(d0 * _float_of_bits((b_lo << LUT_SHIFT) - 1)) >= 1:
+        return False
+    if _table_index(d0 * _float_of_bits((b_lo + nb) << LUT_SHIFT)) < FK_TABLE_SIZE:
+        return False
+    for k in range(nb):
+        lo_b = (b_lo + k) << LUT_SHIFT
+        end_b = ((b_lo + k + 1) << LUT_SHIFT) - 1
+        base = _table_index(d0 * _float_of_bits(lo_b))
+        top = _table_index(d0 * _float_of_bits(end_b))
+        out[2 + k] = base
+        if top == base:
+            out[2 + nb + k] = np.inf
+            continue
+        if top != base + 1:
+            return False
+        a, b = lo_b, end_b                    # index(a) = base, index(b) = base + 1
+        while b - a > 1:
+            mid = a + (b - a) // 2
+            if _table_index(d0 * _float_of_bits(mid)) > base:
+                b = mid
+            else:
+                a = mid
+        out[2 + nb + k] = _float_of_bits(b)
+        # monotone around the step (the logarithm is accurate to a few ulps)
+        for d in range(1, check_ulps + 1):
+            if b - d >= lo_b and _table_index(d0 * _float_of_bits(b - d)) != base:
+                return False
+            if b + d <= end_b and _table_index(d0 * _float_of_bits(b + d)) != base + 1:
+                return False
+    return True
+
+
+def build_index_lut(d0: float, check_ulps: int = 64):
+    """Bucket table of the FK table index for ``d0`` (see :func:`_lut_index`), or None
+    when the index does not step monotonically (then the kernels take the logarithm)."""
+    b_lo = int(_bits_of_float(0.005 / d0)) >> LUT_SHIFT
+    b_hi = (int(_bits_of_float(200.0 / d0)) >> LUT_SHIFT) + 1
+    nb = b_hi - b_lo
+    out = np.empty(2 + 2 * nb)
+    if not _build_index_lut(float(d0), b_lo, nb, out, check_ulps):
+        return None
+    return out
 
 
 @dataclass(frozen=True)
@@ -248,9 +357,26 @@ class FlowModel:
         return cls(iqpo, al, d0, t1, t2, t3, t4, zdat, qndat)
 
     def params(self) -> tuple:
-        """Arguments for the numba kernels: (iqpo, t1, t2, t3, t4, d0, fa, fb, zdat, qndat)."""
+        """Arguments for the numba kernels: (iqpo, t1, t2, t3, t4, d0, fa, fb, zdat, qndat).
+
+        For the FK table (iqpo 5) ``zdat`` carries, after its 801 entries, the bucket
+        table of the index (:func:`build_index_lut`) that the batch kernels use instead
+        of the logarithm (the same index, hence the same bits); the scalar kernels and
+        every table access read only the first 801 entries.
+        """
         return (int(self.iqpo), float(self.t1), float(self.t2), float(self.t3), float(self.t4),
-                float(self.d0), FK_A, FK_B, self.zdat, self.qndat)
+                float(self.d0), FK_A, FK_B, self._kernel_zdat(), self.qndat)
+
+    def _kernel_zdat(self) -> np.ndarray:
+        z = self.__dict__.get("_zdat_lut")
+        if z is None:
+            z = self.zdat
+            if self.iqpo == 5 and z.size == FK_TABLE_SIZE:
+                lut = build_index_lut(self.d0)
+                if lut is not None:
+                    z = np.concatenate([z, lut])
+            object.__setattr__(self, "_zdat_lut", z)
+        return z
 
     def qn(self, pn) -> np.ndarray:
         """Vectorised ``qn = Q*pn`` for an array of face arguments ``pn = P_f*H``."""
@@ -271,7 +397,12 @@ def _dqn_asymptotic(pn, t2, t3, t4):
 @njit(cache=True, error_model="numpy")
 def _qn_table_deriv(pn, t1, t2, t3, t4, d0, zdat, qndat):
     z0 = d0 * pn
-    loc = int(200.0 * np.log10(abs(z0)) + 401.0)
+    return _qn_table_deriv_at(_table_index(z0), pn, z0, t1, t2, t3, t4, d0, zdat, qndat)
+
+
+@njit(cache=True, error_model="numpy", inline="always")
+def _qn_table_deriv_at(loc, pn, z0, t1, t2, t3, t4, d0, zdat, qndat):
+    """:func:`_qn_table_deriv` once the table index ``loc`` of ``z0 = d0 pn`` is known."""
     if loc >= FK_TABLE_SIZE:
         q = pn + t1 + t2 / pn - t3 / (pn * pn) - t4 / (pn * pn * pn)
         return q, _dqn_asymptotic(pn, t2, t3, t4)
@@ -334,6 +465,13 @@ def flow_qn_deriv_batch(pn, dq, n, iqpo, t1, t2, t3, t4, d0, fa, fb, zdat, qndat
     elif iqpo == 4:
         for k in range(n):
             pn[k], dq[k] = _fk_full_deriv(pn[k], d0, fa, fb)
+    elif zdat.size > FK_TABLE_SIZE:
+        bits = pn.view(np.int64)
+        for k in range(n):
+            v = pn[k]
+            z0 = d0 * v
+            pn[k], dq[k] = _qn_table_deriv_at(_lut_index(v, bits[k], z0, zdat), v, z0, t1, t2,
+                                              t3, t4, d0, zdat, qndat)
     else:
         for k in range(n):
             pn[k], dq[k] = _qn_table_deriv(pn[k], t1, t2, t3, t4, d0, zdat, qndat)

@@ -98,14 +98,16 @@ def face_flow_arguments(p, hlo, hhi, phi, along, buf):
 
     P_f is the arithmetic mean of the two node pressures; the max-height sub-face is
     left out when its fraction phi is exactly 1.  Returns the count written to ``buf``.
+    Faces are visited row by row of the (nx, ny) arrays (j fastest: contiguous memory);
+    every face is independent, so the order only has to match that of the consumers.
     Shared by the coefficient evaluation and the Newton assembly, so both evaluate the
     flow factors at the same arguments in the same order.
     """
     nx, ny = p.shape
     i0, i1, j0, j1 = face_range(nx, ny, along)
     m = 0
-    for j in range(j0, j1):
-        for i in range(i0, i1):
+    for i in range(i0, i1):
+        for j in range(j0, j1):
             if along == 0:
                 pa = p[i - 1, j]
             else:
@@ -143,8 +145,8 @@ def face_coefficients(p, hlo, hhi, phi, lam, coord, along, idisc, exp_limit, flo
     m = face_flow_arguments(p, hlo, hhi, phi, along, buf)
     flow_qn_batch(buf, m, *flow)
     m = 0
-    for j in range(j0, j1):
-        for i in range(i0, i1):
+    for i in range(i0, i1):
+        for j in range(j0, j1):
             ls, delta, w, h1 = face_geometry(lam, coord, phi, hlo, along, i, j)
             d = buf[m] * h1 * h1 / delta
             m += 1
@@ -180,10 +182,10 @@ def coefficients(x, y, p, hyd, hyu, eta, hxl, hxr, zta, bx, by, idisc, exp_limit
     buf, cupx, cdnx, fbx, cupy, cdny, fby = work
     face_coefficients(p, hyd, hyu, eta, bx, x, 0, idisc, exp_limit, flow, buf, cupx, cdnx, fbx)
     face_coefficients(p, hxl, hxr, zta, by, y, 1, idisc, exp_limit, flow, buf, cupy, cdny, fby)
-    for j in range(1, ny - 1):
-        ymyp = (y[j + 1] - y[j - 1]) / 2.0
-        for i in range(1, nx - 1):
-            xmxp = (x[i + 1] - x[i - 1]) / 2.0
+    for i in range(1, nx - 1):
+        xmxp = (x[i + 1] - x[i - 1]) / 2.0
+        for j in range(1, ny - 1):
+            ymyp = (y[j + 1] - y[j - 1]) / 2.0
             cw = ymyp * cupx[i, j]
             ce = ymyp * cdnx[i + 1, j]
             cs = xmxp * cupy[i, j]

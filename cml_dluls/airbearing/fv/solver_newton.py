@@ -140,8 +140,8 @@ def _faces(p, hlo, hhi, phi, lam, coord, along, idisc, exp_limit, flow, want_jac
     else:
         flow_qn_batch(buf, m, *flow)
     m = 0
-    for j in range(j0, j1):
-        for i in range(i0, i1):
+    for i in range(i0, i1):
+        for j in range(j0, j1):
             ls, delta, w, h = face_geometry(lam, coord, phi, hlo, along, i, j)
             g1, dg = _scheme_g(buf[m] * h * h / delta, h * ls / 2.0, idisc, exp_limit)
             f1 = h * ls / 2.0
