@@ -172,23 +172,23 @@ def assemble(x, y, p, hyd, hyu, eta, hxl, hxr, zta, bx, by, idisc, exp_limit, fl
              transient, sq, h_new, h_old, p_old, slots, data, res, want_jac, work):
     """Residual R (and Jacobian values into ``data`` if ``want_jac``); returns legacy norm.
 
-    ``work`` (:func:`newton_work`) holds the flow buffers and 10 (nx, ny) arrays for the
-    face quantities.
+    ``work`` (:func:`newton_work`) holds the flow buffers, 10 (nx, ny) arrays for the
+    face quantities and the a_P·P of the nodes.
     """
     nx = x.size
     ny = y.size
     mx = nx - 2
-    buf, dbuf, gx, dgx, fpx, fmx, fx, gy, dgy, fpy, fmy, fy = work
+    buf, dbuf, gx, dgx, fpx, fmx, fx, gy, dgy, fpy, fmy, fy, apu = work
     _faces(p, hyd, hyu, eta, bx, x, 0, idisc, exp_limit, flow, want_jac, buf, dbuf,
            gx, dgx, fpx, fmx, fx)
     _faces(p, hxl, hxr, zta, by, y, 1, idisc, exp_limit, flow, want_jac, buf, dbuf,
            gy, dgy, fpy, fmy, fy)
-    akd = 0.0
-    akn = 0.0
-    for j in range(1, ny - 1):
-        ymyp = (y[j + 1] - y[j - 1]) / 2.0
-        for i in range(1, nx - 1):
-            xmxp = (x[i + 1] - x[i - 1]) / 2.0
+    # nodes row by row of the (nx, ny) arrays (contiguous); the norm's sums afterwards in
+    # the legacy order (j outer, i inner = ascending row of ``res``)
+    for i in range(1, nx - 1):
+        xmxp = (x[i + 1] - x[i - 1]) / 2.0
+        for j in range(1, ny - 1):
+            ymyp = (y[j + 1] - y[j - 1]) / 2.0
             cw = ymyp * (gx[i, j] + fpx[i, j])
             ce = ymyp * (gx[i + 1, j] + fmx[i + 1, j])
             cs = xmxp * (gy[i, j] + fpy[i, j])
@@ -201,8 +201,7 @@ def assemble(x, y, p, hyd, hyu, eta, hxl, hxr, zta, bx, by, idisc, exp_limit, fl
                  - cn * p[i, j + 1] - bb)
             row = (i - 1) + (j - 1) * mx
             res[row] = r
-            akd += abs(r)
-            akn += abs(ap * pc)
+            apu[row] = ap * pc
             if want_jac:
                 tw = 0.5 * ymyp * dgx[i, j] * (pc - p[i - 1, j])
                 te = 0.5 * ymyp * dgx[i + 1, j] * (pc - p[i + 1, j])
@@ -217,6 +216,11 @@ def assemble(x, y, p, hyd, hyu, eta, hxl, hxr, zta, bx, by, idisc, exp_limit, fl
                 if slots[row, 3] >= 0:
                     data[slots[row, 3]] = -cn + tn
                 data[slots[row, 4]] = ap + tw + te + ts + tn
+    akd = 0.0
+    akn = 0.0
+    for row in range(res.size):
+        akd += abs(res[row])
+        akn += abs(apu[row])
     return akd / akn
 
 
@@ -290,9 +294,10 @@ def _anderson_step(f, dp, df, gamma, m, out):
 
 
 def newton_work(nx: int, ny: int) -> tuple:
-    """Work arrays of :func:`assemble`: two flow buffers (2·nx·ny) and 10 face arrays."""
-    return (np.empty(2 * nx * ny), np.empty(2 * nx * ny)) + tuple(np.zeros((nx, ny))
-                                                                   for _ in range(10))
+    """Work arrays of :func:`assemble`: two flow buffers (2·nx·ny), 10 face arrays and
+    the a_P·P of the interior nodes ((nx − 2)·(ny − 2))."""
+    return ((np.empty(2 * nx * ny), np.empty(2 * nx * ny))
+            + tuple(np.zeros((nx, ny)) for _ in range(10)) + (np.zeros((nx - 2) * (ny - 2)),))
 
 
 class NewtonSolver:
