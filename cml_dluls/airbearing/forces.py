@@ -70,11 +70,45 @@ def interior_index_maps(nx: int, ny: int, igp1: bool = False):
     return one(nx), one(ny)
 
 
+@dataclass(frozen=True)
+class ForceGrid:
+    """The grid-only parts of :func:`abs_force` for one grid (``force_grid``): the
+    interior selection, the weights Δx_iΔy_j and the levers."""
+
+    sel: tuple
+    dxdy: np.ndarray
+    xc: np.ndarray
+    yr: np.ndarray
+    x_half: np.ndarray
+    ylever_legacy: np.ndarray
+    ylever: np.ndarray
+    x: np.ndarray
+    y: np.ndarray
+    yl: float
+    igp1: bool
+
+
+def force_grid(x: np.ndarray, y: np.ndarray, yl: float, igp1: bool = False) -> ForceGrid:
+    """Precompute the grid-only parts of :func:`abs_force` (pass it as ``grid``)."""
+    x = np.asarray(x, float)
+    y = np.asarray(y, float)
+    (ic, im, ip), (jc, jm, jp) = interior_index_maps(x.size, y.size, igp1)
+    delx = (x[ip] - x[im]) / 2.0
+    dely = (y[jp] - y[jm]) / 2.0
+    # a plain interior block is a slice (the same values as the index arrays, no copy)
+    sel = ((slice(1, x.size - 1), slice(1, y.size - 1)) if not igp1 else np.ix_(ic, jc))
+    return ForceGrid(sel=sel, dxdy=delx[:, None] * dely[None, :], xc=x[ic][:, None],
+                     yr=(y[jc] - 0.5 * yl)[None, :], x_half=x[ic][:, None] - 0.5,
+                     ylever_legacy=(y[jc] - 0.5)[None, :], ylever=(y[jc] - 0.5 * yl)[None, :],
+                     x=x, y=y, yl=yl, igp1=igp1)
+
+
 def abs_force(x: np.ndarray, y: np.ndarray, p: np.ndarray, h: np.ndarray, *, yl: float,
               xl: float, p0: float, omega: float, ra: float, ske: float, zg: float = 0.0,
               hm: float = 1.0e-8, amu: Optional[float] = None, igp1: bool = False,
               profile: NumericsProfile = CORRECTED,
-              previous: Optional[ABSForces] = None) -> ABSForces:
+              previous: Optional[ABSForces] = None,
+              grid: Optional[ForceGrid] = None) -> ABSForces:
     """Integrate the pressure ``p`` (P = p/p0, (nx, ny)) as ``calc_ABS_force`` does.
 
     ``h`` is the node clearance (units of h_m) used by the Couette shear.  With
@@ -85,22 +119,19 @@ def abs_force(x: np.ndarray, y: np.ndarray, p: np.ndarray, h: np.ndarray, *, yl:
     ±L/(2 ra) (±1.6 % for a 0.85 mm slider at 27 mm) and its direction by ±atan(L/(2 ra)),
     first-order variations that cancel in the force.
     If ω = 0 the legacy returns zero forces and keeps the previous centres.
+    ``grid``: :func:`force_grid` of (x, y, yl, igp1), computed here when not given.
     """
-    x = np.asarray(x, float)
-    y = np.asarray(y, float)
     p0xl = p0 * xl * xl / G_LEGACY
     if omega == 0.0:
         base = previous if previous is not None else ABSForces(0.0, 0.0, 0.0, 0.0, 0.0, 0.0,
                                                                 0.0, 0.0, 0.0, 0.0)
         return replace(base, f=0.0, fp=0.0, fn=0.0, fl=0.0, fshear=0.0, zshear=0.0,
                        tshear=0.0, rshear=0.0)
-    (ic, im, ip), (jc, jm, jp) = interior_index_maps(x.size, y.size, igp1)
-    delx = (x[ip] - x[im]) / 2.0
-    dely = (y[jp] - y[jm]) / 2.0
-    dxdy = delx[:, None] * dely[None, :]
-    a = (p[np.ix_(ic, jc)] - 1.0) * dxdy
-    xc = x[ic][:, None]
-    yr = (y[jc] - 0.5 * yl)[None, :]
+    g = grid if grid is not None else force_grid(x, y, yl, igp1)
+    dxdy = g.dxdy
+    a = (p[g.sel] - 1.0) * dxdy
+    xc = g.xc
+    yr = g.yr
     fl = float(a.sum())
     tl = float((a * xc).sum())
     rl = float((a * yr).sum())
@@ -131,13 +162,13 @@ def abs_force(x: np.ndarray, y: np.ndarray, p: np.ndarray, h: np.ndarray, *, yl:
     csk = np.cos(ske)
     if profile.shear_hardcoded:
         mu = MU_SHEAR_LEGACY
-        ylever = y[jc] - 0.5
+        ylever = g.ylever_legacy
     else:
         mu = amu if amu is not None else MU_SHEAR_LEGACY
-        ylever = y[jc] - 0.5 * yl
-    tau = mu * omega * ra / h[np.ix_(ic, jc)] / hm * dxdy * xl * xl
+        ylever = g.ylever
+    tau = mu * omega * ra / h[g.sel] / hm * dxdy * xl * xl
     fshear = float(tau.sum())
-    zshear = float((tau * (csk * ylever[None, :] * xl + ssk * (x[ic][:, None] - 0.5) * xl)).sum())
+    zshear = float((tau * (csk * ylever * xl + ssk * g.x_half * xl)).sum())
     tshear = fshear * csk * zg * xl
     rshear = fshear * ssk * zg * xl
     return ABSForces(f=f, xf=xf, yf=yf, fp=fp * p0xl, xp=tlp / fp, yp=rlp / fp,

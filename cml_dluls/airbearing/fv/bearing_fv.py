@@ -6,7 +6,7 @@ from typing import Optional
 import numpy as np
 
 from ..bearing import BearingConditions, BearingNumbers, calc_bearing_number, squeeze_number
-from ..forces import ABSForces, abs_force
+from ..forces import ABSForces, abs_force, force_grid
 from ..interface import AirBearing, AirBearingState
 from ..types import Attitude, Clearance
 from .clearance import film_clearance
@@ -40,6 +40,7 @@ class FVAirBearing(AirBearing):
         self.bearing: BearingNumbers = calc_bearing_number(self.x, self.y, conditions)
         c = conditions
         self.sigma = squeeze_number(c.amu, self.omega0, c.xl, c.p0, c.hm)
+        self._force_grid = None
 
     @property
     def conditions(self) -> BearingConditions:
@@ -62,10 +63,13 @@ class FVAirBearing(AirBearing):
 
     def forces(self, p, clearance: Clearance, previous: Optional[ABSForces] = None) -> ABSForces:
         c = self.conditions
+        g = self._force_grid
+        if g is None or g.yl != c.yl:
+            g = self._force_grid = force_grid(self.x, self.y, c.yl, self.igp1)
         return abs_force(self.x, self.y, p, clearance.h, yl=c.yl, xl=c.xl, p0=c.p0,
                          omega=c.omega, ra=self.bearing.ra, ske=self.bearing.ske, zg=self.zg,
                          hm=c.hm, amu=c.amu, igp1=self.igp1, profile=self.settings.profile,
-                         previous=previous)
+                         previous=previous, grid=g)
 
     def solve_steady(self, attitude: Attitude, p_guess=None, *, floor=None,
                      clearance: Optional[Clearance] = None) -> AirBearingState:

@@ -18,6 +18,7 @@ from dataclasses import dataclass
 from typing import Optional
 
 import numpy as np
+from numba import njit
 
 from ...profiles import CORRECTED, NumericsProfile
 from ..types import Attitude, Clearance
@@ -39,8 +40,93 @@ class FaceRecess:
     zta: np.ndarray
 
 
-def _plane(att: Attitude, xv, yv, yl):
-    return (att.hmin - att.hx0 * (1.0 - xv)) + att.hy * (yv - 0.5 * yl)
+@njit(cache=True, error_model="numpy", inline="always")
+def _plane(hmin, hx0, hy, xv, yv, yl):
+    return (hmin - hx0 * (1.0 - xv)) + hy * (yv - 0.5 * yl)
+
+
+@njit(cache=True, error_model="numpy")
+def _film_kernel(hxy, rhyd, rhyu, rhxl, rhxr, x, y, hmin, hx0, hy, yl, fl, has_floor,
+                 interior_floor, h, hyd, hyu, hxl, hxr):
+    """Node and face clearances into ``h``, ``hyd``, ``hyu``, ``hxl``, ``hxr`` (zero
+    outside their valid ranges, see :mod:`.discretisation`); returns the crash flag.
+
+    Face mid-points: south faces at x = (x_{i-1} + x_i)/2 + Δx_i/2, y = y_{j-1/2}; west
+    faces at x = x_{i-1/2}, y = (y_{j-1} + y_j)/2 + Δy_j/2 (Δ = half the distance of the
+    two neighbours); the floor ``fl`` (if ``has_floor``) enters the faces as the mean of
+    the two nodes across them, the nodes all (or, with ``interior_floor``, the interior
+    ones only).
+    """
+    nx = x.size
+    ny = y.size
+    for i in range(nx):
+        px = hmin - hx0 * (1.0 - x[i])
+        for j in range(ny):
+            v = hxy[i, j] + (px + hy * (y[j] - 0.5 * yl))
+            if has_floor and (not interior_floor or (0 < i < nx - 1 and 0 < j < ny - 1)):
+                v += fl[i, j]
+            h[i, j] = v
+    hxl[:, :] = 0.0
+    hxr[:, :] = 0.0
+    hyd[:, :] = 0.0
+    hyu[:, :] = 0.0
+    for i in range(1, nx - 1):
+        xv = 0.5 * (x[i - 1] + x[i]) + 0.5 * ((x[i + 1] - x[i - 1]) / 2.0)
+        for j in range(1, ny):
+            z = _plane(hmin, hx0, hy, xv, 0.5 * (y[j - 1] + y[j]), yl)
+            a = rhxl[i, j] + z
+            b = rhxr[i, j] + z
+            if has_floor:
+                f = 0.5 * (fl[i, j] + fl[i, j - 1])
+                a += f
+                b += f
+            hxl[i, j] = a
+            hxr[i, j] = b
+    for i in range(1, nx):
+        xm = 0.5 * (x[i - 1] + x[i])
+        for j in range(1, ny - 1):
+            yv = 0.5 * (y[j - 1] + y[j]) + 0.5 * ((y[j + 1] - y[j - 1]) / 2.0)
+            z = _plane(hmin, hx0, hy, xm, yv, yl)
+            a = rhyd[i, j] + z
+            b = rhyu[i, j] + z
+            if has_floor:
+                f = 0.5 * (fl[i, j] + fl[i - 1, j])
+                a += f
+                b += f
+            hyd[i, j] = a
+            hyu[i, j] = b
+    crash = False
+    for i in range(1, nx - 1):
+        for j in range(1, ny - 1):
+            if (hxl[i, j] <= 0 or hxr[i, j] <= 0 or hyd[i, j] <= 0 or hyu[i, j] <= 0
+                    or h[i, j] <= 0):
+                crash = True
+        if hxl[i, ny - 1] <= 0 or hxr[i, ny - 1] <= 0:
+            crash = True
+    for j in range(1, ny - 1):
+        if hyd[nx - 1, j] <= 0 or hyu[nx - 1, j] <= 0:
+            crash = True
+    return crash
+
+
+def _crash_at(h, hyd, hyu, hxl, hxr):
+    """(i, j) of the last offending CV in the legacy loop order (i outer, j inner)."""
+    nx, ny = h.shape
+    bad = ((hxl[1:-1, 1:-1] <= 0) | (hxr[1:-1, 1:-1] <= 0) | (hyd[1:-1, 1:-1] <= 0)
+           | (hyu[1:-1, 1:-1] <= 0) | (h[1:-1, 1:-1] <= 0))
+    bad_n = (hxl[1:-1, -1] <= 0) | (hxr[1:-1, -1] <= 0)     # north faces of the last row
+    bad_e = (hyd[-1, 1:-1] <= 0) | (hyu[-1, 1:-1] <= 0)     # east faces of the last column
+    ii, jj = np.nonzero(bad)
+    ci = np.concatenate([ii + 1, np.nonzero(bad_n)[0] + 1,
+                         np.full(int(bad_e.sum()), nx - 2)])
+    cj = np.concatenate([jj + 1, np.full(int(bad_n.sum()), ny - 2),
+                         np.nonzero(bad_e)[0] + 1])
+    k = np.lexsort((cj, ci))[-1]
+    return int(ci[k]), int(cj[k])
+
+
+def _f64(a) -> np.ndarray:
+    return np.ascontiguousarray(a, dtype=float)
 
 
 def film_clearance(hxy: np.ndarray, recess, x: np.ndarray, y: np.ndarray, att: Attitude,
@@ -55,60 +141,20 @@ def film_clearance(hxy: np.ndarray, recess, x: np.ndarray, y: np.ndarray, att: A
     nodes receive the floor only when ``profile.boundary_nodes_without_floor`` is off
     (legacy: never; docs/numerics.md, switch `boundary_nodes_without_floor`).
     """
-    x = np.asarray(x, float)
-    y = np.asarray(y, float)
+    x = _f64(x)
+    y = _f64(y)
     nx, ny = x.size, y.size
-    xm = 0.5 * (x[:-1] + x[1:])          # x_{i-1/2} for i = 1..nx-1
-    ym = 0.5 * (y[:-1] + y[1:])
-    delx = np.zeros(nx)
-    dely = np.zeros(ny)
-    delx[1:-1] = (x[2:] - x[:-2]) / 2.0
-    dely[1:-1] = (y[2:] - y[:-2]) / 2.0
-
-    h = np.asarray(hxy, float) + _plane(att, x[:, None], y[None, :], yl)
-    # south faces: x at the CV centre of the face, y = y_{j-1/2}; i = 1..nx-2, j = 1..ny-1
-    hxl = np.zeros((nx, ny))
-    hxr = np.zeros((nx, ny))
-    xv = xm[:-1] + 0.5 * delx[1:-1]        # (x_{i-1}+x_i)/2 + delx_i/2, i=1..nx-2
-    zs = _plane(att, xv[:, None], ym[None, :], yl)
-    hxl[1:-1, 1:] = np.asarray(recess.hxl, float)[1:-1, 1:] + zs
-    hxr[1:-1, 1:] = np.asarray(recess.hxr, float)[1:-1, 1:] + zs
-    # west faces: x = x_{i-1/2}, y at the face centre; i = 1..nx-1, j = 1..ny-2
-    hyd = np.zeros((nx, ny))
-    hyu = np.zeros((nx, ny))
-    yv = ym[:-1] + 0.5 * dely[1:-1]
-    zw = _plane(att, xm[:, None], yv[None, :], yl)
-    hyd[1:, 1:-1] = np.asarray(recess.hyd, float)[1:, 1:-1] + zw
-    hyu[1:, 1:-1] = np.asarray(recess.hyu, float)[1:, 1:-1] + zw
-
-    if floor is not None:
-        fl = np.asarray(floor, float)
-        fs = 0.5 * (fl[1:-1, 1:] + fl[1:-1, :-1])      # south faces: nodes (i,j), (i,j-1)
-        hxl[1:-1, 1:] += fs
-        hxr[1:-1, 1:] += fs
-        fw = 0.5 * (fl[1:, 1:-1] + fl[:-1, 1:-1])      # west faces: nodes (i,j), (i-1,j)
-        hyd[1:, 1:-1] += fw
-        hyu[1:, 1:-1] += fw
-        if profile.boundary_nodes_without_floor:
-            h[1:-1, 1:-1] += fl[1:-1, 1:-1]
-        else:
-            h += fl
-
-    bad = ((hxl[1:-1, 1:-1] <= 0) | (hxr[1:-1, 1:-1] <= 0) | (hyd[1:-1, 1:-1] <= 0)
-           | (hyu[1:-1, 1:-1] <= 0) | (h[1:-1, 1:-1] <= 0))
-    bad_n = (hxl[1:-1, -1] <= 0) | (hxr[1:-1, -1] <= 0)     # north faces of the last row
-    bad_e = (hyd[-1, 1:-1] <= 0) | (hyu[-1, 1:-1] <= 0)     # east faces of the last column
-    crash = bool(bad.any() or bad_n.any() or bad_e.any())
-    crash_at = None
-    if crash:
-        # the legacy loop runs i outer, j inner: report the last offending CV in that order
-        ii, jj = np.nonzero(bad)
-        ci = np.concatenate([ii + 1, np.nonzero(bad_n)[0] + 1,
-                             np.full(int(bad_e.sum()), nx - 2)])
-        cj = np.concatenate([jj + 1, np.full(int(bad_n.sum()), ny - 2),
-                             np.nonzero(bad_e)[0] + 1])
-        k = np.lexsort((cj, ci))[-1]
-        crash_at = (int(ci[k]), int(cj[k]))
+    h = np.empty((nx, ny))
+    hxl = np.empty((nx, ny))
+    hxr = np.empty((nx, ny))
+    hyd = np.empty((nx, ny))
+    hyu = np.empty((nx, ny))
+    fl = _f64(floor) if floor is not None else np.zeros((1, 1))
+    crash = bool(_film_kernel(_f64(hxy), _f64(recess.hyd), _f64(recess.hyu), _f64(recess.hxl),
+                              _f64(recess.hxr), x, y, float(att.hmin), float(att.hx0),
+                              float(att.hy), float(yl), fl, floor is not None,
+                              bool(profile.boundary_nodes_without_floor), h, hyd, hyu, hxl, hxr))
+    crash_at = _crash_at(h, hyd, hyu, hxl, hxr) if crash else None
     return Clearance(h, hyd, hyu, np.asarray(recess.eta, float).copy(), hxl, hxr,
                      np.asarray(recess.zta, float).copy(), crash, crash_at)
 

@@ -127,69 +127,86 @@ def sweep_factors(aw, ae, as_, an, ap, lf, bf):
 
 
 @njit(cache=True, error_model="numpy", inline="always")
-def _line_sweep(lo, hi, s, n, b, u, piv, fine, td, gamma):
-    """Gauss-Seidel over the lines along the first axis, lines ascending.
+def _block_term(lo, hi, s, n, ap, b, u, sd, k, l, cross_first):
+    """Add node (k, l)'s residual b + a_W u_W + a_E u_E + a_S u_S + a_N u_N − a_P u_P to
+    the block-correction sum ``sd[k]`` of the lines along the first axis.  The terms are
+    summed left to right in the legacy order W, E, S, N of the *physical* directions: for
+    the x correction those are (``lo``, ``hi``, ``s``, ``n``), for the y correction, which
+    passes the transposed views, (``s``, ``n``, ``lo``, ``hi``) (``cross_first``)."""
+    i = k + 1
+    j = l + 1
+    r = sd[k] + b[k, l]
+    tw = lo[k, l] * u[i - 1, j]
+    te = hi[k, l] * u[i + 1, j]
+    ts = s[k, l] * u[i, j - 1]
+    tn = n[k, l] * u[i, j + 1]
+    if cross_first:
+        r = r + ts + tn + tw + te
+    else:
+        r = r + tw + te + ts + tn
+    sd[k] = r - ap[k, l] * u[i, j]
+
+
+@njit(cache=True, error_model="numpy", inline="always")
+def _lines_and_block(lo, hi, s, n, ap, b, u, piv, fine, gamma, a, beta, c, sd, cross_first,
+                     clip):
+    """Gauss-Seidel over the lines along the first axis (lines ascending), then their block
+    correction: one correction per position k.
 
     Each line is solved exactly (``tridag`` with the pivots ``piv`` of
-    :func:`_line_pivots`) with its neighbour lines' current values moved to the right-hand
-    side: b + s·u_south + n·u_north (``fine``; boundary links lo·u_0 and hi·u_end added),
-    or s·u_south + n·u_north + b on the coarse levels: the legacy order of each sum.
-    The x lines pass the arrays as they are, the y lines the transposed views (``u.T``
-    is the same memory, so the iterate is updated in place and in the legacy order).
+    :func:`_line_pivots`) with its neighbour lines' current values moved to the
+    right-hand side: b + s·u_south + n·u_north (``fine``; boundary links lo·u_0 and
+    hi·u_end added), or s·u_south + n·u_north + b on the coarse levels: the legacy order
+    of each sum.  The x lines pass the arrays as they are, the y lines the transposed
+    views (``u.T`` is the same memory, so the iterate is updated in place and in the
+    legacy order).
+
+    The block correction's right-hand side at k is the sum over the lines l ascending of
+    the node residuals (:func:`_block_term`) at the swept iterate; ``a``, ``beta``,
+    ``c``: its system (:func:`_block_system`); the correction is added to every node of
+    its position (``clip``: values < 0 set to 0.05).
+
+    The right-hand side of each line is formed inside its forward substitution, and the
+    block-correction sum of line l − 2 (whose neighbours are final by then) is
+    accumulated there too, so that both run in the shadow of the substitution's chain of
+    divisions; every value and every sum is the one of separate passes (the same bits).
     """
     mx, my = b.shape
+    for k in range(mx):
+        sd[k] = 0.0
     for l in range(my):
         j = l + 1
-        for k in range(mx):
+        if fine:
+            t = b[0, l] + s[0, l] * u[1, j - 1] + n[0, l] * u[1, j + 1]
+            t = t + lo[0, l] * u[0, j]
+            if mx == 1:
+                t = t + hi[0, l] * u[2, j]
+        else:
+            t = s[0, l] * u[1, j - 1] + n[0, l] * u[1, j + 1] + b[0, l]
+        g = t / piv[0, l]
+        gamma[0] = g
+        if l >= 2:
+            _block_term(lo, hi, s, n, ap, b, u, sd, 0, l - 2, cross_first)
+        for k in range(1, mx):
             i = k + 1
             if fine:
-                td[k] = b[k, l] + s[k, l] * u[i, j - 1] + n[k, l] * u[i, j + 1]
+                t = b[k, l] + s[k, l] * u[i, j - 1] + n[k, l] * u[i, j + 1]
+                if k == mx - 1:
+                    t = t + hi[mx - 1, l] * u[mx + 1, j]
             else:
-                td[k] = s[k, l] * u[i, j - 1] + n[k, l] * u[i, j + 1] + b[k, l]
-        if fine:
-            td[0] = td[0] + lo[0, l] * u[0, j]
-            td[mx - 1] = td[mx - 1] + hi[mx - 1, l] * u[mx + 1, j]
-        g = td[0] / piv[0, l]
-        gamma[0] = g
-        for k in range(1, mx):
-            g = (td[k] - (-lo[k, l]) * g) / piv[k, l]
+                t = s[k, l] * u[i, j - 1] + n[k, l] * u[i, j + 1] + b[k, l]
+            g = (t - (-lo[k, l]) * g) / piv[k, l]
             gamma[k] = g
+            if l >= 2:
+                _block_term(lo, hi, s, n, ap, b, u, sd, k, l - 2, cross_first)
         v = gamma[mx - 1]
         u[mx, j] = v
         for k in range(mx - 2, -1, -1):
             v = gamma[k] - (-hi[k, l]) * v / piv[k, l]
             u[k + 1, j] = v
-
-
-@njit(cache=True, error_model="numpy", inline="always")
-def _block_correction(lo, hi, s, n, ap, b, u, a, beta, c, sd, gamma, cross_first, clip):
-    """Block correction of the lines along the first axis: one correction per position k.
-
-    The correction system's right-hand side at k is the sum over the lines l ascending of
-    the node residuals b + a_W u_W + a_E u_E + a_S u_S + a_N u_N − a_P u_P, summed left
-    to right in the legacy order W, E, S, N of the *physical* directions: for the x
-    correction those are (``lo``, ``hi``, ``s``, ``n``), for the y correction, which passes
-    the transposed views, (``s``, ``n``, ``lo``, ``hi``) (``cross_first``).  ``a``,
-    ``beta``, ``c``: the system of :func:`_block_system`; the correction is added to every
-    node of its position (``clip``: values < 0 set to 0.05).
-    """
-    mx, my = ap.shape
-    for k in range(mx):
-        sd[k] = 0.0
-    for l in range(my):
-        j = l + 1
+    for l in range(max(my - 2, 0), my):
         for k in range(mx):
-            i = k + 1
-            r = sd[k] + b[k, l]
-            tw = lo[k, l] * u[i - 1, j]
-            te = hi[k, l] * u[i + 1, j]
-            ts = s[k, l] * u[i, j - 1]
-            tn = n[k, l] * u[i, j + 1]
-            if cross_first:
-                r = r + ts + tn + tw + te
-            else:
-                r = r + tw + te + ts + tn
-            sd[k] = r - ap[k, l] * u[i, j]
+            _block_term(lo, hi, s, n, ap, b, u, sd, k, l, cross_first)
     _block_solve(a, beta, c, sd, gamma, mx)
     for k in range(mx):
         for l in range(my):
@@ -212,19 +229,18 @@ def adi_sweep(aw, ae, as_, an, ap, b, u, clip, fine, sw, lf, bf):
 
     Each tridiagonal solve is ``tridag``'s forward and back substitution with the
     precomputed pivots; the block-correction sums of all columns (rows) are accumulated
-    side by side, each still over its own nodes in the legacy order: the same values.
+    side by side, each still over its own nodes in the legacy order: the same values
+    (:func:`_lines_and_block`).
     """
-    td = sw[3]
     gamma = sw[5]
     sd = sw[9]
     # x lines (rows ascending), then the x block correction (one unknown per column)
-    _line_sweep(aw, ae, as_, an, b, u, lf[0], fine, td, gamma)
-    _block_correction(aw, ae, as_, an, ap, b, u, bf[0], bf[1], bf[2], sd, gamma, False, False)
+    _lines_and_block(aw, ae, as_, an, ap, b, u, lf[0], fine, gamma, bf[0], bf[1], bf[2], sd,
+                     False, False)
     # y lines (columns ascending) and the y block correction (one unknown per row): the
     # same on the transposed views
-    _line_sweep(as_.T, an.T, aw.T, ae.T, b.T, u.T, lf[1].T, fine, td, gamma)
-    _block_correction(as_.T, an.T, aw.T, ae.T, ap.T, b.T, u.T, bf[3], bf[4], bf[5], sd, gamma,
-                      True, clip)
+    _lines_and_block(as_.T, an.T, aw.T, ae.T, ap.T, b.T, u.T, lf[1].T, fine, gamma, bf[3],
+                     bf[4], bf[5], sd, True, clip)
 
 
 @njit(cache=True, error_model="numpy")

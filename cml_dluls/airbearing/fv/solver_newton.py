@@ -293,6 +293,54 @@ def _anderson_step(f, dp, df, gamma, m, out):
         out[k] = v
 
 
+@njit(cache=True, error_model="numpy")
+def _positivity(p, step, frac):
+    """Positivity test of the step ``step`` (interior order k + l·mx) from ``p``: whether
+    some P_P + δ_P < frac·P_P, and the smallest (frac − 1)·P_P / δ_P over those nodes
+    (NaN if one is NaN, as ``np.min``)."""
+    mx = p.shape[0] - 2
+    my = p.shape[1] - 2
+    found = False
+    low = np.inf
+    nan = False
+    for l in range(my):
+        for k in range(mx):
+            pv = p[k + 1, l + 1]
+            dv = step[k + l * mx]
+            if pv + dv < frac * pv:
+                found = True
+                c = ((frac - 1.0) * pv) / dv
+                if c != c:
+                    nan = True
+                elif c < low:
+                    low = c
+    return found, (np.nan if nan else low)
+
+
+@njit(cache=True, error_model="numpy")
+def _fill_trial(trial, p, step, lam, frac, projected):
+    """Interior of ``trial`` = P + λ·δ, or with ``projected`` max(P + δ, frac·P)
+    (``np.maximum``: NaN if either is NaN)."""
+    mx = p.shape[0] - 2
+    my = p.shape[1] - 2
+    for k in range(mx):
+        for l in range(my):
+            pv = p[k + 1, l + 1]
+            dv = step[k + l * mx]
+            if projected:
+                a = pv + dv
+                b = frac * pv
+                if a != a:
+                    v = a
+                elif b != b:
+                    v = b
+                else:
+                    v = a if a >= b else b
+            else:
+                v = pv + lam * dv
+            trial[k + 1, l + 1] = v
+
+
 def newton_work(nx: int, ny: int) -> tuple:
     """Work arrays of :func:`assemble`: two flow buffers (2·nx·ny), 10 face arrays and
     the a_P·P of the interior nodes ((nx − 2)·(ny − 2))."""
@@ -427,17 +475,15 @@ class NewtonSolver:
             accepted = False
             lam = 1.0
             while True:
-                d2 = step.reshape(my, mx).T
                 # positivity: keep every P above a fraction of its current value
                 lam = 1.0
-                neg = interior + d2 < POSITIVITY_FRACTION * interior
-                if neg.any():
-                    lam = min(1.0, float(np.min(((POSITIVITY_FRACTION - 1.0) * interior[neg])
-                                                / d2[neg])))
+                found, low = _positivity(p, step, POSITIVITY_FRACTION)
+                if found:
+                    lam = min(1.0, float(low))
                 if lam < 1.0 and step is delta and PROJECTED_STEP:
                     # a few nodes would lose more than 80 %: clip those nodes only
                     # (projected step) instead of shortening the whole step
-                    trial[1:-1, 1:-1] = np.maximum(interior + d2, POSITIVITY_FRACTION * interior)
+                    _fill_trial(trial, p, step, 1.0, POSITIVITY_FRACTION, True)
                     ak_new = assemble(*targs, self.data_picard, self.res_new, False, work)
                     if ak_new < ak or ak_new < tol:
                         accepted = True
@@ -445,7 +491,7 @@ class NewtonSolver:
                         break
                 if step is delta or lam == 1.0:
                     for _ in range(MAX_BACKTRACK):
-                        trial[1:-1, 1:-1] = interior + lam * d2
+                        _fill_trial(trial, p, step, lam, POSITIVITY_FRACTION, False)
                         ak_new = assemble(*targs, self.data_picard, self.res_new, False, work)
                         if ak_new < ak or ak_new < tol:
                             accepted = True
