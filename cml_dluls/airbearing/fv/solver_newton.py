@@ -140,8 +140,8 @@ def _faces(p, hlo, hhi, phi, lam, coord, along, idisc, exp_limit, flow, want_jac
     else:
         flow_qn_batch(buf, m, *flow)
     m = 0
-    for j in range(j0, j1):
-        for i in range(i0, i1):
+    for i in range(i0, i1):
+        for j in range(j0, j1):
             ls, delta, w, h = face_geometry(lam, coord, phi, hlo, along, i, j)
             g1, dg = _scheme_g(buf[m] * h * h / delta, h * ls / 2.0, idisc, exp_limit)
             f1 = h * ls / 2.0
@@ -172,23 +172,23 @@ def assemble(x, y, p, hyd, hyu, eta, hxl, hxr, zta, bx, by, idisc, exp_limit, fl
              transient, sq, h_new, h_old, p_old, slots, data, res, want_jac, work):
     """Residual R (and Jacobian values into ``data`` if ``want_jac``); returns legacy norm.
 
-    ``work`` (:func:`newton_work`) holds the flow buffers and 10 (nx, ny) arrays for the
-    face quantities.
+    ``work`` (:func:`newton_work`) holds the flow buffers, 10 (nx, ny) arrays for the
+    face quantities and the a_P·P of the nodes.
     """
     nx = x.size
     ny = y.size
     mx = nx - 2
-    buf, dbuf, gx, dgx, fpx, fmx, fx, gy, dgy, fpy, fmy, fy = work
+    buf, dbuf, gx, dgx, fpx, fmx, fx, gy, dgy, fpy, fmy, fy, apu = work
     _faces(p, hyd, hyu, eta, bx, x, 0, idisc, exp_limit, flow, want_jac, buf, dbuf,
            gx, dgx, fpx, fmx, fx)
     _faces(p, hxl, hxr, zta, by, y, 1, idisc, exp_limit, flow, want_jac, buf, dbuf,
            gy, dgy, fpy, fmy, fy)
-    akd = 0.0
-    akn = 0.0
-    for j in range(1, ny - 1):
-        ymyp = (y[j + 1] - y[j - 1]) / 2.0
-        for i in range(1, nx - 1):
-            xmxp = (x[i + 1] - x[i - 1]) / 2.0
+    # nodes row by row of the (nx, ny) arrays (contiguous); the norm's sums afterwards in
+    # the legacy order (j outer, i inner = ascending row of ``res``)
+    for i in range(1, nx - 1):
+        xmxp = (x[i + 1] - x[i - 1]) / 2.0
+        for j in range(1, ny - 1):
+            ymyp = (y[j + 1] - y[j - 1]) / 2.0
             cw = ymyp * (gx[i, j] + fpx[i, j])
             ce = ymyp * (gx[i + 1, j] + fmx[i + 1, j])
             cs = xmxp * (gy[i, j] + fpy[i, j])
@@ -201,8 +201,7 @@ def assemble(x, y, p, hyd, hyu, eta, hxl, hxr, zta, bx, by, idisc, exp_limit, fl
                  - cn * p[i, j + 1] - bb)
             row = (i - 1) + (j - 1) * mx
             res[row] = r
-            akd += abs(r)
-            akn += abs(ap * pc)
+            apu[row] = ap * pc
             if want_jac:
                 tw = 0.5 * ymyp * dgx[i, j] * (pc - p[i - 1, j])
                 te = 0.5 * ymyp * dgx[i + 1, j] * (pc - p[i + 1, j])
@@ -217,6 +216,11 @@ def assemble(x, y, p, hyd, hyu, eta, hxl, hxr, zta, bx, by, idisc, exp_limit, fl
                 if slots[row, 3] >= 0:
                     data[slots[row, 3]] = -cn + tn
                 data[slots[row, 4]] = ap + tw + te + ts + tn
+    akd = 0.0
+    akn = 0.0
+    for row in range(res.size):
+        akd += abs(res[row])
+        akn += abs(apu[row])
     return akd / akn
 
 
@@ -289,10 +293,59 @@ def _anderson_step(f, dp, df, gamma, m, out):
         out[k] = v
 
 
+@njit(cache=True, error_model="numpy")
+def _positivity(p, step, frac):
+    """Positivity test of the step ``step`` (interior order k + l·mx) from ``p``: whether
+    some P_P + δ_P < frac·P_P, and the smallest (frac − 1)·P_P / δ_P over those nodes
+    (NaN if one is NaN, as ``np.min``)."""
+    mx = p.shape[0] - 2
+    my = p.shape[1] - 2
+    found = False
+    low = np.inf
+    nan = False
+    for l in range(my):
+        for k in range(mx):
+            pv = p[k + 1, l + 1]
+            dv = step[k + l * mx]
+            if pv + dv < frac * pv:
+                found = True
+                c = ((frac - 1.0) * pv) / dv
+                if c != c:
+                    nan = True
+                elif c < low:
+                    low = c
+    return found, (np.nan if nan else low)
+
+
+@njit(cache=True, error_model="numpy")
+def _fill_trial(trial, p, step, lam, frac, projected):
+    """Interior of ``trial`` = P + λ·δ, or with ``projected`` max(P + δ, frac·P)
+    (``np.maximum``: NaN if either is NaN)."""
+    mx = p.shape[0] - 2
+    my = p.shape[1] - 2
+    for k in range(mx):
+        for l in range(my):
+            pv = p[k + 1, l + 1]
+            dv = step[k + l * mx]
+            if projected:
+                a = pv + dv
+                b = frac * pv
+                if a != a:
+                    v = a
+                elif b != b:
+                    v = b
+                else:
+                    v = a if a >= b else b
+            else:
+                v = pv + lam * dv
+            trial[k + 1, l + 1] = v
+
+
 def newton_work(nx: int, ny: int) -> tuple:
-    """Work arrays of :func:`assemble`: two flow buffers (2·nx·ny) and 10 face arrays."""
-    return (np.empty(2 * nx * ny), np.empty(2 * nx * ny)) + tuple(np.zeros((nx, ny))
-                                                                   for _ in range(10))
+    """Work arrays of :func:`assemble`: two flow buffers (2·nx·ny), 10 face arrays and
+    the a_P·P of the interior nodes ((nx − 2)·(ny − 2))."""
+    return ((np.empty(2 * nx * ny), np.empty(2 * nx * ny))
+            + tuple(np.zeros((nx, ny)) for _ in range(10)) + (np.zeros((nx - 2) * (ny - 2)),))
 
 
 class NewtonSolver:
@@ -422,17 +475,15 @@ class NewtonSolver:
             accepted = False
             lam = 1.0
             while True:
-                d2 = step.reshape(my, mx).T
                 # positivity: keep every P above a fraction of its current value
                 lam = 1.0
-                neg = interior + d2 < POSITIVITY_FRACTION * interior
-                if neg.any():
-                    lam = min(1.0, float(np.min(((POSITIVITY_FRACTION - 1.0) * interior[neg])
-                                                / d2[neg])))
+                found, low = _positivity(p, step, POSITIVITY_FRACTION)
+                if found:
+                    lam = min(1.0, float(low))
                 if lam < 1.0 and step is delta and PROJECTED_STEP:
                     # a few nodes would lose more than 80 %: clip those nodes only
                     # (projected step) instead of shortening the whole step
-                    trial[1:-1, 1:-1] = np.maximum(interior + d2, POSITIVITY_FRACTION * interior)
+                    _fill_trial(trial, p, step, 1.0, POSITIVITY_FRACTION, True)
                     ak_new = assemble(*targs, self.data_picard, self.res_new, False, work)
                     if ak_new < ak or ak_new < tol:
                         accepted = True
@@ -440,7 +491,7 @@ class NewtonSolver:
                         break
                 if step is delta or lam == 1.0:
                     for _ in range(MAX_BACKTRACK):
-                        trial[1:-1, 1:-1] = interior + lam * d2
+                        _fill_trial(trial, p, step, lam, POSITIVITY_FRACTION, False)
                         ak_new = assemble(*targs, self.data_picard, self.res_new, False, work)
                         if ak_new < ak or ak_new < tol:
                             accepted = True
