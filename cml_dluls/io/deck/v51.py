@@ -184,6 +184,10 @@ def _post_read(deck: Deck, scratch: dict) -> None:
     else:
         deck.contact.zones = [ContactZoneMenu(rsikm=asp["sigma"], ceta=asp["eta"], rasper=asp["rasp"],
                                           rcts=WHOLE_DISK[0], rcte=WHOLE_DISK[1], gldht=asp["gldht"])]
+        # the zone's fields are the v5.1 asperity line's: errors on them name that line
+        for attr, name in (("rsikm", "sigma"), ("ceta", "eta"), ("rasper", "rasp"), ("gldht", "gldht")):
+            if "@" + name in src.lines:
+                src.lines.setdefault(f"contact.zones[0].{attr}", src.lines["@" + name])
     deck.shock.sx, deck.shock.sy, deck.shock.sz = 0.0, 0.0, 1.0
     deck.track_access.points = _v51_motion_rows(deck.actuator.iact)
     for what in src.defaults:
