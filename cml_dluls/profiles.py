@@ -79,6 +79,8 @@ class NumericsProfile:
     track_dfinit_unnormalised: bool = False
     #: the constants the Fortran writes as single-precision literals (9.81, pi, ...) keep float32 values
     single_precision_literals: bool = False
+    #: the coupling iteration of a coarse step is the fixed point, not Newton with the algorithmic stiffness
+    coupling_fixed_point: bool = False
 
     # ------------------------------------------------------------------
     @classmethod

@@ -13,7 +13,8 @@ loop keeps the accepted state of the previous step and passes it back to
 What the time loop uses, and nothing else: the grid ``x``, ``y``; :attr:`conditions`,
 :attr:`numbers` (current radius ``ra`` and internal skew ``ske``), :attr:`disk_moving`;
 :meth:`move` (a new actuator / spindle state); :meth:`clearance`, :meth:`step`,
-:meth:`forces`; the set-up also calls :meth:`solve_steady`.
+:meth:`forces`; the set-up also calls :meth:`solve_steady`; the Newton coupling of the
+time loop asks :meth:`force_sensitivity` for the algorithmic stiffness of a step.
 """
 from __future__ import annotations
 
@@ -110,3 +111,15 @@ class AirBearing(ABC):
     def state_forces(self, state: AirBearingState) -> ABSForces:
         """Forces of a solved state (recomputed from its pressure and clearance)."""
         return self.forces(state.p, state.clearance, state.forces)
+
+    def force_sensitivity(self, state: AirBearingState,
+                          previous: AirBearingState) -> Optional[np.ndarray]:
+        """Algorithmic stiffness of the time step that produced ``state`` from ``previous``.
+
+        3×3 d(F, M_x, M_y)/d(hmin, hx0, hy): F the air-bearing force (N), M_x = F·x_F·L and
+        M_y = F·y_F·L its moments (N·m) about the leading-edge centre point (x_F from the
+        leading edge, y_F from the centre line), per unit of the attitude values (units of
+        h_m), through the discrete time-stepped Reynolds equation with the old level held
+        fixed.  None where the model does not provide it (the caller then couples by fixed
+        point)."""
+        return None

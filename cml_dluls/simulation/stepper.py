@@ -47,6 +47,7 @@ from ..structure.actuator import advance_actuator
 from ..structure.shock import (shock_acceleration, slider_drive_angle,
                                suspension_shock_components)
 from ..structure.suspension import slider_loads_from_forces
+from .coupling_newton import NewtonCoupling
 from .disk_coupling import ZERO_READING, disk_step
 from .setup import Model
 from .state import FineMaxima, ForceSet, MinClearance, RunState, SliderAttitude
@@ -131,6 +132,10 @@ class Stepper:
         self.timers = {"air_bearing": 0.0, "suspension": 0.0, "contact": 0.0}
         deepest = float(np.max(model.hxy)) * model.hm if np.size(model.hxy) else 0.0
         self.fh_floor = -max(DIVERGED_DEPTH_FACTOR * deepest, DIVERGED_CLEARANCE_M)
+        # Newton coupling of the coarse steps (docs/numerics.md, switch `coupling_fixed_point`)
+        self.newton = (None if model.profile.coupling_fixed_point
+                       else NewtonCoupling(self, lambda a, b: relative_changes(a, b, self.legacy_conv),
+                                           lambda e: not_converged(e, model.emax)))
 
     # ------------------------------------------------------------------ helpers
     def _floor(self, t: float, dfx: float):
@@ -381,7 +386,14 @@ class Stepper:
         trial = None
         clr = None
         forces = None
-        for k in range(1, MAX_COUPLING_ITERATIONS + 1):
+        first = 1
+        if self.newton is not None and m.bearing.disk_moving:
+            nc = self.newton.step(st, t_new, dt, comps)
+            if nc.fine:
+                return self.fine_steps(st, nc.att, nc.p)
+            att, p_iter, ab, trial, clr, forces = nc.att, nc.p, nc.ab, nc.trial, nc.clr, nc.forces
+            first = MAX_COUPLING_ITERATIONS + 1 if nc.converged else 1
+        for k in range(first, MAX_COUPLING_ITERATIONS + 1):
             clr = self._clearance(att, st)
             if clr.crash:
                 return self.fine_steps(st, att, p_iter)

@@ -11,6 +11,7 @@ from ..interface import AirBearing, AirBearingState
 from ..types import Attitude, Clearance
 from .clearance import film_clearance
 from .reynolds import ReynoldsSettings, ReynoldsSolver
+from .sensitivity import SensitivityWork, transient_force_sensitivity
 
 
 class FVAirBearing(AirBearing):
@@ -40,6 +41,7 @@ class FVAirBearing(AirBearing):
         self.bearing: BearingNumbers = calc_bearing_number(self.x, self.y, conditions)
         c = conditions
         self.sigma = squeeze_number(c.amu, self.omega0, c.xl, c.p0, c.hm)
+        self._sens_work: Optional[SensitivityWork] = None
 
     @property
     def conditions(self) -> BearingConditions:
@@ -91,3 +93,24 @@ class FVAirBearing(AirBearing):
                                   previous.p, dt, self.sigma, self.omega0, p_guess)
         return AirBearingState(attitude, r.p, clr, self.forces(r.p, clr, previous.forces),
                                r.residual, r.iterations, dt)
+
+    def force_sensitivity(self, state: AirBearingState, previous: AirBearingState,
+                          fresh: bool = False) -> Optional[np.ndarray]:
+        """Algorithmic stiffness of the backward-Euler step ``previous`` -> ``state``
+        (:mod:`.sensitivity`); ``fresh`` factors the Jacobian instead of refining with the
+        solver's last factors.  Zero with ω = 0 (no solve, zero forces); None for a state
+        without a time step."""
+        if state.dt is None:
+            return None
+        if self.conditions.omega == 0.0:
+            return np.zeros((3, 3))
+        if self._sens_work is None:
+            self._sens_work = SensitivityWork(self.x, self.y, self.conditions.yl, self.igp1)
+        s = self.settings
+        sq = (float(self.sigma), float(state.dt), float(self.omega0))
+        k = transient_force_sensitivity(
+            self.solver.newton_solver(), self._sens_work, self.x, self.y, state.p,
+            state.clearance, self.bearing.bx, self.bearing.by, s.scheme, s.exp_limit,
+            s.flow.params(), sq, previous.clearance.h, previous.p, fresh=fresh)
+        c = self.conditions
+        return k * np.array([c.p0 * c.xl ** 2, c.p0 * c.xl ** 3, c.p0 * c.xl ** 3])[:, None]

@@ -127,6 +127,10 @@ class ReynoldsSolver:
         self.settings = settings
         self._ws = _Workspace(self.x.size, self.y.size)
 
+    def newton_solver(self) -> NewtonSolver:
+        """The grid's Newton solver (its Jacobian pattern, work arrays and last factors)."""
+        return self._ws.newton_solver()
+
     # ------------------------------------------------------------------
     def _run(self, clr: Clearance, bx, by, p_start, transient, sq, h_old, p_old,
              solver: Optional[str] = None) -> ReynoldsResult:

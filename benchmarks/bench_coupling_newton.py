@@ -1,0 +1,133 @@
+"""Benchmark of the coarse-step coupling: Newton with the algorithmic stiffness against the
+fixed point (switch ``coupling_fixed_point``), corrected profile, same case, same run.
+
+For each setting it runs the case for ``--steps`` coarse steps and prints the air-bearing
+solves per coarse step, the CPU time per step of the loop, the Newton statistics (stiffness
+evaluations, fallbacks) and the extremes of the run (FH min, minimum clearance, pitch range,
+first dimple status change), then the ratios Newton / fixed point.
+
+    python benchmarks/bench_coupling_newton.py [--case DIR] [--steps N] [--dt DT]
+
+``--dt`` overrides the deck's time step (the deck is copied to a temporary directory);
+``--no-predictor`` starts each Newton step from the last attitude instead of the linear
+extrapolation of the last two.
+"""
+from __future__ import annotations
+
+import argparse
+import re
+import shutil
+import sys
+import tempfile
+from pathlib import Path
+
+import numpy as np
+
+REPO = Path(__file__).resolve().parents[1]
+sys.path.insert(0, str(REPO))
+
+from cml_dluls.case import read_case  # noqa: E402
+from cml_dluls.profiles import CORRECTED  # noqa: E402
+from cml_dluls.simulation import coupling_newton  # noqa: E402
+from cml_dluls.simulation.controller import run_model  # noqa: E402
+from cml_dluls.simulation.setup import build_model  # noqa: E402
+
+DEFAULT_CASE = REPO.parent / "shared" / "oracle" / "shock-steady"
+
+
+def _with_dt(case: Path, dt: float, tmp: Path) -> Path:
+    """A copy of ``case`` whose dynluls.def has time step ``dt``."""
+    dst = tmp / "case"
+    shutil.copytree(case, dst, ignore=shutil.ignore_patterns("expected-*"))
+    deck = dst / "dynluls.def"
+    lines = deck.read_text().splitlines()
+    for i, line in enumerate(lines):
+        if line.lower().startswith("altitude(m) rpm dt(s)"):
+            v = lines[i + 1].split()
+            v[2] = f"{dt:.6E}"
+            lines[i + 1] = "  ".join(v)
+            break
+    deck.write_text("\n".join(lines) + "\n")
+    return dst
+
+
+def _table(path: Path) -> np.ndarray:
+    rows = []
+    for line in path.read_text().splitlines():
+        try:
+            rows.append([float(v) for v in line.split()])
+        except ValueError:
+            continue
+    return np.array([r for r in rows if r and len(r) == len(rows[-1])])
+
+
+def _extremes(out: Path) -> dict:
+    fh = _table(out / "fhhist.dat")
+    res = {"fh_min_nm": float(np.min(fh[:, 1])) * 1e9 if fh.size else np.nan}
+    if fh.shape[1] > 5:
+        res["clear_min_nm"] = float(np.min(fh[:, 5])) * 1e9
+    if fh.shape[1] > 2:
+        res["pitch_min_urad"] = float(np.min(fh[:, 2])) * 1e6
+        res["pitch_max_urad"] = float(np.max(fh[:, 2])) * 1e6
+    ce = out / "cestatii.dat"
+    if ce.exists():
+        c = _table(ce)
+        if c.size:
+            change = np.nonzero(np.any(np.diff(c[:, 1::3], axis=0) != 0, axis=1))[0]
+            res["first_status_change_s"] = float(c[change[0] + 1, 0]) if change.size else np.nan
+    return res
+
+
+def one(case: Path, switch: bool, steps: int) -> dict:
+    prof = CORRECTED.with_(coupling_fixed_point=switch)
+    model = build_model(read_case(case), prof)
+    counter = {"n": 0}
+    step = model.bearing.step
+
+    def counted(*a, **k):
+        counter["n"] += 1
+        return step(*a, **k)
+
+    model.bearing.step = counted
+    with tempfile.TemporaryDirectory() as tmp:
+        stats = run_model(model, Path(tmp), max_steps=steps)
+        ext = _extremes(Path(tmp))
+    n = stats["steps"]
+    return {"steps": n, "solves": counter["n"], "cpu": stats["cpu"], "fine": stats["fine_steps"],
+            **ext}
+
+
+def main(argv=None) -> int:
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--case", default=str(DEFAULT_CASE))
+    ap.add_argument("--steps", type=int, default=200)
+    ap.add_argument("--dt", type=float, default=None)
+    ap.add_argument("--no-predictor", action="store_true",
+                    help="start Newton from the last attitude, not the extrapolated one")
+    ap.add_argument("--newton-only", action="store_true")
+    a = ap.parse_args(argv)
+    if a.no_predictor:
+        coupling_newton.PREDICTOR = False
+    with tempfile.TemporaryDirectory() as tmp:
+        case = Path(a.case) if a.dt is None else _with_dt(Path(a.case), a.dt, Path(tmp))
+        res = {}
+        runs = (("newton", False),) if a.newton_only else (("fixed point", True), ("newton", False))
+        for label, switch in runs:
+            r = one(case, switch, a.steps)
+            res[label] = r
+            print(f"{label:12s} {r['steps']} steps ({r['fine']} fine sub-steps): "
+                  f"{r['solves'] / r['steps']:.3f} air-bearing solves per step, "
+                  f"{1e3 * r['cpu'] / r['steps']:.2f} ms CPU per step; "
+                  + ", ".join(f"{k} {v:.6g}" for k, v in r.items()
+                              if k not in ("steps", "solves", "cpu", "fine")))
+    if a.newton_only:
+        return 0
+    f, nw = res["fixed point"], res["newton"]
+    print(f"case {Path(a.case).name}, dt {a.dt or 'deck'}: Newton / fixed point: solves per step "
+          f"{(nw['solves'] / nw['steps']) / (f['solves'] / f['steps']):.3f}, CPU per step "
+          f"{(nw['cpu'] / nw['steps']) / (f['cpu'] / f['steps']):.3f}")
+    return 0
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())

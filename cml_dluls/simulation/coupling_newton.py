@@ -1,0 +1,197 @@
+"""Newton coupling of the slider attitude with the time-stepped air bearing
+(docs/numerics.md, switch `coupling_fixed_point`; the dissertation's section 5.3).
+
+One coarse step looks for the attitude q = (zc, hx0, hy) of the new time level at which the
+suspension's Newmark trial, loaded by the forces of the air-bearing step at q, returns q:
+
+    G(q) = q − Φ(q) = 0,      Φ(q) = attitude of the suspension solve with loads L(q).
+
+The fixed point of docs/numerics.md §12.2 iterates q ← Φ(q).  Newton uses
+
+    G'(q) = I − S·K,          S = dΦ/dL (the Newmark trial is linear in the loads),
+                              K = dL/dq (the algorithmic stiffness of the air-bearing step),
+
+and q ← q + (I − S·K)⁻¹ (Φ(q) − q).  Each pass costs one air-bearing solve and one
+suspension solve, as a fixed-point pass; the test is the fixed point's (relative changes of
+zc, hx0, hy between q and Φ(q) against emax), and a converged step commits what a converged
+fixed-point pass commits (the air bearing at q, the trial at Φ(q)).
+
+* S (3×3, attitude in h_m per mN and mN·mm of F_z, M_pitch, M_roll) from unit-load solves of
+  the reduced system, cached per step size, factor status (contacts, ramp) and f_fac.
+* K from :meth:`~cml_dluls.airbearing.interface.AirBearing.force_sensitivity` (air-bearing
+  force and moments only: the asperity, intermolecular, electrostatic and shear loads are
+  left out of the Jacobian, not out of the residual).  It changes slowly from step to step,
+  so it is kept (modified Newton) and refreshed when a pass does not converge after a
+  Newton update, and when the step size changes.
+* Fallback: a bearing without the stiffness, a Newton pass that does not reduce the
+  change, or no convergence within :data:`MAX_NEWTON_PASSES` returns unconverged, and the
+  stepper continues with the fixed point from the last Φ(q).
+"""
+from __future__ import annotations
+
+import time
+from dataclasses import dataclass, replace
+from typing import Callable, Optional
+
+import numpy as np
+
+from ..airbearing.interface import AirBearingState
+from ..contact.impact import ImpactResult
+from .state import ForceSet, SliderAttitude
+
+__all__ = ["NewtonCoupling", "CouplingResult", "MAX_NEWTON_PASSES", "UNIT_LOAD"]
+
+#: Newton passes (air-bearing solves) before the fixed point takes over
+MAX_NEWTON_PASSES = 6
+#: a pass whose largest relative change exceeds this fraction of the previous one is not
+#: contracting: refresh the stiffness, or fall back if it is fresh
+CONTRACTION = 0.5
+#: start each step from the attitudes of the last two steps extrapolated to the new level
+PREDICTOR = True
+#: unit loads of the suspension sensitivity (mN, mN·mm; the trial is linear in them)
+UNIT_LOAD = 100.0
+
+
+@dataclass
+class CouplingResult:
+    """Outcome of :meth:`NewtonCoupling.step`: ``fine`` = a crash (fine-step from ``att`` with
+    ``p``); ``converged`` = commit ``ab``, ``trial``, ``att`` (= Φ of the last pass), ``clr``,
+    ``forces``; otherwise the fixed point continues from ``att``, ``p``."""
+
+    converged: bool
+    fine: bool
+    att: SliderAttitude
+    p: np.ndarray
+    ab: Optional[AirBearingState] = None
+    trial: object = None
+    clr: object = None
+    forces: Optional[ForceSet] = None
+    e: Optional[np.ndarray] = None
+    passes: int = 0
+
+
+class NewtonCoupling:
+    """Newton coupling for a :class:`~.stepper.Stepper` (module docstring).
+
+    ``changes(pre, new)`` the coupling error measures and ``open_(e)`` the not-converged test
+    of the stepper (the fixed point's).  ``stats`` counts steps, passes (air-bearing solves),
+    stiffness evaluations, suspension sensitivities and fallbacks.
+    """
+
+    def __init__(self, stepper, changes: Callable, open_: Callable):
+        self.stp = stepper
+        self.changes = changes
+        self.open_ = open_
+        self.stiffness: Optional[np.ndarray] = None
+        self.stiffness_dt: Optional[float] = None
+        self._susp: dict = {}
+        self._last: Optional[tuple] = None
+        self.stats = {"steps": 0, "passes": 0, "stiffness": 0, "suspension": 0,
+                      "fallbacks": 0}
+
+    # ------------------------------------------------------------------ sensitivities
+    def suspension_sensitivity(self, st, trial, loads, comps) -> np.ndarray:
+        """dΦ/d(F_z, M_pitch, M_roll) (h_m per mN, mN·mm) of the Newmark trial of ``st``."""
+        s = st.susp
+        key = (tuple(s.closed), bool(s.ramp_on), float(trial.dt), float(trial.ffac))
+        out = self._susp.get(key)
+        if out is not None:
+            return out
+        m = self.stp.m
+        base = np.array([trial.zc_susp, trial.hx0_susp, trial.hy_susp])
+        out = np.zeros((3, 3))
+        for j, name in enumerate(("fz", "m_pitch", "m_roll")):
+            ld = replace(loads, **{name: getattr(loads, name) + UNIT_LOAD})
+            tr = m.susp.solve(s, ld, vact=st.act.vact, aact=st.act.aact, dact=st.act.dact,
+                              shock=comps, fine=False)
+            out[:, j] = (np.array([tr.zc_susp, tr.hx0_susp, tr.hy_susp]) - base) / UNIT_LOAD
+        self._susp[key] = out
+        self.stats["suspension"] += 1
+        return out
+
+    def load_stiffness(self, ab: AirBearingState, previous: AirBearingState) -> Optional[np.ndarray]:
+        """dL/dq: d(F_z mN, M_pitch mN·mm, M_roll mN·mm)/d(zc, hx0, hy) of the air bearing's
+        step (None where the bearing does not provide its stiffness)."""
+        m = self.stp.m
+        a = m.bearing.force_sensitivity(ab, previous)
+        if a is None:
+            return None
+        xg, yg, xl = m.xg, m.yg, m.xl
+        # hmin = zc + hx0 (1 − xg): d(hmin, hx0, hy)/d(zc, hx0, hy)
+        chain = np.array([[1.0, 1.0 - xg, 0.0], [0.0, 1.0, 0.0], [0.0, 0.0, 1.0]])
+        # F_z = 1e3 F; M_pitch = −1e6 (M_x − xg L F); M_roll = −1e6 (M_y − yg L F)
+        to_loads = np.array([[1.0e3, 0.0, 0.0], [1.0e6 * xg * xl, -1.0e6, 0.0],
+                             [1.0e6 * yg * xl, 0.0, -1.0e6]])
+        self.stats["stiffness"] += 1
+        return to_loads @ a @ chain
+
+    def _predicted(self, st, dt: float) -> SliderAttitude:
+        """First iterate: the attitudes of the last two steps extrapolated linearly to the
+        new level (the attitude of the last step after a fine-stepped or unequal interval)."""
+        q = st.attitude
+        last, self._last = self._last, (st.t, q)
+        if last is None:
+            return q
+        t0, q0 = last
+        span = st.t - t0
+        if not span > 0.0 or abs(span - dt) > 1e-6 * dt:
+            return q
+        return SliderAttitude(2.0 * q.zc - q0.zc, 2.0 * q.hx0 - q0.hx0, 2.0 * q.hy - q0.hy)
+
+    # ------------------------------------------------------------------ one step
+    def step(self, st, t_new: float, dt: float, comps) -> CouplingResult:
+        """The coupling iteration of one coarse step of length ``dt`` (module docstring)."""
+        stp = self.stp
+        m = stp.m
+        self.stats["steps"] += 1
+        if self.stiffness_dt != dt:
+            self.stiffness = None
+        att = self._predicted(st, dt) if PREDICTOR else st.attitude
+        if att is not st.attitude and stp._clearance(att, st).crash:
+            att = st.attitude                  # the extrapolation alone must not crash a step
+        p = st.p
+        e_prev = None
+        fresh = False
+        for k in range(1, MAX_NEWTON_PASSES + 1):
+            clr = stp._clearance(att, st)
+            if clr.crash:
+                return CouplingResult(False, True, att, p, passes=k - 1)
+            ab = stp._solve_bearing(st, att, clr, dt, p)
+            self.stats["passes"] += 1
+            p = ab.p
+            imf, elec = stp._surface(st, clr, st.forces.elec)
+            forces = ForceSet(ab.forces, stp._asperity(clr), ImpactResult(), imf, elec)
+            st.forces = forces
+            loads = stp._loads(forces)
+            trial = stp._solve_susp(st.susp, forces, st.act, comps, fine=False)
+            new = stp._attitude_from(trial)
+            stp._check(new, "coupling iteration", t_new, st.step + 1)
+            e = self.changes(att, new)
+            if not self.open_(e):
+                return CouplingResult(True, False, new, p, ab, trial, clr, forces, e, k)
+            e_now = float(np.max(e))
+            if k > 1 and not fresh:
+                self.stiffness = None          # a kept stiffness did not converge: refresh
+            elif k > 1 and not e_now < CONTRACTION * e_prev:
+                break                          # a fresh one does not contract: fixed point
+            e_prev = e_now
+            if self.stiffness is None:
+                t0 = time.perf_counter()
+                self.stiffness = self.load_stiffness(ab, st.accepted)
+                stp.timers["air_bearing"] += time.perf_counter() - t0
+                self.stiffness_dt = dt
+                fresh = True
+                if self.stiffness is None:
+                    break
+            sens = self.suspension_sensitivity(st, trial, loads, comps)
+            jac = np.eye(3) - sens @ self.stiffness
+            g = np.array([new.zc - att.zc, new.hx0 - att.hx0, new.hy - att.hy])
+            try:
+                dq = np.linalg.solve(jac, g)
+            except np.linalg.LinAlgError:
+                break
+            if not np.all(np.isfinite(dq)):
+                break
+            att = SliderAttitude(att.zc + dq[0], att.hx0 + dq[1], att.hy + dq[2])
+        self.stats["fallbacks"] += 1
+        return CouplingResult(False, False, new, p, ab, trial, clr, forces, e, k)

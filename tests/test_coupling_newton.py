@@ -1,0 +1,139 @@
+"""Newton coupling of a coarse step with the air bearing's algorithmic stiffness
+(docs/numerics.md, switch `coupling_fixed_point`).
+
+* the FV stiffness of a time step is the derivative of the step's force and moments: it
+  matches central differences of full air-bearing solves (the physics that makes it the
+  algorithmic stiffness), and the force falls as the slider rises;
+* Newton needs fewer air-bearing solves than the fixed point where the fixed point needs more
+  than two, and converges to the same attitude within the coupling tolerance emax;
+* the legacy profiles keep the fixed point; with the legacy Newmark defect the displacement of
+  a step does not depend on its forces (docs/numerics.md §16.1), so Newton, switched on there,
+  reproduces the fixed point's histories.
+"""
+from __future__ import annotations
+
+import shutil
+
+import numpy as np
+import pytest
+
+from cml_dluls.airbearing.interface import AirBearingState
+from cml_dluls.airbearing.types import Attitude
+from cml_dluls.case import read_case
+from cml_dluls.io.tables import read_table
+from cml_dluls.profiles import CORRECTED, LEGACY, ORACLE_CORRECTED
+from cml_dluls.simulation.controller import run_model
+from cml_dluls.simulation.setup import build_model
+from cml_dluls.simulation.stepper import Stepper
+
+from .conftest import ORACLE
+
+CASE = ORACLE / "shock-steady"
+
+
+def _loads(m, st: AirBearingState) -> np.ndarray:
+    f = st.forces
+    return np.array([f.f, f.f * f.xf * m.xl, f.f * f.yf * m.xl])
+
+
+@pytest.fixture(scope="module")
+def model():
+    return build_model(read_case(CASE), CORRECTED)
+
+
+def test_fv_stiffness_is_the_derivative_of_the_time_step(model):
+    m = model
+    b = m.bearing
+    clr0 = b.clearance(m.attitude0)
+    prev = AirBearingState(m.attitude0, m.p0_steady.copy(), clr0, b.forces(m.p0_steady, clr0),
+                           0.0, 0)
+    a0 = m.attitude0
+    att = Attitude(a0.hmin * 0.98, a0.hx0 * 1.02, a0.hy * 0.9)   # off the old level
+    dt = m.dt
+    s = b.step(att, dt, prev)
+    k_refined = b.force_sensitivity(s, prev)
+    k_fresh = b.force_sensitivity(s, prev, fresh=True)
+    q = np.array([att.hmin, att.hx0, att.hy])
+    h = 1.0e-3
+    fd = np.zeros((3, 3))
+    for j in range(3):
+        d = np.zeros(3)
+        d[j] = h
+        up = b.step(Attitude(*(q + d)), dt, prev, s.p)
+        dn = b.step(Attitude(*(q - d)), dt, prev, s.p)
+        fd[:, j] = (_loads(m, up) - _loads(m, dn)) / (2 * h)
+    scale = np.abs(fd).max(axis=1, keepdims=True)
+    assert np.all(np.abs(k_fresh - fd) < 1e-5 * scale)
+    assert np.all(np.abs(k_refined - fd) < 1e-5 * scale)
+    # a rising slider (larger hmin) carries less load: the film is a spring
+    assert fd[0, 0] < 0 and k_fresh[0, 0] < 0
+    # the squeeze term c (H P - H_old P_old), c ~ 1/dt: a shorter step gives a stiffer film
+    s2 = b.step(att, dt / 4.0, prev)
+    assert abs(b.force_sensitivity(s2, prev)[0, 0]) > abs(k_fresh[0, 0])
+
+
+def test_profiles_choose_the_coupling():
+    assert CORRECTED.coupling_fixed_point is False
+    assert LEGACY.coupling_fixed_point is True
+    assert ORACLE_CORRECTED.coupling_fixed_point is True
+
+
+def _copy_with_dt(tmp_path, dt: float):
+    dst = tmp_path / "case"
+    dst.mkdir()
+    for f in CASE.iterdir():
+        if f.is_file() and f.name != "README.md":
+            shutil.copy(f, dst / f.name)
+    deck = dst / "dynluls.def"
+    lines = deck.read_text().splitlines()
+    i = next(i for i, line in enumerate(lines) if line.lower().startswith("altitude(m) rpm dt(s)"))
+    v = lines[i + 1].split()
+    v[2] = f"{dt:.6E}"
+    lines[i + 1] = "  ".join(v)
+    deck.write_text("\n".join(lines) + "\n")
+    return dst
+
+
+def _run(case, profile, out, steps):
+    m = build_model(read_case(case), profile)
+    count = {"n": 0}
+    step = m.bearing.step
+
+    def counted(*a, **k):
+        count["n"] += 1
+        return step(*a, **k)
+
+    m.bearing.step = counted
+    stats = run_model(m, out, max_steps=steps)
+    return count["n"] / stats["steps"], read_table(out / "fhhist.dat")
+
+
+def test_newton_needs_fewer_solves_and_reaches_the_same_attitude(tmp_path):
+    # dt = 0.4 us: the fixed point needs about three passes per step
+    case = _copy_with_dt(tmp_path, 4.0e-7)
+    (tmp_path / "fp").mkdir()
+    (tmp_path / "nw").mkdir()
+    fp, fh_fp = _run(case, CORRECTED.with_(coupling_fixed_point=True), tmp_path / "fp", 12)
+    nw, fh_nw = _run(case, CORRECTED, tmp_path / "nw", 12)
+    assert fp > 2.5
+    assert nw < fp - 0.4
+    # both converge to emax = 1e-4 (relative changes of zc, hx0, hy): the fly height (col 1)
+    # and pitch (col 2) of every row agree to a few emax
+    assert np.allclose(fh_nw[:, 1], fh_fp[:, 1], rtol=5e-4)
+    assert np.allclose(fh_nw[:, 2], fh_fp[:, 2], rtol=5e-4)
+
+
+def test_legacy_profile_keeps_the_fixed_point(model):
+    assert Stepper(build_model(read_case(CASE), LEGACY), sink=None).newton is None
+    assert Stepper(model, sink=None).newton is not None
+
+
+def test_newton_reduces_to_the_fixed_point_with_the_legacy_newmark_defect(tmp_path):
+    """With u_{n+1} = u_n + dt v_n the trial attitude does not depend on the loads (S = 0):
+    the Newton update is the fixed-point update, and the histories agree to round-off."""
+    (tmp_path / "fp").mkdir()
+    (tmp_path / "nw").mkdir()
+    fp, fh_fp = _run(CASE, LEGACY, tmp_path / "fp", 5)
+    nw, fh_nw = _run(CASE, LEGACY.with_(coupling_fixed_point=False), tmp_path / "nw", 5)
+    assert nw == fp
+    assert np.allclose(fh_nw, fh_fp, rtol=1e-12, atol=0.0)
