@@ -8,9 +8,9 @@ first dimple status change), then the ratios Newton / fixed point.
 
     python benchmarks/bench_coupling_newton.py [--case DIR] [--steps N] [--dt DT]
 
-``--dt`` overrides the deck's time step (the deck is copied to a temporary directory);
-``--no-predictor`` starts each Newton step from the last attitude instead of the linear
-extrapolation of the last two.
+``--dt`` overrides the deck's time step (the deck is copied to a temporary directory).
+Newton runs twice: from the last attitude (``PREDICTOR`` off) and from the linear
+extrapolation of the last two (the default).
 """
 from __future__ import annotations
 
@@ -102,30 +102,35 @@ def main(argv=None) -> int:
     ap.add_argument("--case", default=str(DEFAULT_CASE))
     ap.add_argument("--steps", type=int, default=200)
     ap.add_argument("--dt", type=float, default=None)
-    ap.add_argument("--no-predictor", action="store_true",
-                    help="start Newton from the last attitude, not the extrapolated one")
     ap.add_argument("--newton-only", action="store_true")
+    ap.add_argument("--skip-plain", action="store_true",
+                    help="skip the Newton run without the predictor")
     a = ap.parse_args(argv)
-    if a.no_predictor:
-        coupling_newton.PREDICTOR = False
     with tempfile.TemporaryDirectory() as tmp:
         case = Path(a.case) if a.dt is None else _with_dt(Path(a.case), a.dt, Path(tmp))
         res = {}
-        runs = (("newton", False),) if a.newton_only else (("fixed point", True), ("newton", False))
-        for label, switch in runs:
+        runs = (("newton, no predictor", False, False), ("newton", False, True))
+        if a.skip_plain:
+            runs = runs[1:]
+        if not a.newton_only:
+            runs = (("fixed point", True, True),) + runs
+        for label, switch, predictor in runs:
+            coupling_newton.PREDICTOR = predictor
             r = one(case, switch, a.steps)
             res[label] = r
-            print(f"{label:12s} {r['steps']} steps ({r['fine']} fine sub-steps): "
+            print(f"{label:20s} {r['steps']} steps ({r['fine']} fine sub-steps): "
                   f"{r['solves'] / r['steps']:.3f} air-bearing solves per step, "
                   f"{1e3 * r['cpu'] / r['steps']:.2f} ms CPU per step; "
                   + ", ".join(f"{k} {v:.6g}" for k, v in r.items()
                               if k not in ("steps", "solves", "cpu", "fine")))
     if a.newton_only:
         return 0
-    f, nw = res["fixed point"], res["newton"]
-    print(f"case {Path(a.case).name}, dt {a.dt or 'deck'}: Newton / fixed point: solves per step "
-          f"{(nw['solves'] / nw['steps']) / (f['solves'] / f['steps']):.3f}, CPU per step "
-          f"{(nw['cpu'] / nw['steps']) / (f['cpu'] / f['steps']):.3f}")
+    f = res["fixed point"]
+    for label in [k for k in ("newton, no predictor", "newton") if k in res]:
+        nw = res[label]
+        print(f"case {Path(a.case).name}, dt {a.dt or 'deck'}: {label} / fixed point: solves per "
+              f"step {(nw['solves'] / nw['steps']) / (f['solves'] / f['steps']):.3f}, CPU per "
+              f"step {(nw['cpu'] / nw['steps']) / (f['cpu'] / f['steps']):.3f}")
     return 0
 
 

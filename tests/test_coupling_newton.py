@@ -26,7 +26,7 @@ from cml_dluls.simulation.controller import run_model
 from cml_dluls.simulation.setup import build_model
 from cml_dluls.simulation.stepper import Stepper
 
-from .conftest import ORACLE
+from conftest import ORACLE
 
 CASE = ORACLE / "shock-steady"
 
@@ -130,10 +130,67 @@ def test_legacy_profile_keeps_the_fixed_point(model):
 
 def test_newton_reduces_to_the_fixed_point_with_the_legacy_newmark_defect(tmp_path):
     """With u_{n+1} = u_n + dt v_n the trial attitude does not depend on the loads (S = 0):
-    the Newton update is the fixed-point update, and the histories agree to round-off."""
+    the Newton update is the fixed-point update, the passes are the same, and the histories
+    agree to the legacy Reynolds iteration's tolerance akmax = 1e-6 (its iterates start
+    from different attitudes)."""
     (tmp_path / "fp").mkdir()
     (tmp_path / "nw").mkdir()
     fp, fh_fp = _run(CASE, LEGACY, tmp_path / "fp", 5)
     nw, fh_nw = _run(CASE, LEGACY.with_(coupling_fixed_point=False), tmp_path / "nw", 5)
     assert nw == fp
-    assert np.allclose(fh_nw, fh_fp, rtol=1e-12, atol=0.0)
+    assert np.allclose(fh_nw, fh_fp, rtol=1e-6, atol=0.0)
+
+
+def test_fe_stiffness_is_the_derivative_of_the_time_step():
+    """The FE adapter's stiffness (the FE step's load_stiffness in N, N·m) against central
+    differences of full FE steps (flat slider, the FE air-bearing tests' conditions)."""
+    from _fe_conditions import COND, FK, YL
+    from _fv_geometry import flat_recess
+
+    from cml_dluls.airbearing.fe import mesh as M
+    from cml_dluls.airbearing.fe.air_bearing import FEAirBearing
+    from cml_dluls.airbearing.fv.bearing_fv import FVAirBearing
+    from cml_dluls.airbearing.fv.reynolds import ReynoldsSettings
+    x = np.linspace(0, 1, 33)
+    y = np.linspace(0, YL, 27)
+    hxy, faces = flat_recess(x.size, y.size)
+    fv = FVAirBearing(x, y, hxy, faces, COND, ReynoldsSettings(FK))
+    fe = FEAirBearing(fv, None, M.rectangle_mesh(YL, 0.04))
+    att = Attitude(3.0, -8.5, 0.5)
+    prev = fe.solve_steady(att)
+    q = np.array([2.9, -8.4, 0.6])
+    dt = 1e-6
+    st = fe.step(Attitude(*q), dt, prev)
+    k = fe.force_sensitivity(st, prev)
+    h = 1e-4
+    fd = np.zeros((3, 3))
+    for j in range(3):
+        d = np.zeros(3)
+        d[j] = h
+        up = fe.step(Attitude(*(q + d)), dt, prev).forces
+        dn = fe.step(Attitude(*(q - d)), dt, prev).forces
+        fd[:, j] = (np.array([up.f, up.f * up.xf * COND.xl, up.f * up.yf * COND.xl])
+                    - np.array([dn.f, dn.f * dn.xf * COND.xl, dn.f * dn.yf * COND.xl])) / (2 * h)
+    scale = np.abs(fd).max(axis=1, keepdims=True)
+    assert np.all(np.abs(k - fd) < 1e-3 * scale)
+    assert fd[0, 0] < 0
+
+
+def test_newton_is_closer_to_the_converged_coupling_than_the_fixed_point():
+    """Both stop at emax = 1e-4, but the fixed point's last iterate carries its O(emax)
+    coupling error while a converged Newton pass follows a Newton update: against the
+    coupling converged to emax = 1e-8, Newton at 1e-4 is far closer than the fixed point at
+    1e-4 (flying, 66 x 66, the start transient of three steps)."""
+    import tempfile
+    from pathlib import Path
+    res = {}
+    for label, fixed, emax in (("ref", True, 1e-8), ("fp", True, None), ("nw", False, None)):
+        m = build_model(read_case(ORACLE / "flying"), CORRECTED.with_(coupling_fixed_point=fixed))
+        if emax is not None:
+            m.emax = emax
+        with tempfile.TemporaryDirectory() as d:
+            run_model(m, Path(d), max_steps=3)
+            res[label] = read_table(Path(d) / "fhhist.dat")[:, 1:6]
+    dev = {k: np.max(np.abs(res[k] / res["ref"] - 1.0)) for k in ("fp", "nw")}
+    assert dev["fp"] > 1e-4
+    assert dev["nw"] < 0.1 * dev["fp"]

@@ -37,13 +37,15 @@ def test_with_switches_flips_named_switches_and_rejects_bad_items():
 
 
 def test_cli_switch_option(tmp_path, capsys):
-    """`run --switch shear_hardcoded=legacy` is the corrected profile with the oracle build's
-    shear: it follows expected-corrected over the first steps; a bad name exits 2."""
+    """`run --switch shear_hardcoded=legacy --switch coupling_fixed_point=legacy` is the
+    corrected profile with the oracle build's shear and coupling: it follows
+    expected-corrected over the first steps; a bad name exits 2."""
     from conftest import ORACLE
     from cml_dluls.cli import main
     from cml_dluls.compare import compare_dirs
     rc = main(["run", str(ORACLE / "flying"), "--tf", "2e-7", "--out", str(tmp_path),
-               "--quiet", "--switch", "shear_hardcoded=legacy"])
+               "--quiet", "--switch", "shear_hardcoded=legacy",
+               "--switch", "coupling_fixed_point=legacy"])
     assert rc == 0
     cmp = compare_dirs(tmp_path, ORACLE / "flying" / "expected-corrected", rtol=1e-3,
                        files=["fhhist.dat", "slider.dat"], until=2e-7)

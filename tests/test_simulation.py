@@ -125,12 +125,14 @@ def test_corrected_differs_from_the_oracle_build_by_the_shear_fix_alone(case, rt
     """expected-corrected is legacy + the Newmark fix; the corrected profile also fixes the
     rest of section 16.  Of those fixes only the shear fix (defect 9: deck viscosity
     instead of 1.85e-5, lever y - yl/2 instead of y - 0.5) moves these histories beyond the
-    acceptance tolerance: with that ONE switch set back, every other corrected fix follows
-    the oracle until the first event, and without it the yaw (slider.dat rotz) departs."""
+    acceptance tolerance: with that switch set back, and the oracle build's fixed-point
+    coupling (switch coupling_fixed_point: Newton removes the fixed point's O(emax) coupling
+    error, see tests/test_coupling_newton.py), every other corrected fix follows the oracle
+    until the first event, and without it the yaw (slider.dat rotz) departs."""
     t = compare_until(ORACLE / case)
     ref = ORACLE / case / "expected-corrected"
-    run(ORACLE / case, profile=CORRECTED.with_(shear_hardcoded=True), tf=t + 2e-7,
-        out=tmp_path / "shear-legacy")
+    run(ORACLE / case, profile=CORRECTED.with_(shear_hardcoded=True, coupling_fixed_point=True),
+        tf=t + 2e-7, out=tmp_path / "shear-legacy")
     assert_matches(tmp_path / "shear-legacy", ref, rtol, until=t)
     run(ORACLE / case, profile=CORRECTED, tf=t + 2e-7, out=tmp_path / "corrected")
     cmp = compare_dirs(tmp_path / "corrected", ref, rtol=rtol, files=["slider.dat"], until=t)

@@ -48,6 +48,8 @@ MAX_NEWTON_PASSES = 6
 CONTRACTION = 0.5
 #: start each step from the attitudes of the last two steps extrapolated to the new level
 PREDICTOR = True
+#: ... and the pressure iterate from the pressures of the last two steps
+PRESSURE_PREDICTOR = True
 #: unit loads of the suspension sensitivity (mN, mN·mm; the trial is linear in them)
 UNIT_LOAD = 100.0
 
@@ -125,18 +127,21 @@ class NewtonCoupling:
         self.stats["stiffness"] += 1
         return to_loads @ a @ chain
 
-    def _predicted(self, st, dt: float) -> SliderAttitude:
-        """First iterate: the attitudes of the last two steps extrapolated linearly to the
-        new level (the attitude of the last step after a fine-stepped or unequal interval)."""
-        q = st.attitude
-        last, self._last = self._last, (st.t, q)
+    def _predicted(self, st, dt: float):
+        """First iterates: the attitudes and pressures of the last two steps extrapolated
+        linearly to the new level (those of the last step after an unequal interval)."""
+        q, p = st.attitude, st.p
+        last, self._last = self._last, (st.t, q, p)
         if last is None:
-            return q
-        t0, q0 = last
+            return q, p
+        t0, q0, p0 = last
         span = st.t - t0
         if not span > 0.0 or abs(span - dt) > 1e-6 * dt:
-            return q
-        return SliderAttitude(2.0 * q.zc - q0.zc, 2.0 * q.hx0 - q0.hx0, 2.0 * q.hy - q0.hy)
+            return q, p
+        q1 = SliderAttitude(2.0 * q.zc - q0.zc, 2.0 * q.hx0 - q0.hx0, 2.0 * q.hy - q0.hy)
+        if PRESSURE_PREDICTOR and p0.shape == p.shape:
+            p = np.maximum(2.0 * p - p0, 0.5 * p)
+        return q1, p
 
     # ------------------------------------------------------------------ one step
     def step(self, st, t_new: float, dt: float, comps) -> CouplingResult:
@@ -146,10 +151,9 @@ class NewtonCoupling:
         self.stats["steps"] += 1
         if self.stiffness_dt != dt:
             self.stiffness = None
-        att = self._predicted(st, dt) if PREDICTOR else st.attitude
+        att, p = self._predicted(st, dt) if PREDICTOR else (st.attitude, st.p)
         if att is not st.attitude and stp._clearance(att, st).crash:
             att = st.attitude                  # the extrapolation alone must not crash a step
-        p = st.p
         e_prev = None
         fresh = False
         for k in range(1, MAX_NEWTON_PASSES + 1):

@@ -109,3 +109,14 @@ class FEAirBearing(AirBearing):
                                      previous.residual, 0, dt, fe=prev)
         sol = self.fe.step(attitude, dt, prev, self.fv.omega0, method=self.method)
         return self._state(attitude, sol, clr, dt)
+
+    def force_sensitivity(self, state: AirBearingState, previous: AirBearingState):
+        """Algorithmic stiffness of the FE time step (:meth:`FEBearing.load_stiffness`, the
+        trapezoidal or Euler step's derivative with the old level held fixed) in N and N·m
+        per unit of (hmin, hx0, hy); None for a state without its FE step."""
+        sol = getattr(state, "fe", None)
+        if sol is None or sol.step_terms is None or not self.disk_moving:
+            return None
+        c = self.conditions
+        k = self.fe.load_stiffness(sol)
+        return k * np.array([c.p0 * c.xl ** 2, c.p0 * c.xl ** 3, c.p0 * c.xl ** 3])[:, None]
