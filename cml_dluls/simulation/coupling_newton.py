@@ -152,14 +152,19 @@ class NewtonCoupling:
         if self.stiffness_dt != dt:
             self.stiffness = None
         att, p = self._predicted(st, dt) if PREDICTOR else (st.attitude, st.p)
-        if att is not st.attitude and stp._clearance(att, st).crash:
+        clr = stp._clearance(att, st)
+        if clr.crash and att is not st.attitude:
             att = st.attitude                  # the extrapolation alone must not crash a step
+            clr = stp._clearance(att, st)
         e_prev = None
         fresh = False
         for k in range(1, MAX_NEWTON_PASSES + 1):
-            clr = stp._clearance(att, st)
+            if k > 1:
+                clr = stp._clearance(att, st)
+            if clr.crash and k == 1:
+                return CouplingResult(False, True, att, p, passes=0)
             if clr.crash:
-                return CouplingResult(False, True, att, p, passes=k - 1)
+                break                          # a Newton update crashed: the fixed point decides
             ab = stp._solve_bearing(st, att, clr, dt, p)
             self.stats["passes"] += 1
             p = ab.p
