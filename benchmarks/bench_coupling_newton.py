@@ -15,7 +15,6 @@ extrapolation of the last two (the default).
 from __future__ import annotations
 
 import argparse
-import re
 import shutil
 import sys
 import tempfile

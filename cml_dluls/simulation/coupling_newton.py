@@ -147,7 +147,6 @@ class NewtonCoupling:
     def step(self, st, t_new: float, dt: float, comps) -> CouplingResult:
         """The coupling iteration of one coarse step of length ``dt`` (module docstring)."""
         stp = self.stp
-        m = stp.m
         self.stats["steps"] += 1
         if self.stiffness_dt != dt:
             self.stiffness = None
