@@ -9,8 +9,8 @@ first dimple status change), then the ratios Newton / fixed point.
     python benchmarks/bench_coupling_newton.py [--case DIR] [--steps N] [--dt DT]
 
 ``--dt`` overrides the deck's time step (the deck is copied to a temporary directory).
-Newton runs twice: from the last attitude (``PREDICTOR`` off) and from the linear
-extrapolation of the last two (the default).
+Newton runs twice: from the last attitude and pressure (``PREDICTOR`` off) and from their
+extrapolation (the default; ``--skip-plain`` runs only this one).
 """
 from __future__ import annotations
 
@@ -88,12 +88,27 @@ def one(case: Path, switch: bool, steps: int) -> dict:
         return step(*a, **k)
 
     model.bearing.step = counted
-    with tempfile.TemporaryDirectory() as tmp:
-        stats = run_model(model, Path(tmp), max_steps=steps)
-        ext = _extremes(Path(tmp))
+    made = []
+    init = coupling_newton.NewtonCoupling.__init__
+
+    def register(self, *a, **k):
+        init(self, *a, **k)
+        made.append(self)
+
+    coupling_newton.NewtonCoupling.__init__ = register
+    try:
+        with tempfile.TemporaryDirectory() as tmp:
+            stats = run_model(model, Path(tmp), max_steps=steps)
+            ext = _extremes(Path(tmp))
+    finally:
+        coupling_newton.NewtonCoupling.__init__ = init
     n = stats["steps"]
+    extra = {}
+    if made:
+        ns = made[-1].stats
+        extra = {"stiffness_evaluations": ns["stiffness"], "fallbacks": ns["fallbacks"]}
     return {"steps": n, "solves": counter["n"], "cpu": stats["cpu"], "fine": stats["fine_steps"],
-            **ext}
+            **ext, **extra}
 
 
 def main(argv=None) -> int:

@@ -46,10 +46,14 @@ MAX_NEWTON_PASSES = 6
 #: a pass whose largest relative change exceeds this fraction of the previous one is not
 #: contracting: refresh the stiffness, or fall back if it is fresh
 CONTRACTION = 0.5
-#: start each step from the attitudes of the last two steps extrapolated to the new level
+#: start each step from the attitudes of the last steps extrapolated to the new level
 PREDICTOR = True
-#: ... and the pressure iterate from the pressures of the last two steps
+#: degree of that extrapolation (2: through the last three levels)
+PREDICTOR_ORDER = 2
+#: ... and the pressure iterate linearly from the pressures of the last two levels
 PRESSURE_PREDICTOR = True
+#: weights of the extrapolation to t_{n+1} from q_n, q_{n-1}, ... (equal intervals)
+_EXTRAPOLATION = {1: (2.0, -1.0), 2: (3.0, -3.0, 1.0)}
 #: unit loads of the suspension sensitivity (mN, mN·mm; the trial is linear in them)
 UNIT_LOAD = 100.0
 
@@ -87,7 +91,7 @@ class NewtonCoupling:
         self.stiffness: Optional[np.ndarray] = None
         self.stiffness_dt: Optional[float] = None
         self._susp: dict = {}
-        self._last: Optional[tuple] = None
+        self._history: list = []
         self.stats = {"steps": 0, "passes": 0, "stiffness": 0, "suspension": 0,
                       "fallbacks": 0}
 
@@ -128,17 +132,26 @@ class NewtonCoupling:
         return to_loads @ a @ chain
 
     def _predicted(self, st, dt: float):
-        """First iterates: the attitudes and pressures of the last two steps extrapolated
-        linearly to the new level (those of the last step after an unequal interval)."""
+        """First iterates: the attitudes of the last steps extrapolated to the new level by
+        the polynomial through them (degree ``PREDICTOR_ORDER``, equal intervals only; fewer
+        points after an unequal interval), the pressure iterate linearly from the last two
+        pressures (``PRESSURE_PREDICTOR``)."""
         q, p = st.attitude, st.p
-        last, self._last = self._last, (st.t, q, p)
-        if last is None:
+        # the previous levels at spacing dt before st.t, newest first
+        run = []
+        for t0, q0, p0 in reversed(self._history):
+            if abs(st.t - t0 - (len(run) + 1) * dt) > 1e-6 * dt:
+                break
+            run.append((q0, p0))
+        self._history = (self._history + [(st.t, q, p)])[-PREDICTOR_ORDER:] if PREDICTOR_ORDER else []
+        order = min(PREDICTOR_ORDER, len(run))
+        if order == 0:
             return q, p
-        t0, q0, p0 = last
-        span = st.t - t0
-        if not span > 0.0 or abs(span - dt) > 1e-6 * dt:
-            return q, p
-        q1 = SliderAttitude(2.0 * q.zc - q0.zc, 2.0 * q.hx0 - q0.hx0, 2.0 * q.hy - q0.hy)
+        pts = [q] + [qq for qq, _ in run[:order]]
+        w = _EXTRAPOLATION[order]
+        q1 = SliderAttitude(*(sum(c * getattr(a, f) for c, a in zip(w, pts))
+                              for f in ("zc", "hx0", "hy")))
+        p0 = run[0][1]
         if PRESSURE_PREDICTOR and p0.shape == p.shape:
             p = np.maximum(2.0 * p - p0, 0.5 * p)
         return q1, p
