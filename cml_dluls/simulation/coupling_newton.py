@@ -23,9 +23,13 @@ fixed-point pass commits (the air bearing at q, the trial at Φ(q)).
   left out of the Jacobian, not out of the residual).  It changes slowly from step to step,
   so it is kept (modified Newton) and refreshed when a pass does not converge after a
   Newton update, and when the step size changes.
-* Fallback: a bearing without the stiffness, a Newton pass that does not reduce the
-  change, or no convergence within :data:`MAX_NEWTON_PASSES` returns unconverged, and the
-  stepper continues with the fixed point from the last Φ(q).
+* First iterate: the attitudes of the last three levels extrapolated quadratically to the
+  new one (:data:`PREDICTOR_ORDER`), the pressure iterate linearly from the last two; a
+  step then often converges at its first pass.
+* A crash at the first iterate fine-steps the interval, as in the fixed point.  Fallback: a
+  bearing without the stiffness, a Newton update that crashes, a pass with a fresh stiffness
+  that does not halve the change, or no convergence within :data:`MAX_NEWTON_PASSES` returns
+  unconverged, and the stepper continues with the fixed point from the last Φ(q).
 """
 from __future__ import annotations
 
