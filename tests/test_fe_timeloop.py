@@ -181,7 +181,8 @@ def test_coupling_stiffness_is_the_fe_steps_own(bearings):
     dt = 1.0e-7
     s0 = fe.solve_steady(ATT)
     st = fe.step(ATT, dt, s0)
-    k = fe.force_sensitivity(st)
+    per_l = np.array([1.0, fe.conditions.xl, fe.conditions.xl])[:, None]   # N·m -> N·L
+    k = fe.force_sensitivity(st) / per_l
     base = np.array([ATT.hmin, ATT.hx0, ATT.hy])
     eps = (1e-3, 1e-2, 1e-2)
     fd = np.empty((3, 3))
@@ -201,7 +202,7 @@ def test_coupling_stiffness_is_the_fe_steps_own(bearings):
     assert np.all(np.abs(k - fd) <= tol * scale)
     assert np.any(np.abs(fd_fv - fd) > 5 * tol * scale)
     # the time-discretised stiffness is not the steady one (squeeze term)
-    ks = fe.force_sensitivity(s0)
+    ks = fe.force_sensitivity(s0) / per_l
     assert np.any(np.abs(ks - k) > 10 * tol * scale)
 
 

@@ -149,9 +149,10 @@ class AdaptiveLoop:
     def _predicted(self, st: RunState, dt: float) -> RunState:
         """The state with the coupling iteration's first attitude moved along the
         suspension's velocity and acceleration (u + dt v + dt^2/2 a of the slider DOFs):
-        a start closer to the new level than the old attitude, for fewer passes."""
-        if st.step == 0:
-            return st
+        a start closer to the new level than the old attitude, for fewer passes (the
+        fixed-point coupling; the Newton coupling predicts from the last levels itself)."""
+        if st.step == 0 or self.stepper.newton is not None:
+            return st                  # the Newton coupling extrapolates its own first iterate
         v, a = susp_rates(self.m, st.susp.v), susp_rates(self.m, st.susp.a)
         d = dt * v + 0.5 * dt * dt * a
         att = st.attitude

@@ -208,14 +208,18 @@ class FEAirBearing(AirBearing):
                            floor=fl, clamp=clamp)
         return self._state(attitude, sol, clr, dt)
 
-    def force_sensitivity(self, state: AirBearingState) -> np.ndarray:
-        """3×3 derivative of (f N, f·xf N·L, f·yf N·L) with respect to the attitude
-        (hmin, hx0, hy) (units of h_m) at a solved state: the FE film's own stiffness,
-        for a time-step state the algorithmic stiffness of the trapezoidal step (the old
-        level held, dissertation section 5.3.11), three extra linear solves.  ``xf`` is
-        measured from the leading edge, ``yf`` from the centre line (units of L)."""
+    def force_sensitivity(self, state: AirBearingState, previous: AirBearingState = None):
+        """3×3 derivative of (F, F·xF·L, F·yF·L) in N and N·m with respect to the attitude
+        (hmin, hx0, hy) (units of h_m) at a solved state: the FE film's own stiffness
+        (:meth:`FEBearing.load_stiffness`), for a time-step state the algorithmic stiffness
+        of the trapezoidal or Euler step with the old level held (dissertation section
+        5.3.11); a state without its FE solution is solved first.  ``xF`` is measured from
+        the leading edge, ``yF`` from the centre line.  None without disk motion."""
+        if not self.disk_moving:
+            return None
         sol = getattr(state, "fe", None)
         if sol is None:
             sol = self.fe.solve(state.attitude)
         c = self.conditions
-        return self.fe.load_stiffness(sol) * (c.p0 * c.xl * c.xl)
+        k = self.fe.load_stiffness(sol)
+        return k * np.array([c.p0 * c.xl ** 2, c.p0 * c.xl ** 3, c.p0 * c.xl ** 3])[:, None]
