@@ -161,12 +161,15 @@ class AdaptiveLoop:
 
     # ------------------------------------------------------------ one accepted step
     def _limited(self, t: float, dt: float) -> float:
-        """dt shortened to land on the next breakpoint (or stretched onto it when the
-        remainder would be under a quarter step)."""
+        """dt shortened to land on the next breakpoint; when the step would leave less than
+        a quarter step before it, the remainder is split into two equal steps.  The result
+        never exceeds ``dt``, so a rejected step is always redone smaller."""
         for b in self.bps:
             if b > t * (1.0 + 1e-14) + 1e-18:
-                if t + 1.25 * dt >= b:
+                if t + dt >= b:
                     return b - t
+                if t + 1.25 * dt >= b:
+                    return 0.5 * (b - t)
                 break
         return dt
 

@@ -58,6 +58,9 @@ PREDICTOR_ORDER = 2
 PRESSURE_PREDICTOR = True
 #: weights of the extrapolation to t_{n+1} from q_n, q_{n-1}, ... (equal intervals)
 _EXTRAPOLATION = {1: (2.0, -1.0), 2: (3.0, -3.0, 1.0)}
+#: a stiffness is kept for steps within this factor of the step it was evaluated at (the
+#: squeeze term scales with 1/dt; a kept stiffness that stops converging is refreshed)
+STIFFNESS_DT_RATIO = 1.5
 #: unit loads of the suspension sensitivity (mN, mN·mm; the trial is linear in them)
 UNIT_LOAD = 100.0
 
@@ -113,7 +116,7 @@ class NewtonCoupling:
         for j, name in enumerate(("fz", "m_pitch", "m_roll")):
             ld = replace(loads, **{name: getattr(loads, name) + UNIT_LOAD})
             tr = m.susp.solve(s, ld, vact=st.act.vact, aact=st.act.aact, dact=st.act.dact,
-                              shock=comps, fine=False)
+                              shock=comps, fine=False, matrix_dt=self.stp._matrix_dt)
             out[:, j] = (np.array([tr.zc_susp, tr.hx0_susp, tr.hy_susp]) - base) / UNIT_LOAD
         self._susp[key] = out
         self.stats["suspension"] += 1
@@ -173,7 +176,8 @@ class NewtonCoupling:
         """The coupling iteration of one coarse step of length ``dt`` (module docstring)."""
         stp = self.stp
         self.stats["steps"] += 1
-        if self.stiffness_dt != dt:
+        if self.stiffness_dt is not None and not (
+                self.stiffness_dt / STIFFNESS_DT_RATIO <= dt <= self.stiffness_dt * STIFFNESS_DT_RATIO):
             self.stiffness = None
         att, p = self._predicted(st, dt) if PREDICTOR else (st.attitude, st.p)
         clr = stp._clearance(att, st)
