@@ -275,13 +275,16 @@ _END_FIELDS = ("presf_ABS.dat", "presf_cont.dat", "disktop.dat")
 
 
 def run_model(model: Model, out_dir: Path, *, quiet: bool = True, max_steps: Optional[int] = None,
-              progress_stream=None, adaptive: Optional["AdaptiveSettings"] = None) -> dict:
+              progress_stream=None, adaptive: Optional["AdaptiveSettings"] = None,
+              stop_when=None) -> dict:
     """Run the time loop of a built model, writing the legacy outputs into ``out_dir``.
 
     Returns timing statistics (steps, wall time, shares of air bearing, suspension and I/O).
     ``max_steps`` stops after that many coarse steps (benchmarks, tests); with
     ``adaptive`` (error-controlled steps, docs/numerics.md §19) it is the number of rows
-    of the output grid.
+    of the output grid.  ``stop_when(state, stepper)``, called after every step, ends the
+    run early when it returns a reason (a string, reported as ``stats["stopped"]``), e.g.
+    a study whose outcome is decided at the first contact.
 
     The output files are checked (writable, room for the rows) before any is touched, and
     written only once the t = 0 state is computed: a run that fails or is stopped before
@@ -304,6 +307,7 @@ def run_model(model: Model, out_dir: Path, *, quiet: bool = True, max_steps: Opt
     progress = Progress(m, not quiet, progress_stream)
     topo = m.topography
     st = None
+    stopped = None
     try:
         with _Interrupt() as intr:
             st = stepper.initial()
@@ -321,6 +325,11 @@ def run_model(model: Model, out_dir: Path, *, quiet: bool = True, max_steps: Opt
                 if intr.requested:
                     raise RunInterrupted(intr.signum, f"stopped after step {st.step} (t = {st.t:.9g} s); "
                                                       "the outputs hold every row up to it")
+                if stop_when is not None:
+                    why = stop_when(st, stepper)
+                    if why:
+                        stopped = why
+                        break
                 if loop is not None:
                     if loop.done:
                         break
@@ -354,7 +363,8 @@ def run_model(model: Model, out_dir: Path, *, quiet: bool = True, max_steps: Opt
     extra = {} if adaptive is None else adaptive.stats()
     return {"steps": st.step, "cpu": cpu, "fine_steps": st.fine_steps, "fine_intervals": st.fine_intervals,
             "t": st.t, "wall": wall, "io": writer.io_time, **stepper.timers, **extra,
-            "coupling_passes": stepper.counts["passes"], "reynolds_iterations": stepper.counts["reynolds"]}
+            "coupling_passes": stepper.counts["passes"], "reynolds_iterations": stepper.counts["reynolds"],
+            "stopped": stopped}
 
 
 def steps_to(tf: float, dt: float) -> int:
@@ -370,7 +380,7 @@ def run_case(path=".", profile="corrected", tf=None, *, out=None, air_bearing: s
              quiet: bool = True, solver: Optional[str] = None, max_steps: Optional[int] = None,
              disk_reaction: bool = False, start: str = "deck", time_step: str = "fixed",
              tol: Optional[float] = None, dt_max: Optional[float] = None,
-             output_dt: Optional[float] = None):
+             output_dt: Optional[float] = None, stop_when=None):
     """Read the run directory ``path``, run it, write the outputs to ``out`` (default
     ``path``) and return the :class:`~cml_dluls.io.results.Results`.
 
@@ -385,7 +395,7 @@ def run_case(path=".", profile="corrected", tf=None, *, out=None, air_bearing: s
     :func:`~.deck_steady.with_start`).  ``time_step``: ``"fixed"`` (the deck's dt) or
     ``"adaptive"`` (error-controlled steps of tolerance ``tol`` up to ``dt_max`` s, the
     outputs on the grid of ``output_dt``, default the deck's dt; corrected profile only,
-    docs/numerics.md §19)."""
+    docs/numerics.md §19).  ``stop_when``: see :func:`run_model`."""
     from ..case import read_case
     from ..io.deck.checks import MAX_STEPS
     from ..io.results import read_results
@@ -413,7 +423,8 @@ def run_case(path=".", profile="corrected", tf=None, *, out=None, air_bearing: s
     adaptive = None
     if time_step == "adaptive":
         adaptive = AdaptiveSettings.for_model(model, tol=tol, dt_max=dt_max, output_dt=output_dt)
-    stats = run_model(model, out_dir, quiet=quiet, max_steps=max_steps, adaptive=adaptive)
+    stats = run_model(model, out_dir, quiet=quiet, max_steps=max_steps, adaptive=adaptive,
+                      stop_when=stop_when)
     res = read_results(out_dir, lazy=True)
     res.stats = {**stats, "setup": setup, "total": time.perf_counter() - t0}
     return res

@@ -134,6 +134,8 @@ class Stepper:
         self.topo = model.topography
         #: hfloor of the last clearance evaluation (disktop.dat, disktop1..3.dat)
         self.last_hfloor = None
+        #: minimum clearance of the last step (the one its fhhist.dat row shows)
+        self.last_min_clearance = MinClearance()
         # step counters for the timing breakdown of the benchmark
         self.timers = {"air_bearing": 0.0, "suspension": 0.0, "contact": 0.0}
         #: suspension solves (coupling passes) and Reynolds iterations so far
@@ -373,6 +375,7 @@ class Stepper:
         self._spa(st, st.attitude)
         mc = self._min_clearance(clr0)
         self._check_clearance(mc, "t = 0 clearance", 0.0, 0)
+        self.last_min_clearance = mc
         self.sink.group_a(st, mc, None)
         # adv_actuator at t = 0 (actuator row t = 0), disk row t = 0
         act = advance_actuator(m.actuator, st.act, 0.0, m.dt)
@@ -457,6 +460,7 @@ class Stepper:
         st.p = ab.p
         self._after_step_actuator(st, dt)
         self._spa(st, att)
+        self.last_min_clearance = mc
         self.sink.group_a(st, mc, None)
         return st
 
@@ -548,6 +552,7 @@ class Stepper:
         self._check_clearance(mc, "fine sub-steps", st.t, st.step + 1)
         st.step += 1
         self._spa(st, att)
+        self.last_min_clearance = mc
         self.sink.group_a(st, mc, maxima)
         self.sink.disk_atd(st)
         return st

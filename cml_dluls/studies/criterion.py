@@ -69,6 +69,16 @@ class Criterion:
             raise CriterionError(f"criterion {self.text!r}: {ast.unparse(node)!r} is not allowed "
                                  "(metric names, numbers, arithmetic, comparisons, and/or/not)")
 
+    def decided_by_contact(self) -> bool:
+        """Whether a run that touches the disk fails this criterion whatever its other
+        metrics: the criterion is ``contact`` or an ``or`` with ``contact`` as one term.
+        Such a run can stop at its first contact (the study's ``stop_at_contact``)."""
+        node = self._tree
+        if isinstance(node, ast.Name):
+            return node.id == "contact"
+        return (isinstance(node, ast.BoolOp) and isinstance(node.op, ast.Or)
+                and any(isinstance(v, ast.Name) and v.id == "contact" for v in node.values))
+
     def __call__(self, metrics: dict) -> bool:
         """True when the run with these metrics fails the criterion (unsafe)."""
         return bool(self._eval(self._tree, metrics))

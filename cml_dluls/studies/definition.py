@@ -11,6 +11,10 @@ The keys of a study file (read by :mod:`cml_dluls.io.study_file`):
   deck's own dt is the parameter ``dt``);
 * ``start`` -- the start of each run (passed to the run when it has that option);
 * ``metrics_from`` (s) -- metrics over ``t >= metrics_from``;
+* ``stop_at_contact`` (true/false) -- end each run at its first contact at or after
+  ``metrics_from`` (the metrics of such a run cover the rows up to it).  Default: true
+  in a threshold study whose criterion a contact decides (``contact``, ``contact or
+  ...``), false otherwise; true with any other criterion is an input error;
 * ``[parameters]`` -- a list of values per parameter (:mod:`.parameters` names),
   run as the cartesian product in file order;
 * ``[threshold]`` -- ``parameter``, ``low``, ``high``, ``rtol`` (default 0.05) and
@@ -38,7 +42,8 @@ from .parameters import parameters_of
 
 __all__ = ["Study", "Threshold", "read_study", "study_from_text", "TOP_KEYS", "THRESHOLD_KEYS"]
 
-TOP_KEYS = ("base", "profile", "switches", "start", "tf", "time_step", "tol", "metrics_from")
+TOP_KEYS = ("base", "profile", "switches", "start", "tf", "time_step", "tol", "metrics_from",
+            "stop_at_contact")
 THRESHOLD_KEYS = ("parameter", "low", "high", "rtol", "criterion")
 TABLES = ("parameters", "threshold")
 DEFAULT_RTOL = 0.05
@@ -67,6 +72,7 @@ class Study:
     time_step: str | None = None
     tol: float | None = None
     metrics_from: float | None = None
+    stop_at_contact: bool = False
     parameters: dict = field(default_factory=dict)      # name -> list of values, file order
     threshold: Threshold | None = None
     units: dict = field(default_factory=dict)           # parameter name -> unit
@@ -93,10 +99,14 @@ class Study:
         return [dict(zip(names, vals)) for vals in itertools.product(*self.parameters.values())]
 
     def run_options(self) -> dict:
-        """What every run of the study shares besides the input files and parameters."""
-        return {"profile": self.profile, "switches": list(self.switches), "start": self.start,
+        """What every run of the study shares besides the input files and parameters
+        (``stop_at_contact`` only when set, so that the runs of other studies keep their keys)."""
+        opts = {"profile": self.profile, "switches": list(self.switches), "start": self.start,
                 "tf": self.tf, "time_step": self.time_step, "tol": self.tol,
                 "metrics_from": self.metrics_from}
+        if self.stop_at_contact:
+            opts["stop_at_contact"] = True
+        return opts
 
 
 def _number(text: StudyText, table: str, key: str, value, *, positive=False, nonneg=False) -> float:
@@ -172,6 +182,17 @@ def _top(text: StudyText, study_kw: dict) -> None:
         study_kw["start"] = start
 
 
+def _stop_at_contact(text: StudyText, study_kw: dict, threshold) -> None:
+    decided = threshold is not None and threshold.criterion.decided_by_contact()
+    value = text.top.get("stop_at_contact", decided)
+    if not isinstance(value, bool):
+        raise text.error("", "stop_at_contact", f"stop_at_contact must be true or false, found {value!r}")
+    if value and not decided:
+        raise text.error("", "stop_at_contact", "stop_at_contact = true needs a threshold study whose "
+                                                "criterion a contact decides (\"contact\" or \"contact or ...\")")
+    study_kw["stop_at_contact"] = value
+
+
 def _parameters(text: StudyText, known: dict) -> dict:
     table = text.tables.get("parameters", {})
     out = {}
@@ -243,6 +264,7 @@ def study_from_text(text: StudyText) -> Study:
     known = parameters_of(deck)
     params = _parameters(text, known)
     threshold = _threshold(text, known, params)
+    _stop_at_contact(text, kw, threshold)
     units = {n: known[n].unit for n in list(params) + ([threshold.parameter] if threshold else [])}
     return Study(file=text.path, base=base, deck_name=deck_path.name, dialect=dialect,
                  parameters=params, threshold=threshold, units=units, **kw)

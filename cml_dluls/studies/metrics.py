@@ -31,7 +31,7 @@ import numpy as np
 from ..io.results import Table
 from ..simulation.loadunload import landing_time, lift_off_time
 
-__all__ = ["METRICS", "METRIC_UNITS", "run_metrics", "empty_metrics"]
+__all__ = ["METRICS", "METRIC_UNITS", "run_metrics", "empty_metrics", "first_contact"]
 
 #: metric name -> unit, in the order of the results table
 METRIC_UNITS = {
@@ -93,3 +93,17 @@ def run_metrics(results, luls_opt: int = 0, metrics_from: float | None = None) -
             sep = ce["spacing1"][open_]
             m["dimple_max_separation"] = max(0.0, float(np.max(sep))) * 1.0e-3 if sep.size else 0.0
     return m
+
+
+def first_contact(t_from: float | None = None):
+    """A ``stop_when`` for the time loop: ``"contact"`` at the first step at or after
+    ``t_from`` (s) with an asperity or impact force or a minimum clearance <= 0 (what
+    makes the ``contact`` metric true)."""
+    def stop(st, stepper):
+        if t_from is not None and st.t < t_from:
+            return None
+        f = st.forces
+        if f.asperity.force != 0.0 or f.impact.force != 0.0 or stepper.last_min_clearance.value <= 0.0:
+            return "contact"
+        return None
+    return stop

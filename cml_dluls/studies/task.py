@@ -18,7 +18,7 @@ from ..io.deck import read_deck_file
 from ..io.results import read_results
 from ..io.study_runs import copy_outputs, output_names, pack_outputs, scratch_run_folder, write_deck
 from ..profiles import NumericsProfile
-from .metrics import empty_metrics, run_metrics
+from .metrics import empty_metrics, first_contact, run_metrics
 from .parameters import apply_parameters
 
 __all__ = ["run_task", "KEEP_CHOICES", "OUTPUTS_FOLDER"]
@@ -67,12 +67,17 @@ def run_task(files: dict, deck_name: str, values: dict, options: dict, run_id: s
             profile = profile.with_switches(options.get("switches") or [])
             kwargs = {k: options[k] for k in ("start", "time_step", "tol")
                       if options.get(k) not in (None, "fixed")}
+            if options.get("stop_at_contact"):
+                kwargs["stop_when"] = first_contact(options.get("metrics_from"))
             t_run = time.perf_counter()
             try:
                 res = run(folder, profile=profile, out=out, quiet=True, **kwargs)
             finally:
                 run_s = time.perf_counter() - t_run
             row.update(run_metrics(res, luls_opt, options.get("metrics_from")))
+            stopped = (getattr(res, "stats", None) or {}).get("stopped")
+            if stopped:
+                row["message"] = f"stopped at the first {stopped} (t = {res.stats['t']:.6g} s)"
         except InputError as exc:
             row["status"], row["message"] = "input-error", str(exc)
         except NumericalError as exc:
