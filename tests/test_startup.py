@@ -110,12 +110,15 @@ def _peak_rss_mib(d, out, steps) -> float:
     return int(hwm_kib) / 1024.0
 
 
-def _rss_growth(tmp_path, short, long):
+def _rss_growth(tmp_path, short, long, repeats=3):
+    """Growth of the peak memory from ``short`` to ``long`` steps: the least peak of
+    ``repeats`` processes each (the peak of identical runs varies by a few MiB with where
+    the loader and the allocator place things; a growth with the run's length does not)."""
     d = _inputs(tmp_path / "flying")
     _peak_rss_mib(d, tmp_path / "warm", 1)                 # numba cache compiled, files cached
-    a = _peak_rss_mib(d, tmp_path / "a", short)
-    b = _peak_rss_mib(d, tmp_path / "b", long)
-    print(f"peak RSS: {short} steps {a:.1f} MiB, {long} steps {b:.1f} MiB")
+    a = min(_peak_rss_mib(d, tmp_path / f"a{k}", short) for k in range(repeats))
+    b = min(_peak_rss_mib(d, tmp_path / f"b{k}", long) for k in range(repeats))
+    print(f"least peak RSS of {repeats} runs: {short} steps {a:.1f} MiB, {long} steps {b:.1f} MiB")
     return b - a
 
 
