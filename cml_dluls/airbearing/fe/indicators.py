@@ -25,6 +25,8 @@ These are the ``"dissertation"`` criterion set of :func:`.refine.indicator`; the
 """
 from __future__ import annotations
 
+from dataclasses import dataclass
+
 import numpy as np
 
 from .reynolds import GAUSS_B, qn_and_derivative
@@ -33,19 +35,41 @@ CRITERIA = ("pressure", "clearance", "pressure_gradient", "flux_jump",
             "streamwise_clearance", "residual")
 
 
-def edge_normal_jump(m, grad_p: np.ndarray) -> np.ndarray:
-    """(M, 3) |ℓ_E [[∇P]]·n| on the element edge opposite each local node (0 on the
-    outline); ``grad_p`` (M, 2) the element gradients."""
+@dataclass
+class Edges:
+    """Per element-local edge k (opposite local node k): length ``ell`` (M, 3), outward
+    unit normal ``n`` (M, 3, 2), mid-point ``mid`` (M, 3, 2), and the interior pairs
+    (element ``e``, local ``k``) ↔ (neighbour ``nbe``, its local ``nbk``)."""
+
+    ell: np.ndarray
+    n: np.ndarray
+    mid: np.ndarray
+    e: np.ndarray
+    k: np.ndarray
+    nbe: np.ndarray
+    nbk: np.ndarray
+
+
+def edge_geometry(m) -> Edges:
     a = m.nodes[m.tris[:, [1, 2, 0]]]
     c = m.nodes[m.tris[:, [2, 0, 1]]]
     t = c - a
     ell = np.sqrt((t ** 2).sum(-1))
-    n = np.stack([t[..., 1], -t[..., 0]], -1) / ell[..., None]      # outward for CCW
+    n = np.stack([t[..., 1], -t[..., 0]], -1) / ell[..., None]       # outward for CCW
     nb = m.neighbors
     e, k = np.nonzero(nb >= 0)
+    nbe = nb[e, k]
+    nbk = np.argmax(nb[nbe] == e[:, None], axis=1)
+    return Edges(ell, n, 0.5 * (a + c), e, k, nbe, nbk)
+
+
+def edge_normal_jump(m, grad_p: np.ndarray) -> np.ndarray:
+    """(M, 3) |ℓ_E [[∇P]]·n| on the element edge opposite each local node (0 on the
+    outline); ``grad_p`` (M, 2) the element gradients."""
+    ed = edge_geometry(m)
     out = np.zeros(m.tris.shape)
-    d = grad_p[e] - grad_p[nb[e, k]]
-    out[e, k] = np.abs(ell[e, k] * (d * n[e, k]).sum(1))
+    d = grad_p[ed.e] - grad_p[ed.nbe]
+    out[ed.e, ed.k] = np.abs(ed.ell[ed.e, ed.k] * (d * ed.n[ed.e, ed.k]).sum(1))
     return out
 
 

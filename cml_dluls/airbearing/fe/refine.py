@@ -60,7 +60,7 @@ from .bearing_fe import FEBearing, FESolution, bearing_numbers_at
 from .inverse import InverseResult, LoadTarget, solve_attitude_newton
 from .mesh import FEMesh, prolong, refine_marked
 from ...errors import NumericalError
-from .indicators import CRITERIA, dissertation_indicator
+from .indicators import CRITERIA, Edges, dissertation_indicator, edge_geometry
 from .reynolds import GAUSS_B, GAUSS_B_INV, P_FLOOR, qn_and_derivative
 
 #: the two criterion sets of :func:`indicator`
@@ -75,35 +75,7 @@ STEADY_CRITERION = ("clearance", "standard")
 FORWARD_CRITERION = ("pressure_gradient", "dissertation")
 
 
-@dataclass
-class _Edges:
-    """Per element-local edge k (opposite local node k): length ``ell`` (M, 3), outward
-    unit normal ``n`` (M, 3, 2), mid-point ``mid`` (M, 3, 2), and the interior pairs
-    (element ``e``, local ``k``) ↔ (neighbour ``nbe``, its local ``nbk``)."""
-
-    ell: np.ndarray
-    n: np.ndarray
-    mid: np.ndarray
-    e: np.ndarray
-    k: np.ndarray
-    nbe: np.ndarray
-    nbk: np.ndarray
-
-
-def _edges(m: FEMesh) -> _Edges:
-    a = m.nodes[m.tris[:, [1, 2, 0]]]
-    c = m.nodes[m.tris[:, [2, 0, 1]]]
-    t = c - a
-    ell = np.sqrt((t ** 2).sum(-1))
-    n = np.stack([t[..., 1], -t[..., 0]], -1) / ell[..., None]       # outward for CCW
-    nb = m.neighbors
-    e, k = np.nonzero(nb >= 0)
-    nbe = nb[e, k]
-    nbk = np.argmax(nb[nbe] == e[:, None], axis=1)
-    return _Edges(ell, n, 0.5 * (a + c), e, k, nbe, nbk)
-
-
-def _jump_indicator(ed: _Edges, outward: np.ndarray) -> np.ndarray:
+def _jump_indicator(ed: Edges, outward: np.ndarray) -> np.ndarray:
     """η_K = sqrt(½ Σ_E ℓ_E² [[v·n]]²) from each side's outward normal component (M, 3)
     (outward normals of the two sides are opposite, so the jump is their sum)."""
     jump = np.zeros_like(outward)
@@ -148,10 +120,10 @@ def indicator(b: FEBearing, sol: FESolution, criterion: str,
         bhat = bvec / np.where(bn > 0, bn, 1.0)[:, None]
         return np.abs((bhat * gh).sum(1)) * he / hbar
     if criterion == "pressure_gradient":
-        ed = _edges(m)
+        ed = edge_geometry(m)
         return _jump_indicator(ed, np.einsum("ed,ekd->ek", gp, ed.n))
     if criterion == "flux_jump":
-        ed = _edges(m)
+        ed = edge_geometry(m)
         hn = hq @ GAUSS_B_INV.T                              # element-linear H at its nodes
         pmid = 0.5 * (pe[:, [1, 2, 0]] + pe[:, [2, 0, 1]])   # P at the edge mid-points
         hmid = 0.5 * (hn[:, [1, 2, 0]] + hn[:, [2, 0, 1]])   # this side's H trace there
