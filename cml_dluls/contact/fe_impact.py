@@ -25,9 +25,8 @@ from typing import Optional
 
 import numpy as np
 
-from ..errors import InputError
 from .bem import effective_modulus, solve_nodal_contact
-from .impact import ImpactResult
+from .impact import ImpactResult, require_impact_modulus
 
 __all__ = ["FEImpactModel"]
 
@@ -56,11 +55,7 @@ class FEImpactModel:
         res = ImpactResult()
         if not (d > 0.0).any():
             return res
-        if not self.youngs_modulus > 0.0:
-            raise InputError(self.source[0], self.source[1],
-                             "the slider penetrates the disk (bulk interference) but the impact "
-                             f"elastic modulus is {self.youngs_modulus}; set it (Pa) in the contact "
-                             "menu", field="eyoung")
+        require_impact_modulus(self.youngs_modulus, self.source)
         e_star = effective_modulus(self.youngs_modulus, self.poisson)
         pts = self.nodes * xl
         sparse = self.radius is not None and int((d > 0.0).sum()) > self.dense_limit

@@ -37,6 +37,18 @@ MAX_CONTACT = 500  #: legacy limit on contact nodes
 NRAD = 10          #: stencil radius (cells)
 
 
+def require_impact_modulus(youngs_modulus: float, source) -> None:
+    """An InputError at the deck's line ``source`` = (file, line) when the slider penetrates
+    the disk with an impact elastic modulus that is not > 0: a deck may leave it at 0 as
+    long as the slider never touches the disk (the legacy then divides by it, inf/NaN
+    forces); the message says what to set."""
+    if not youngs_modulus > 0.0:
+        raise InputError(source[0], source[1],
+                         "the slider penetrates the disk (bulk interference) but the impact "
+                         f"elastic modulus is {youngs_modulus}; set it (Pa) in the contact menu",
+                         field="eyoung")
+
+
 @dataclass
 class ImpactResult:
     force: float = 0.0          #: fcont (N), pushes the slider away from the disk
@@ -174,13 +186,7 @@ class BulkImpactModel:
         res = ImpactResult()
         if not nodes:
             return res
-        if not self.youngs_modulus > 0.0:
-            # a deck may leave the modulus at 0 as long as the slider never touches the
-            # disk; the legacy divides by it (inf/NaN forces), the port says what to set
-            raise InputError(self.source[0], self.source[1],
-                             "the slider penetrates the disk (bulk interference) but the impact "
-                             f"elastic modulus is {self.youngs_modulus}; set it (Pa) in the contact "
-                             "menu", field="eyoung")
+        require_impact_modulus(self.youngs_modulus, self.source)
         legacy = self.profile.impact_model_defects
         index = -np.ones((NRED, NRED), dtype=int)
         for k, (i, j) in enumerate(nodes):
