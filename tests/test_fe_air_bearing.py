@@ -3,27 +3,18 @@
 import numpy as np
 import pytest
 
-from cml_dluls.airbearing.fe import mesh as M
-from cml_dluls.airbearing.fe.air_bearing import FEAirBearing, FEAirBearingState
-from cml_dluls.airbearing.fv.bearing_fv import FVAirBearing
+from cml_dluls.airbearing.fe.air_bearing import FEAirBearingState
 from cml_dluls.airbearing.fv.clearance import Attitude
-from cml_dluls.airbearing.fv.reynolds import ReynoldsSettings
 from cml_dluls.airbearing.interface import AirBearing
 
-from _fv_geometry import flat_recess
 
-from _fe_conditions import COND, FK, XL, YL
+from _fe_conditions import COND, XL, YL, flat_bearings
 ATT = Attitude(3.0, -8.5, 0.0)
 
 
 @pytest.fixture(scope="module")
 def bearings():
-    x = np.linspace(0, 1, 65)
-    y = np.linspace(0, YL, 53)
-    hxy, faces = flat_recess(x.size, y.size)
-    fv = FVAirBearing(x, y, hxy, faces, COND, ReynoldsSettings(FK))
-    fe = FEAirBearing(fv, None, M.rectangle_mesh(YL, 0.02))
-    return fv, fe
+    return flat_bearings(0.02)
 
 
 def test_interface_and_grid_pressure(bearings):

@@ -13,30 +13,17 @@ import pytest
 from conftest import ORACLE
 from cml_dluls.airbearing.fe import mesh as M
 from cml_dluls.airbearing.fe.air_bearing import FEAirBearing, FEFloor
-from cml_dluls.airbearing.fv.bearing_fv import FVAirBearing
 from cml_dluls.airbearing.fv.clearance import Attitude
-from cml_dluls.airbearing.fv.reynolds import ReynoldsSettings
 from cml_dluls.contact.bem import effective_modulus, hertz
 from cml_dluls.contact.fe_impact import FEImpactModel
 from cml_dluls.profiles import CORRECTED
 
-from _fe_conditions import COND, FK, YL
-from _fv_geometry import flat_recess
+from _fe_conditions import flat_bearings
+from test_topography import NO_ROUGH, NO_TOPO
 
 FLYING = ORACLE / "flying"
 ATT = Attitude(3.0, -8.5, 0.0)
 
-NO_TOPO = """nf_wave nf_zone nf_asper
-0  0  0
-waves: ftype fmag fang fxwlth fywlth fxdm fydm fras frae
-zones: frp1 fht1 frp2 fht2 frp3 fht3
-asperities: fatype famag faang fxloc fyloc faxdm faydm
-"""
-NO_ROUGH = """ns_wave ns_asper
-0  0
-waves: stype smag sang sxwlth sywlth sxdm sydm
-asperities: satype samag saang sxloc syloc saxdm saydm
-"""
 #: waviness, a zone and a 3 nm asperity on the disk, waviness on the slider
 TOPO = """nf_wave nf_zone nf_asper
 1  1  1
@@ -161,12 +148,7 @@ def test_build_model_uses_bem_impact_and_fe_film_under_fe():
 
 @pytest.fixture(scope="module")
 def bearings():
-    x = np.linspace(0, 1, 65)
-    y = np.linspace(0, YL, 53)
-    hxy, faces = flat_recess(x.size, y.size)
-    fv = FVAirBearing(x, y, hxy, faces, COND, ReynoldsSettings(FK))
-    fe = FEAirBearing(fv, None, M.rectangle_mesh(YL, 0.03))
-    return fv, fe
+    return flat_bearings(0.03)
 
 
 def _loads(forces):
