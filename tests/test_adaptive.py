@@ -152,6 +152,10 @@ def test_rejected_attempt_is_undone_exactly(shocked_flying):
     st = s.initial()
     loop = AdaptiveLoop(m, s, rec, np.array([1e-7, 2e-7]), tol=1e-3, dt_max=1.6e-6,
                         dt_min=1e-9, breakpoints=[])
+    # the Newton coupling of a variable step converges to 0.1 tol on the fly-height scale
+    scales, limit = s.newton.step_test
+    assert limit == pytest.approx(1e-4)
+    assert np.allclose(scales, loop.norm.s_h_mm * 1e-3 / m.hm)
     saved = loop._save(st)
     a = s.coarse_step(st, dt=4e-7, crash_substeps=4)
     ref = (a.t, a.attitude, a.susp.u.copy(), a.p.copy())

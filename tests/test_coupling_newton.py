@@ -194,3 +194,22 @@ def test_newton_is_closer_to_the_converged_coupling_than_the_fixed_point():
     dev = {k: np.max(np.abs(res[k] / res["ref"] - 1.0)) for k in ("fp", "nw")}
     assert dev["fp"] > 1e-4
     assert dev["nw"] < 0.1 * dev["fp"]
+
+
+def test_a_kept_stiffness_that_contracts_is_not_refreshed(tmp_path, monkeypatch):
+    """A Newton pass with the kept stiffness that reduces the change at least fivefold keeps
+    it: fewer stiffness evaluations than refreshing after every unconverged pass, and the
+    same attitudes within the coupling tolerance."""
+    import cml_dluls.simulation.coupling_newton as cn
+    case = _copy_with_dt(tmp_path, 4.0e-7)
+    runs = {}
+    for name, kept in (("keep", cn.KEPT_CONTRACTION), ("refresh", 0.0)):
+        monkeypatch.setattr(cn, "KEPT_CONTRACTION", kept)
+        out = tmp_path / name
+        out.mkdir()
+        m = build_model(read_case(case), CORRECTED)
+        stats = run_model(m, out, max_steps=24)
+        runs[name] = (stats["stiffness_evaluations"], read_table(out / "fhhist.dat"))
+    assert runs["keep"][0] < runs["refresh"][0]
+    assert np.allclose(runs["keep"][1][:, 1], runs["refresh"][1][:, 1], rtol=5e-4)
+    assert np.allclose(runs["keep"][1][:, 2], runs["refresh"][1][:, 2], rtol=5e-4)

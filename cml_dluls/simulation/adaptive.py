@@ -33,6 +33,11 @@ PASSES_NO_GROWTH = 8
 #: accepted steps after which the coupling ceiling rises by one rung of the ladder
 CAP_RAISE_STEPS = 24
 LADDER_RUNG = 2.0 ** (1.0 / LADDER)
+#: the Newton coupling of a step is converged when its last change of zc, hx0 and hy, each
+#: over the fly-height scale of the error norm, is below this fraction of the tolerance
+#: (a looser coupling makes the accelerations, hence the error estimate, noisy: more
+#: rejected steps, not fewer passes)
+COUPLING_TOL_FRACTION = 0.1
 
 __all__ = ["Recorder", "AdaptiveLoop", "AdaptiveSettings", "output_times", "check_time_step",
            "ADAPTIVE_PROFILES"]
@@ -105,6 +110,8 @@ class AdaptiveLoop:
         self.bps = sorted(set([b for b in breakpoints if b < self.t_end] + [self.t_end]))
         self.ctrl = StepController(tol=float(tol), dt_ref=m.dt, dt_min=dt_min, dt_max=dt_max)
         self.norm = ErrorNorm.for_model(m)
+        if stepper.newton is not None:
+            stepper.newton.step_test = (self.norm.attitude_scales(m), COUPLING_TOL_FRACTION * float(tol))
         self.contact_dt = m.dt / float(max(1, m.dtfac))
         self.dt = self.ctrl.quantise(m.dt)
         self.recorder = Recorder()

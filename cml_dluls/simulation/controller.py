@@ -364,6 +364,8 @@ def run_model(model: Model, out_dir: Path, *, quiet: bool = True, max_steps: Opt
     return {"steps": st.step, "cpu": cpu, "fine_steps": st.fine_steps, "fine_intervals": st.fine_intervals,
             "t": st.t, "wall": wall, "io": writer.io_time, **stepper.timers, **extra,
             "coupling_passes": stepper.counts["passes"], "reynolds_iterations": stepper.counts["reynolds"],
+            "stiffness_evaluations": (None if stepper.newton is None
+                                      else stepper.newton.stats["stiffness"]),
             "stopped": stopped}
 
 

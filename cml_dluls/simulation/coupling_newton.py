@@ -47,9 +47,13 @@ __all__ = ["NewtonCoupling", "CouplingResult", "MAX_NEWTON_PASSES", "UNIT_LOAD"]
 
 #: Newton passes (air-bearing solves) before the fixed point takes over
 MAX_NEWTON_PASSES = 6
-#: a pass whose largest relative change exceeds this fraction of the previous one is not
-#: contracting: refresh the stiffness, or fall back if it is fresh
+#: a pass with a fresh stiffness whose largest relative change exceeds this fraction of the
+#: previous one is not contracting: the fixed point takes over
 CONTRACTION = 0.5
+#: a pass with a kept stiffness must reduce the largest relative change at least this much,
+#: else the stiffness is refreshed (a kept stiffness that contracts this well costs fewer
+#: air-bearing solves than a fresh evaluation)
+KEPT_CONTRACTION = 0.2
 #: start each step from the attitudes of the last steps extrapolated to the new level
 PREDICTOR = True
 #: degree of that extrapolation (2: through the last three levels)
@@ -95,6 +99,9 @@ class NewtonCoupling:
         self.stp = stepper
         self.changes = changes
         self.open_ = open_
+        #: (scales of zc, hx0, hy in h_m, limit): the variable-step loop's test of a
+        #: converged step, |Δq| / scale <= limit, in place of ``changes``/``open_``
+        self.step_test: Optional[tuple] = None
         self.stiffness: Optional[np.ndarray] = None
         self.stiffness_dt: Optional[float] = None
         self._susp: dict = {}
@@ -203,12 +210,19 @@ class NewtonCoupling:
             trial = stp._solve_susp(st.susp, forces, st.act, comps, fine=False)
             new = stp._attitude_from(trial)
             stp._check(new, "coupling iteration", t_new, st.step + 1)
-            e = self.changes(att, new)
-            if not self.open_(e):
+            if self.step_test is None:
+                e = self.changes(att, new)
+                converged = not self.open_(e)
+            else:
+                scales, limit = self.step_test
+                e = np.abs(np.array([new.zc - att.zc, new.hx0 - att.hx0, new.hy - att.hy])) / scales
+                converged = not bool(np.any(e > limit))
+            if converged:
                 return CouplingResult(True, False, new, p, ab, trial, clr, forces, e, k)
             e_now = float(np.max(e))
             if k > 1 and not fresh:
-                self.stiffness = None          # a kept stiffness did not converge: refresh
+                if not e_now < KEPT_CONTRACTION * e_prev:
+                    self.stiffness = None      # a kept stiffness contracts too slowly: refresh
             elif k > 1 and not e_now < CONTRACTION * e_prev:
                 break                          # a fresh one does not contract: fixed point
             e_prev = e_now

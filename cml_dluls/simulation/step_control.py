@@ -82,6 +82,14 @@ class ErrorNorm:
                    others_trans=others[(types >= 1) & (types <= 3)],
                    others_rot=others[types >= 4], s_h_mm=s_h * 1e3, s_p=s_p)
 
+    def attitude_scales(self, m) -> np.ndarray:
+        """The scales of the slider attitude (zc, hx0, hy) in units of h_m: the fly-height
+        scale for all three (hx0 and hy are the clearance changes across the slider's
+        length that pitch and roll make, so a change of any of them by the scale moves the
+        clearance somewhere under the slider by about the scale)."""
+        s_z = self.s_h_mm * 1e-3 / m.hm
+        return np.array([s_z, s_z, s_z])
+
     def __call__(self, dt: float, a0: np.ndarray, a1: np.ndarray,
                  a_prev: np.ndarray | None = None, fh: float = 0.0, pitch: float = 0.0) -> float:
         """The scaled error of a step from accelerations a0 to a1.  ``a_prev``: the
