@@ -236,10 +236,14 @@ def test_adaptive_dimple_opening_shock_steady(shared, case_copy):
 
 
 @pytest.mark.slow
-def test_adaptive_steady_98_settles_as_fixed(shared, case_copy):
+def test_adaptive_steady_98_settles_as_fixed(shared, case_copy, tmp_path):
+    """Settled FH and pitch (mean of the last 50 us) of the adaptive run within 0.05 % of the
+    corrected fixed-step run of the same deck (the oracle build lacks the shear fix, which
+    moves the settled fly height by 0.4 %)."""
     from cml_dluls.simulation.controller import run_case
     d = case_copy(shared / "oracle" / "steady-98")
-    ref = read_table(shared / "oracle" / "steady-98" / "expected-corrected" / "fhhist.dat")
+    run_case(d, out=tmp_path / "fixed")
+    ref = read_table(tmp_path / "fixed" / "fhhist.dat")
     run_case(d, time_step="adaptive")
     fh = read_table(d / "fhhist.dat")
     for col in (1, 2):

@@ -128,17 +128,24 @@ def test_legacy_profile_keeps_the_fixed_point(model):
     assert Stepper(model, sink=None).newton is not None
 
 
-def test_newton_reduces_to_the_fixed_point_with_the_legacy_newmark_defect(tmp_path):
+def test_newton_reduces_to_the_fixed_point_with_the_legacy_newmark_defect(tmp_path, monkeypatch):
     """With u_{n+1} = u_n + dt v_n the trial attitude does not depend on the loads (S = 0):
     the Newton update is the fixed-point update, the passes are the same, and the histories
     agree to the legacy Reynolds iteration's tolerance akmax = 1e-6 (its iterates start
-    from different attitudes)."""
+    from different attitudes).  The linearly implicit first iterate is then the fixed
+    point's first update: it saves passes and changes no history beyond that tolerance."""
+    import cml_dluls.simulation.coupling_newton as cn
     (tmp_path / "fp").mkdir()
     (tmp_path / "nw").mkdir()
+    (tmp_path / "lin").mkdir()
     fp, fh_fp = _run(CASE, LEGACY, tmp_path / "fp", 5)
+    lin, fh_lin = _run(CASE, LEGACY.with_(coupling_fixed_point=False), tmp_path / "lin", 5)
+    monkeypatch.setattr(cn, "LINEAR_PREDICTOR", False)
     nw, fh_nw = _run(CASE, LEGACY.with_(coupling_fixed_point=False), tmp_path / "nw", 5)
     assert nw == fp
     assert np.allclose(fh_nw, fh_fp, rtol=1e-6, atol=0.0)
+    assert lin < fp
+    assert np.allclose(fh_lin, fh_fp, rtol=1e-6, atol=0.0)
 
 
 def test_fe_stiffness_is_the_derivative_of_the_time_step():
@@ -177,10 +184,11 @@ def test_fe_stiffness_is_the_derivative_of_the_time_step():
 
 
 def test_newton_is_closer_to_the_converged_coupling_than_the_fixed_point():
-    """Both stop at emax = 1e-4, but the fixed point's last iterate carries its O(emax)
-    coupling error while a converged Newton pass follows a Newton update: against the
-    coupling converged to emax = 1e-8, Newton at 1e-4 is far closer than the fixed point at
-    1e-4 (flying, 66 x 66, the start transient of three steps)."""
+    """Both stop at emax = 1e-4; the fixed point's last iterate carries its O(emax) coupling
+    error, Newton's first iterate (the linearly implicit predictor) or its Newton update is
+    closer to the root: against the coupling converged to emax = 1e-8, Newton at 1e-4 is at
+    most half as far off as the fixed point at 1e-4 (flying, 66 x 66, the start transient of
+    three steps)."""
     import tempfile
     from pathlib import Path
     res = {}
@@ -193,7 +201,7 @@ def test_newton_is_closer_to_the_converged_coupling_than_the_fixed_point():
             res[label] = read_table(Path(d) / "fhhist.dat")[:, 1:6]
     dev = {k: np.max(np.abs(res[k] / res["ref"] - 1.0)) for k in ("fp", "nw")}
     assert dev["fp"] > 1e-4
-    assert dev["nw"] < 0.1 * dev["fp"]
+    assert dev["nw"] < 0.5 * dev["fp"]
 
 
 def test_a_kept_stiffness_that_contracts_is_not_refreshed(tmp_path, monkeypatch):
@@ -201,6 +209,9 @@ def test_a_kept_stiffness_that_contracts_is_not_refreshed(tmp_path, monkeypatch)
     it: fewer stiffness evaluations than refreshing after every unconverged pass, and the
     same attitudes within the coupling tolerance."""
     import cml_dluls.simulation.coupling_newton as cn
+    # the mechanism alone: the extrapolated first iterate and no secant updates
+    monkeypatch.setattr(cn, "LINEAR_PREDICTOR", False)
+    monkeypatch.setattr(cn, "BROYDEN", False)
     case = _copy_with_dt(tmp_path, 4.0e-7)
     runs = {}
     for name, kept in (("keep", cn.KEPT_CONTRACTION), ("refresh", 0.0)):
@@ -213,3 +224,72 @@ def test_a_kept_stiffness_that_contracts_is_not_refreshed(tmp_path, monkeypatch)
     assert runs["keep"][0] < runs["refresh"][0]
     assert np.allclose(runs["keep"][1][:, 1], runs["refresh"][1][:, 1], rtol=5e-4)
     assert np.allclose(runs["keep"][1][:, 2], runs["refresh"][1][:, 2], rtol=5e-4)
+
+
+def _pass_attitude(stp, st, att, dt, p, comps):
+    """Φ(q) of one coupling pass (air-bearing step, surface forces, suspension trial)."""
+    from cml_dluls.contact.impact import ImpactResult
+    from cml_dluls.simulation.state import ForceSet
+    clr = stp._clearance(att, st)
+    ab = stp._solve_bearing(st, att, clr, dt, p.copy())
+    imf, elec = stp._surface(st, clr, st.forces.elec)
+    forces = ForceSet(ab.forces, stp._asperity(clr), ImpactResult(), imf, elec)
+    st.forces = forces
+    trial = stp._solve_susp(st.susp, forces, st.act, comps, fine=False)
+    new = stp._attitude_from(trial)
+    return np.array([new.zc, new.hx0, new.hy]), ab, trial, forces
+
+
+def test_coupling_jacobian_is_the_derivative_of_the_pass(model):
+    """S·K (suspension sensitivity to all six slider loads times the load stiffness, the
+    film shear included) equals central differences of whole coupling passes Φ(q) at a
+    shocked, flying state; without the shear and in-plane loads the pitch row is several per
+    cent off, which makes the Newton passes contract only linearly."""
+    from cml_dluls.simulation.state import SliderAttitude
+    m = model
+    rec = type("Sink", (), {"group_a": lambda *a: None, "group_b": lambda *a: None,
+                            "disk_atd": lambda *a: None, "actuator": lambda *a: None,
+                            "disktop_snapshot": lambda *a: None})()
+    stp = Stepper(m, rec)
+    st = stp.initial()
+    for _ in range(300):                       # into the pulse (from 20 us)
+        st = stp.coarse_step(st)
+    nc = stp.newton
+    dt = m.dt
+    t_new = st.t + dt
+    _acc, comps = stp._shock(t_new)
+    q0 = np.array([st.attitude.zc, st.attitude.hx0, st.attitude.hy])
+    base, ab, trial, forces = _pass_attitude(stp, st, st.attitude, dt, st.p, comps)
+    sens = nc.suspension_sensitivity(st, trial, stp._loads(forces), comps)
+    k_full = nc.load_stiffness(ab, st.accepted, st, st.attitude, forces)
+    k_pressure = nc.load_stiffness(ab, st.accepted)
+    h = 1.0e-4
+    fd = np.zeros((3, 3))
+    for j in range(3):
+        d = np.zeros(3)
+        d[j] = h
+        up = _pass_attitude(stp, st, SliderAttitude(*(q0 + d)), dt, st.p, comps)[0]
+        dn = _pass_attitude(stp, st, SliderAttitude(*(q0 - d)), dt, st.p, comps)[0]
+        fd[:, j] = (up - dn) / (2 * h)
+    scale = np.abs(fd).max(axis=1, keepdims=True)
+    assert np.all(np.abs(sens @ k_full - fd) < 0.02 * scale)
+    assert np.abs((sens @ k_pressure - fd)[1]).max() > 0.04 * scale[1, 0]
+
+
+def test_linear_predictor_saves_passes(tmp_path, monkeypatch):
+    """The linearly implicit first iterate converges most fixed steps at their first pass;
+    without it the quadratic extrapolation of past attitudes needs more passes; the
+    attitudes agree within the coupling tolerance."""
+    import cml_dluls.simulation.coupling_newton as cn
+    runs = {}
+    for name, on in (("linear", True), ("extrapolated", False)):
+        monkeypatch.setattr(cn, "LINEAR_PREDICTOR", on)
+        out = tmp_path / name
+        out.mkdir()
+        m = build_model(read_case(CASE), CORRECTED)
+        stats = run_model(m, out, max_steps=60)
+        runs[name] = (stats["coupling_passes"] / stats["steps"], read_table(out / "fhhist.dat"))
+    assert runs["linear"][0] < runs["extrapolated"][0] - 0.1
+    assert runs["linear"][0] < 1.2
+    for col in (1, 2):
+        assert np.allclose(runs["linear"][1][:, col], runs["extrapolated"][1][:, col], rtol=5e-4)

@@ -62,9 +62,23 @@ PREDICTOR_ORDER = 2
 PRESSURE_PREDICTOR = True
 #: weights of the extrapolation to t_{n+1} from q_n, q_{n-1}, ... (equal intervals)
 _EXTRAPOLATION = {1: (2.0, -1.0), 2: (3.0, -3.0, 1.0)}
+#: start each step from the linearly implicit predictor (:meth:`NewtonCoupling._linear_predictor`)
+LINEAR_PREDICTOR = True
+#: ... with the last step's load drift ((L_n − L_{n−1}) − K (q_n − q_{n−1})) · dt / dt_{n−1}
+LOAD_DRIFT = True
+#: secant (Broyden) updates of the kept Jacobian between passes
+BROYDEN = True
 #: a stiffness is kept for steps within this factor of the step it was evaluated at (the
 #: squeeze term scales with 1/dt; a kept stiffness that stops converging is refreshed)
 STIFFNESS_DT_RATIO = 1.5
+#: the slider loads of the Jacobian: S has these columns, K these rows (the pressure acts
+#: through the first three; the film shear through all six, its in-plane force moving the
+#: slider's attitude through the gimbal)
+LOADS = ("fz", "m_pitch", "m_roll", "fx", "fy", "m_yaw")
+#: the stiffness includes the film shear's direct dependence on the clearance
+SHEAR_STIFFNESS = True
+#: central-difference step of that shear part (units of h_m)
+SHEAR_DIFF_STEP = 1.0e-4
 #: unit loads of the suspension sensitivity (mN, mN·mm; the trial is linear in them)
 UNIT_LOAD = 100.0
 
@@ -104,6 +118,11 @@ class NewtonCoupling:
         self.step_test: Optional[tuple] = None
         self.stiffness: Optional[np.ndarray] = None
         self.stiffness_dt: Optional[float] = None
+        #: (key, 3×3 Jacobian of G) kept from pass to pass and step to step, secant-updated;
+        #: re-formed as I − S·K when S or K changes
+        self._jac: Optional[tuple] = None
+        #: (t, q, L) of the last two levels, for the load drift of the linear predictor
+        self._levels: list = []
         self._susp: dict = {}
         self._history: list = []
         self.stats = {"steps": 0, "passes": 0, "stiffness": 0, "suspension": 0,
@@ -111,7 +130,7 @@ class NewtonCoupling:
 
     # ------------------------------------------------------------------ sensitivities
     def suspension_sensitivity(self, st, trial, loads, comps) -> np.ndarray:
-        """dΦ/d(F_z, M_pitch, M_roll) (h_m per mN, mN·mm) of the Newmark trial of ``st``."""
+        """dΦ/dL (h_m per mN, mN·mm; columns :data:`LOADS`) of the Newmark trial of ``st``."""
         s = st.susp
         key = (tuple(s.closed), bool(s.ramp_on), float(trial.dt), float(trial.ffac))
         out = self._susp.get(key)
@@ -119,8 +138,8 @@ class NewtonCoupling:
             return out
         m = self.stp.m
         base = np.array([trial.zc_susp, trial.hx0_susp, trial.hy_susp])
-        out = np.zeros((3, 3))
-        for j, name in enumerate(("fz", "m_pitch", "m_roll")):
+        out = np.zeros((3, len(LOADS)))
+        for j, name in enumerate(LOADS):
             ld = replace(loads, **{name: getattr(loads, name) + UNIT_LOAD})
             tr = m.susp.solve(s, ld, vact=st.act.vact, aact=st.act.aact, dact=st.act.dact,
                               shock=comps, fine=False, matrix_dt=self.stp._matrix_dt)
@@ -129,13 +148,45 @@ class NewtonCoupling:
         self.stats["suspension"] += 1
         return out
 
-    def load_stiffness(self, ab: AirBearingState, previous: AirBearingState) -> Optional[np.ndarray]:
-        """dL/dq: d(F_z mN, M_pitch mN·mm, M_roll mN·mm)/d(zc, hx0, hy) of the air bearing's
-        step (None where the bearing does not provide its stiffness)."""
+    def shear_stiffness(self, st, ab: AirBearingState, att: SliderAttitude,
+                        forces: ForceSet) -> np.ndarray:
+        """dL/dq of the slider loads at the fixed pressure of ``ab``: the film's shear, which
+        depends on the clearance directly (its moments about the pivot are a tenth of the
+        pressure moments' stiffness at a few nanometres), by central differences of the
+        load conversion along zc, hx0 and hy (the pressure integrals do not change)."""
+        stp = self.stp
+        keep = stp.last_hfloor
+        out = np.zeros((len(LOADS), 3))
+        q0 = np.array([att.zc, att.hx0, att.hy])
+        for j in range(3):
+            rows = []
+            for sgn in (1.0, -1.0):
+                q = q0.copy()
+                q[j] += sgn * SHEAR_DIFF_STEP
+                clr = stp._clearance(SliderAttitude(*q), st)
+                if clr.crash:
+                    stp.last_hfloor = keep
+                    return out
+                f = stp.m.bearing.forces(ab.p, clr, ab.forces)
+                ld = stp._loads(replace(forces, abs=f))
+                rows.append(np.array([getattr(ld, name) for name in LOADS]))
+            out[:, j] = (rows[0] - rows[1]) / (2.0 * SHEAR_DIFF_STEP)
+        stp.last_hfloor = keep
+        return out
+
+    def load_stiffness(self, ab: AirBearingState, previous: AirBearingState, st=None,
+                       att: Optional[SliderAttitude] = None,
+                       forces: Optional[ForceSet] = None) -> Optional[np.ndarray]:
+        """dL/dq: d(L)/d(zc, hx0, hy) (rows :data:`LOADS`, mN and mN·mm per h_m) of the air
+        bearing's step (None where the bearing does not provide its stiffness): the pressure
+        part in the F_z, M_pitch, M_roll rows; with ``st``, ``att`` and ``forces`` (the pass's
+        state, attitude and forces) the shear part in every row (:meth:`shear_stiffness`)."""
         m = self.stp.m
         a = m.bearing.force_sensitivity(ab, previous)
         if a is None:
             return None
+        out = (self.shear_stiffness(st, ab, att, forces)
+               if SHEAR_STIFFNESS and st is not None else np.zeros((len(LOADS), 3)))
         xg, yg, xl = m.xg, m.yg, m.xl
         # hmin = zc + hx0 (1 − xg): d(hmin, hx0, hy)/d(zc, hx0, hy)
         chain = np.array([[1.0, 1.0 - xg, 0.0], [0.0, 1.0, 0.0], [0.0, 0.0, 1.0]])
@@ -143,7 +194,44 @@ class NewtonCoupling:
         to_loads = np.array([[1.0e3, 0.0, 0.0], [1.0e6 * xg * xl, -1.0e6, 0.0],
                              [1.0e6 * yg * xl, 0.0, -1.0e6]])
         self.stats["stiffness"] += 1
-        return to_loads @ a @ chain
+        out[:3] += to_loads @ a @ chain
+        return out
+
+    def _linear_predictor(self, st, dt: float, comps) -> Optional[SliderAttitude]:
+        """The first iterate of a linearly implicit step: the Newmark trial with the last
+        level's loads L_n (plus their drift, :data:`LOAD_DRIFT`) gives Φ_0; with the loads
+        linearised about the last attitude q_n, L ≈ L_n + K (q − q_n), the trial's attitude is
+        Φ_0 + S K (q − q_n), whose fixed point q = q_n + (I − S K)⁻¹ (Φ_0 − q_n) follows the
+        stiff air-bearing response through the step, which no extrapolation of past levels
+        can (one suspension solve, no air-bearing solve).  Levels at or after ``st.t`` (a
+        rejected and redone step) are dropped from the load history."""
+        stp = self.stp
+        loads = stp._loads(st.forces)
+        qn = np.array([st.attitude.zc, st.attitude.hx0, st.attitude.hy])
+        lv = np.array([getattr(loads, k) for k in LOADS])
+        past = [h for h in self._levels if h[0] < st.t]
+        self._levels = (past + [(st.t, qn, lv)])[-2:]
+        if past and LOAD_DRIFT:
+            # the load change of the last step that its attitude change does not explain
+            # (the pressure's own evolution: squeeze, relaxation), per unit time, carried
+            # over the new step
+            t0, q0, l0 = past[-1]
+            drift = ((lv - l0) - self.stiffness @ (qn - q0)) * (dt / (st.t - t0))
+            loads = replace(loads, **{k: getattr(loads, k) + float(v)
+                                      for k, v in zip(LOADS, drift)})
+        trial = stp.m.susp.solve(st.susp, loads, vact=st.act.vact, aact=st.act.aact,
+                                 dact=st.act.dact, shock=comps, fine=False,
+                                 matrix_dt=stp._matrix_dt)
+        phi0 = stp._attitude_from(trial)
+        sens = self.suspension_sensitivity(st, trial, loads, comps)
+        g = np.array([phi0.zc, phi0.hx0, phi0.hy]) - qn
+        try:
+            dq = np.linalg.solve(np.eye(3) - sens @ self.stiffness, g)
+        except np.linalg.LinAlgError:
+            return None
+        if not np.all(np.isfinite(dq)):
+            return None
+        return SliderAttitude(*(qn + dq))
 
     def _predicted(self, st, dt: float):
         """First iterates: the attitudes of the last levels extrapolated to the new level by
@@ -187,12 +275,17 @@ class NewtonCoupling:
                 self.stiffness_dt / STIFFNESS_DT_RATIO <= dt <= self.stiffness_dt * STIFFNESS_DT_RATIO):
             self.stiffness = None
         att, p = self._predicted(st, dt) if PREDICTOR else (st.attitude, st.p)
+        if LINEAR_PREDICTOR and self.stiffness is not None and st.step > 0:
+            lin = self._linear_predictor(st, dt, comps)
+            if lin is not None:
+                att = lin
         clr = stp._clearance(att, st)
         if clr.crash and att is not st.attitude:
             att = st.attitude                  # the extrapolation alone must not crash a step
             clr = stp._clearance(att, st)
         e_prev = None
         fresh = False
+        q_last = g_last = None
         for k in range(1, MAX_NEWTON_PASSES + 1):
             if k > 1:
                 clr = stp._clearance(att, st)
@@ -228,15 +321,30 @@ class NewtonCoupling:
             e_prev = e_now
             if self.stiffness is None:
                 t0 = time.perf_counter()
-                self.stiffness = self.load_stiffness(ab, st.accepted)
+                self.stiffness = self.load_stiffness(ab, st.accepted, st, att, forces)
                 stp.timers["air_bearing"] += time.perf_counter() - t0
                 self.stiffness_dt = dt
                 fresh = True
                 if self.stiffness is None:
                     break
             sens = self.suspension_sensitivity(st, trial, loads, comps)
-            jac = np.eye(3) - sens @ self.stiffness
-            g = np.array([new.zc - att.zc, new.hx0 - att.hx0, new.hy - att.hy])
+            key = (id(sens), id(self.stiffness))
+            q = np.array([att.zc, att.hx0, att.hy])
+            g = np.array([new.zc, new.hx0, new.hy]) - q
+            if fresh or self._jac is None or self._jac[0] != key:
+                self._jac = (key, np.eye(3) - sens @ self.stiffness)
+                q_last = None
+            elif BROYDEN and q_last is not None:
+                # secant (Broyden) update of the kept Jacobian of G(q) = q - Φ(q) from the
+                # last two passes: the kept stiffness is off by the state's change since it
+                # was evaluated, and the update removes that error along the steps taken
+                sv, yv = q - q_last, g_last - g
+                ss = float(sv @ sv)
+                if ss > 0.0:
+                    jac = self._jac[1]
+                    self._jac = (key, jac + np.outer(yv - jac @ sv, sv) / ss)
+            q_last, g_last = q, g
+            jac = self._jac[1]
             try:
                 dq = np.linalg.solve(jac, g)
             except np.linalg.LinAlgError:
