@@ -266,3 +266,19 @@ def test_adaptive_load_unload_times(shared, case_copy, case, what):
         t_ref = landing_time(ref[:, 0], ref[:, 1], float(ref[-1, 1]))
         t = landing_time(fh[:, 0], fh[:, 1], float(fh[-1, 1]))
     assert abs(t - t_ref) <= 1e-6
+
+
+def test_adaptive_steps_load_the_suspension_with_the_fixed_step_actuator_lag(shared, case_copy,
+                                                                              tmp_path):
+    """On the ramp the tab follows the actuator: a variable step loads the suspension with the
+    actuator of t_new - dt_deck, as the fixed-step loop's one-step lag does, not with that of
+    the step's start (a lag of the whole step puts the descending slider 8.6 nm higher at
+    40 us with 1.6 us steps; with the fixed-step lag the difference is 2 nm of 3.9 um)."""
+    from cml_dluls.simulation.controller import run_case
+    d = case_copy(shared / "oracle" / "load-landing")
+    run_case(d, out=tmp_path / "fixed", tf=4.0e-5)
+    res = run_case(d, out=tmp_path / "adaptive", tf=4.0e-5, time_step="adaptive")
+    fixed = read_table(tmp_path / "fixed" / "fhhist.dat")
+    ad = read_table(tmp_path / "adaptive" / "fhhist.dat")
+    assert res.stats["accepted_steps"] < 60                 # steps far above dt_deck
+    assert abs(ad[-1, 1] - fixed[-1, 1]) < 4.0e-9           # FH of about 4 um; 8.6 nm with a whole-step lag

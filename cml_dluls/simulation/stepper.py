@@ -329,6 +329,23 @@ class Stepper:
         forces = ForceSet(ab.forces, self._asperity(clr), ImpactResult(), imf, elec)
         return self._loads(forces), forces
 
+    def _actuator_lag(self, st: RunState, t_new: float, dt: float):
+        """A variable step (docs/numerics.md §19.7) loads the suspension with the actuator
+        of t_new − dt_deck, the time the fixed-step loop's one-step lag gives (the legacy
+        uses t_n; over a step of many dt_deck that lag would move the tab on the ramp by
+        the actuator's travel over the whole step).  Sets ``st.act`` to those values and
+        returns the state to put back before the actuator advances, or None."""
+        m = self.m
+        if self._step_dt is None or not self.actuator_moves or m.actuator.nap <= 1:
+            return None
+        t_eval = t_new - m.dt
+        if not t_eval > st.t * (1.0 + 1e-12):
+            return None
+        ev = advance_actuator(m.actuator, st.act, t_eval, dt)
+        kept = st.act
+        st.act = replace(kept, dact=ev.dact, vact=ev.vact, aact=ev.aact)
+        return kept
+
     def _after_step_actuator(self, st: RunState, dt: float) -> None:
         """``adv_actuator`` at the new time, its log row, then the bearing numbers if needed."""
         m = self.m
@@ -405,6 +422,7 @@ class Stepper:
         st.acc_val = acc
         if self.disk is not None:
             self.disk_now = disk_step(self.disk, st, t_new, dt, acc, m.bearing.numbers)
+        lagged = self._actuator_lag(st, t_new, dt)
         e = np.full(3, 1.0e4)
         att = st.attitude
         p_iter = st.p
@@ -458,6 +476,8 @@ class Stepper:
         self.sink.disk_atd(st)
         st.accepted = ab
         st.p = ab.p
+        if lagged is not None:
+            st.act = lagged
         self._after_step_actuator(st, dt)
         self._spa(st, att)
         self.last_min_clearance = mc
