@@ -235,3 +235,46 @@ def test_fe_run_of_steady98_settles_at_the_fe_steady_solve(tmp_path):
     last = t >= t[-1] - 50e-6
     assert fh[last].mean() == pytest.approx(st.fh_tec_m, rel=1e-3)
     assert pitch[last].mean() == pytest.approx(st.pitch_rad, rel=1e-3)
+
+
+def test_a_step_from_or_to_a_clamped_film_is_backward_euler(bearings):
+    """Crash and release as the time loop does them (docs/numerics.md §12.3, §20): three
+    fine sub-steps with the slider in the disk (the FE film clamped at its crashed Gauss
+    points), then coarse steps back at the flying attitude.  Every step with a clamped film
+    at either level takes backward Euler from the old PH, the rule of the FV film; the
+    trapezoidal rule of the time loop would carry the clamped film's residual into the
+    release step as the old rate (+20 % on the slider load on this film, the growing
+    bounce of steady-98), and stays trapezoidal once both levels are free."""
+    from cml_dluls.airbearing.fv.clearance import CLAMP_BELOW_M, CLAMP_TO_M, clamp_crashed
+    _fv, fe = bearings
+    assert fe.method == "trapezoidal"
+    hm = fe.conditions.hm
+    crash = Attitude(-0.3, ATT.hx0, ATT.hy)
+    c = fe.clearance(crash)
+    assert c.crash and c.fe.crash and (c.fe.hq < CLAMP_BELOW_M / hm).sum() > 50
+    used = clamp_crashed(c, hm)
+    clamp = (CLAMP_BELOW_M / hm, CLAMP_TO_M / hm)
+    s0 = fe.solve_steady(ATT)
+    loop, ref = s0, s0.fe
+    schedule = [(crash, 1e-8, clamp)] * 3 + [(ATT, 1e-7, None)] * 3
+    got, want = [], []
+    for k, (att, dt, cl) in enumerate(schedule):
+        loop = fe.step(att, dt, loop, clearance=used if cl else None)
+        rule = "euler" if k <= 3 else "trapezoidal"      # k = 3: the release step
+        ref = fe.fe.step(att, dt, ref, fe.omega0, method=rule, clamp=cl)
+        got.append(loop.forces.f)
+        want.append(ref.forces.f)
+    np.testing.assert_allclose(got, want, rtol=1e-9)
+    # the release step without the rule: the trapezoidal step from the clamped level
+    trap = fe.fe.step(ATT, 1e-7, _clamped_level(fe, crash, s0.fe, clamp), fe.omega0)
+    assert abs(trap.forces.f - got[3]) > 0.1 * abs(got[3])
+
+
+def _clamped_level(fe, crash, start, clamp):
+    """The last of three clamped crash sub-steps from ``start``, marked as unclamped (so
+    that the release step from it is a trapezoidal step)."""
+    s = start
+    for _ in range(3):
+        s = fe.fe.step(crash, 1e-8, s, fe.omega0, method="euler", clamp=clamp)
+    s.clamp = None
+    return s

@@ -20,7 +20,9 @@ contact and the surface forces work on the FV grid, so the adapter wraps the
   rides along in :attr:`FEAirBearingState.fe` and is what the next step starts from;
 * forces are the FE element integrals (:meth:`FEBearing.forces`);
 * :meth:`step` is the trapezoidal rule (dissertation section 5.3), not backward Euler; a
-  crashed step clamps the FE film as the FV clamp does (docs/numerics.md §12.3);
+  crashed step clamps the FE film as the FV clamp does (docs/numerics.md §12.3), and a step
+  with a clamped film at either level is backward Euler (:meth:`FEBearing.step`,
+  docs/numerics.md §20);
 * :meth:`force_sensitivity` is the algorithmic stiffness of the FE step
   (:meth:`FEBearing.load_stiffness`), for a coupling that uses the film's stiffness.
 

@@ -248,9 +248,18 @@ class FEBearing:
         ``method``: ``"trapezoidal"`` (the dissertation's rule: the spatial residual
         averaged over the two levels, second order) or ``"euler"`` (backward Euler, as
         the FV solver).  The squeeze term is σ/ω0·∂(PH)/∂t with σ of
-        :meth:`squeeze_number`.  ``floor``/``clamp``: the new level's film (:meth:`film`)."""
+        :meth:`squeeze_number`.  ``floor``/``clamp``: the new level's film (:meth:`film`).
+
+        A step whose film is clamped at either level (``clamp`` here or ``previous.clamp``,
+        a crashed step) is a backward-Euler step whatever ``method``: the clamp changes the
+        clearance discontinuously, and the residual of a clamped old level, which the
+        trapezoidal rule carries into the new level as the old rate, is no rate of the
+        film; carried over, it puts a spurious load on the slider when the film is released
+        (docs/numerics.md §20).  Backward Euler uses only the old PH."""
         if method not in ("trapezoidal", "euler"):
             raise ValueError(f"unknown time rule {method!r}")
+        if clamp is not None or previous.clamp is not None:
+            method = "euler"
         clr = self.film(att, floor, clamp)
         sig = self.squeeze_number(omega0) / omega0
         pq_old = previous.p[self.mesh.tris] @ GAUSS_B.T
