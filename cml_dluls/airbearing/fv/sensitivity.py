@@ -174,5 +174,6 @@ def _refined_solve(ns: NewtonSolver, work: SensitivityWork, jac, rhs: np.ndarray
             work.refinements += 1
             sol = sol + lu.solve(r)
     work.factorisations += 1
+    lu = ns.lu = None                 # the stale factors go before the new ones are made
     ns.lu = ns._factor(work.data)
     return ns.lu.solve(rhs)

@@ -445,6 +445,7 @@ class NewtonSolver:
                 if not have_jac:
                     ak = assemble(*args, self.data, self.res, True, work)
                     have_jac = True
+                lu = self.lu = None      # the stale factors go before the new ones are made
                 lu = self._factor(self.data)
             delta = -lu.solve(self.res)
             interior = p[1:-1, 1:-1]
