@@ -83,6 +83,11 @@ SHEAR_DIFF_STEP = 1.0e-4
 UNIT_LOAD = 100.0
 
 
+def _vec(att: SliderAttitude) -> np.ndarray:
+    """(zc, hx0, hy) of an attitude as an array."""
+    return np.array([att.zc, att.hx0, att.hy])
+
+
 @dataclass
 class CouplingResult:
     """Outcome of :meth:`NewtonCoupling.step`: ``fine`` = a crash (fine-step from ``att`` with
@@ -136,17 +141,21 @@ class NewtonCoupling:
         out = self._susp.get(key)
         if out is not None:
             return out
-        m = self.stp.m
         base = np.array([trial.zc_susp, trial.hx0_susp, trial.hy_susp])
         out = np.zeros((3, len(LOADS)))
         for j, name in enumerate(LOADS):
-            ld = replace(loads, **{name: getattr(loads, name) + UNIT_LOAD})
-            tr = m.susp.solve(s, ld, vact=st.act.vact, aact=st.act.aact, dact=st.act.dact,
-                              shock=comps, fine=False, matrix_dt=self.stp._matrix_dt)
+            tr = self._trial(st, replace(loads, **{name: getattr(loads, name) + UNIT_LOAD}), comps)
             out[:, j] = (np.array([tr.zc_susp, tr.hx0_susp, tr.hy_susp]) - base) / UNIT_LOAD
         self._susp[key] = out
         self.stats["suspension"] += 1
         return out
+
+    def _trial(self, st, loads, comps):
+        """The Newmark trial of ``st`` under the slider loads ``loads`` (the step's matrix;
+        not counted as a coupling pass)."""
+        return self.stp.m.susp.solve(st.susp, loads, vact=st.act.vact, aact=st.act.aact,
+                                     dact=st.act.dact, shock=comps, fine=False,
+                                     matrix_dt=self.stp._matrix_dt)
 
     def shear_stiffness(self, st, ab: AirBearingState, att: SliderAttitude,
                         forces: ForceSet) -> np.ndarray:
@@ -157,7 +166,7 @@ class NewtonCoupling:
         stp = self.stp
         keep = stp.last_hfloor
         out = np.zeros((len(LOADS), 3))
-        q0 = np.array([att.zc, att.hx0, att.hy])
+        q0 = _vec(att)
         for j in range(3):
             rows = []
             for sgn in (1.0, -1.0):
@@ -207,7 +216,7 @@ class NewtonCoupling:
         rejected and redone step) are dropped from the load history."""
         stp = self.stp
         loads = stp._loads(st.forces)
-        qn = np.array([st.attitude.zc, st.attitude.hx0, st.attitude.hy])
+        qn = _vec(st.attitude)
         lv = np.array([getattr(loads, k) for k in LOADS])
         past = [h for h in self._levels if h[0] < st.t]
         self._levels = (past + [(st.t, qn, lv)])[-2:]
@@ -219,12 +228,9 @@ class NewtonCoupling:
             drift = ((lv - l0) - self.stiffness @ (qn - q0)) * (dt / (st.t - t0))
             loads = replace(loads, **{k: getattr(loads, k) + float(v)
                                       for k, v in zip(LOADS, drift)})
-        trial = stp.m.susp.solve(st.susp, loads, vact=st.act.vact, aact=st.act.aact,
-                                 dact=st.act.dact, shock=comps, fine=False,
-                                 matrix_dt=stp._matrix_dt)
-        phi0 = stp._attitude_from(trial)
+        trial = self._trial(st, loads, comps)
         sens = self.suspension_sensitivity(st, trial, loads, comps)
-        g = np.array([phi0.zc, phi0.hx0, phi0.hy]) - qn
+        g = _vec(stp._attitude_from(trial)) - qn
         try:
             dq = np.linalg.solve(np.eye(3) - sens @ self.stiffness, g)
         except np.linalg.LinAlgError:
@@ -303,12 +309,14 @@ class NewtonCoupling:
             trial = stp._solve_susp(st.susp, forces, st.act, comps, fine=False)
             new = stp._attitude_from(trial)
             stp._check(new, "coupling iteration", t_new, st.step + 1)
+            q = _vec(att)
+            g = _vec(new) - q                  # Φ(q) − q
             if self.step_test is None:
                 e = self.changes(att, new)
                 converged = not self.open_(e)
             else:
                 scales, limit = self.step_test
-                e = np.abs(np.array([new.zc - att.zc, new.hx0 - att.hx0, new.hy - att.hy])) / scales
+                e = np.abs(g) / scales
                 converged = not bool(np.any(e > limit))
             if converged:
                 return CouplingResult(True, False, new, p, ab, trial, clr, forces, e, k)
@@ -329,8 +337,6 @@ class NewtonCoupling:
                     break
             sens = self.suspension_sensitivity(st, trial, loads, comps)
             key = (id(sens), id(self.stiffness))
-            q = np.array([att.zc, att.hx0, att.hy])
-            g = np.array([new.zc, new.hx0, new.hy]) - q
             if fresh or self._jac is None or self._jac[0] != key:
                 self._jac = (key, np.eye(3) - sens @ self.stiffness)
                 q_last = None
