@@ -101,3 +101,39 @@ def test_gmres_and_direct_solvers_agree():
     assert np.abs(sd.p - sg.p).max() < 1e-9
     with pytest.raises(ValueError):
         FEBearing(m, None, COND, FK, linear_solver="cg")
+
+
+def test_held_floor_converges_where_the_undershoot_pins_the_film():
+    """A clearance step of 20 h_m at x = 0.9 L on a coarse mesh: the SUPG undershoot behind
+    the step asks for P below P_FLOOR.  Without the active set the Newton iteration stalls
+    and reports no convergence; with ``hold_floor`` the nodes that point below the floor are
+    held there and the other free nodes converge to the solver's tolerance, each held node's
+    residual having the sign that asks for a lower pressure (the complementarity of a film
+    bounded from below).  A film that does not reach the floor is solved identically."""
+    from cml_dluls.airbearing.fe.bearing_fe import FEBearing
+    from cml_dluls.airbearing.fe.reynolds import P_FLOOR
+    from cml_dluls.airbearing.fv.clearance import Attitude
+    from _fe_conditions import COND, FK, YL
+    mesh = M.rectangle_mesh(YL, 0.08)
+    att = Attitude(0.3, -2.0, 0.0)
+
+    def bearing(depth, hold):
+        rf = lambda x, y: np.where(x > 0.9, depth, 0.0) + 0.0 * y       # noqa: E731
+        return FEBearing(mesh, None, COND, FK, recess_fn=rf, hold_floor=hold)
+
+    stalled = bearing(20.0, False).solve(att)
+    assert not stalled.stats.converged and stalled.p.min() == P_FLOOR
+    b = bearing(20.0, True)
+    held = b.solve(att)
+    assert held.stats.converged and held.stats.pinned > 0
+    s = b.solver
+    R, _ = s.assemble(held.p, held.clearance)
+    f = s.free
+    at = held.p[f] <= P_FLOOR * (1 + 1e-12)
+    assert at.sum() == held.stats.pinned
+    assert np.all(R[f][at] > 0)
+    assert np.abs(R[f][~at]).max() < 1e-6 * np.abs(R[f][at]).max()
+    free = bearing(5.0, False).solve(att)
+    same = bearing(5.0, True).solve(att)
+    assert free.stats.converged and free.p.min() > 10 * P_FLOOR
+    np.testing.assert_array_equal(free.p, same.p)

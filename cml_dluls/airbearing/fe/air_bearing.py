@@ -19,6 +19,9 @@ contact and the surface forces work on the FV grid, so the adapter wraps the
   ``p`` is that solution interpolated to the grid nodes (outputs), the FE nodal solution
   rides along in :attr:`FEAirBearingState.fe` and is what the next step starts from;
 * forces are the FE element integrals (:meth:`FEBearing.forces`);
+* a node where the fixed mesh's SUPG undershoot asks for a pressure below the solver's
+  floor is held at the floor (``hold_floor``, docs/numerics.md §20), so that a film
+  squeezed beyond what the mesh resolves still converges;
 * :meth:`step` is the trapezoidal rule (dissertation section 5.3), not backward Euler; a
   crashed step clamps the FE film as the FV clamp does (docs/numerics.md §12.3), and a step
   with a clamped film at either level is backward Euler (:meth:`FEBearing.step`,
@@ -91,7 +94,7 @@ class FEAirBearing(AirBearing):
         self.x, self.y = fv.x, fv.y
         self.mesh = mesh if mesh is not None else mesh_slider(geom, mesh_options)
         self.fe = FEBearing(self.mesh, geom, fv.conditions, fv.settings.flow,
-                            linear_solver=linear_solver)
+                            linear_solver=linear_solver, hold_floor=True)
         self.method = method
         X, Y = np.meshgrid(self.x, self.y, indexing="ij")
         pts = np.stack([X.ravel(), Y.ravel()], axis=1)

@@ -67,11 +67,13 @@ class FESolution:
 class FEBearing:
     """Steady FE air bearing on a fixed mesh (see module docstring).
 
-    ``floor`` an optional callable (points (…, 2) → hfloor − hsad in units of h_m)."""
+    ``recess_fn`` an optional callable (x, y → recess in units of h_m) instead of the
+    slider geometry's; ``hold_floor`` the Reynolds solver's active set at its pressure
+    floor (:meth:`.reynolds.FEReynolds.solve`)."""
 
     def __init__(self, mesh: FEMesh, geom: Optional[SliderGeometry], conditions: BearingConditions,
                  flow: FlowModel, *, supg: bool = True, linear_solver: str = "direct",
-                 recess_fn: Optional[Callable] = None):
+                 recess_fn: Optional[Callable] = None, hold_floor: bool = False):
         self.mesh = mesh
         self.geom = geom
         self.conditions = conditions
@@ -85,7 +87,8 @@ class FEBearing:
         p = mesh.nodes[mesh.tris]
         xq = np.einsum("qj,ejd->eqd", GAUSS_B, p)
         lam_q = bearing_numbers_at(xq, c)
-        self.solver = FEReynolds(mesh, flow, lam_q, supg=supg, linear_solver=linear_solver)
+        self.solver = FEReynolds(mesh, flow, lam_q, supg=supg, linear_solver=linear_solver,
+                                 hold_floor=hold_floor)
         if recess_fn is None:
             if geom is None:
                 recess_fn = lambda x, y: np.zeros(np.broadcast(x, y).shape)  # noqa: E731

@@ -116,7 +116,8 @@ class FEReynolds:
     """
 
     def __init__(self, mesh: FEMesh, flow: FlowModel, lam_q: np.ndarray, *, supg: bool = True,
-                 linear_solver: str = "direct", dc: float = 0.0, dc_eps: float = 1.0):
+                 linear_solver: str = "direct", dc: float = 0.0, dc_eps: float = 1.0,
+                 hold_floor: bool = False):
         if linear_solver not in ("direct", "gmres"):
             raise ValueError(f"unknown linear solver {linear_solver!r}")
         self.mesh = mesh
@@ -125,6 +126,7 @@ class FEReynolds:
         self.dc = float(dc)
         self.dc_eps = float(dc_eps)
         self.linear_solver = linear_solver
+        self.hold_floor = bool(hold_floor)
         nodes, tris = mesh.nodes, mesh.tris
         p = nodes[tris]                                   # (M, 3, 2)
         self.area = mesh.areas
@@ -288,12 +290,21 @@ class FEReynolds:
         Converged when ‖R_free‖∞ ≤ tol·scale (scale: one element's convective plus
         squeeze residual at P ~ 1), or a full step below 1e-10 / any step below 1e-13 in
         max |δP| (round-off level).  ``p0`` the starting iterate (default ambient); its outline
-        values are replaced by 1."""
+        values are replaced by 1.
+
+        The iterates stay above P_FLOOR.  With :attr:`hold_floor` a node at the floor whose
+        Newton step points further down is held there and its equation left out (an active
+        set, as for a cavitating film): the iteration converges on the other nodes instead
+        of stalling where a coarse mesh's SUPG undershoot asks for a pressure below the
+        floor; the stats count the held nodes (``pinned``) and ``residual`` is that of the
+        other free nodes.  Without it such a solve stalls and is reported as not
+        converged (what the refinement loop's local repair looks for)."""
         P = np.ones(self.n) if p0 is None else np.array(p0, float)
         P[self.mesh.boundary] = 1.0
         f = self.free
         R, J = self.assemble(P, clr, sq, old_q, extra=extra)
         r = R[f]
+        held = np.zeros(f.size, bool)
         norm = np.linalg.norm(r)
         # residual scale: the size of one element's convective (Λ P H ∇N ~ Λ H h) and
         # squeeze (sq P H A) terms at P ~ 1
@@ -306,8 +317,17 @@ class FEReynolds:
         hist = []
         while it < max_iter:
             it += 1
-            d = -self._solve_linear(J[f][:, f], r)
+            Jf = J[f][:, f]
+            d = -self._solve_linear(Jf, r)
             solves += 1
+            if self.hold_floor:
+                held = (P[f] <= P_FLOOR * (1.0 + 1e-12)) & (d < 0.0)
+                if held.any():
+                    keep = ~held
+                    d = np.zeros(f.size)
+                    d[keep] = -self._solve_linear(Jf[keep][:, keep], r[keep])
+                    solves += 1
+                norm = np.linalg.norm(r[~held])
             # projected step: P stays above P_FLOOR (a non-physical near-vacuum iterate
             # would stall the line search; the converged P is far above the floor)
             alpha = 1.0
@@ -315,7 +335,7 @@ class FEReynolds:
                 Pn = P.copy()
                 Pn[f] = np.maximum(P[f] + alpha * d, P_FLOOR)
                 Rn, _ = self.assemble(Pn, clr, sq, old_q, jac=False, extra=extra)
-                nn = np.linalg.norm(Rn[f])
+                nn = np.linalg.norm(Rn[f][~held])
                 if nn <= (1.0 - 1e-4 * alpha) * norm or alpha < 1.0 / 64:
                     break
                 alpha *= 0.5
@@ -323,8 +343,10 @@ class FEReynolds:
             step = alpha * np.abs(d).max()
             norm = nn
             if self.trace:
-                print(f"newton {it}: |R| = {nn:.3e} alpha = {alpha:.3g} |dP| = {step:.3e}")
-            if np.abs(Rn[f]).max() < tol * scale or step < 1e-13 or (alpha == 1.0 and step < 1e-10):
+                print(f"newton {it}: |R| = {nn:.3e} alpha = {alpha:.3g} |dP| = {step:.3e} "
+                      f"held {int(held.sum())}")
+            if np.abs(Rn[f][~held]).max() < tol * scale or step < 1e-13 \
+                    or (alpha == 1.0 and step < 1e-10):
                 converged = True
                 break
             hist.append(norm)
@@ -332,8 +354,9 @@ class FEReynolds:
                 break          # stalled (e.g. pinned at P_FLOOR): report not converged
             R, J = self.assemble(P, clr, sq, old_q, extra=extra)
             r = R[f]
-        rfin = self.assemble(P, clr, sq, old_q, jac=False, extra=extra)[0][f]
-        return P, NewtonStats(it, float(np.abs(rfin).max()), converged, linear_solves=solves)
+        rfin = self.assemble(P, clr, sq, old_q, jac=False, extra=extra)[0][f][~held]
+        return P, NewtonStats(it, float(np.abs(rfin).max()) if rfin.size else 0.0, converged,
+                              linear_solves=solves, pinned=int(held.sum()))
 
     def sensitivities(self, P, clr: FEClearance, dR_dq: np.ndarray, sq: float = 0.0,
                       old_q=None) -> np.ndarray:

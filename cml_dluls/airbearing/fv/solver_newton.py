@@ -52,12 +52,13 @@ class NewtonStats:
 
     ``residual`` in the solver's own norm (FV: the legacy residual; FE: max |R|);
     ``picard_steps`` the FV solver's Picard steps, ``linear_solves`` the FE solver's
-    Jacobian solves."""
+    Jacobian solves, ``pinned`` the FE nodes held at its pressure floor."""
     iterations: int
     residual: float
     converged: bool
     picard_steps: int = 0
     linear_solves: int = 0
+    pinned: int = 0
 
 
 def _pattern(mx: int, my: int):
