@@ -27,7 +27,7 @@ __all__ = ["steady"]
 
 
 def steady(path=".", *, nx=None, ny=None, uniform=False, air_bearing="fv",
-           profile="corrected") -> SteadyState:
+           profile="corrected", fe_mesh=None) -> SteadyState:
     """Steady flying attitude of the run directory ``path``.
 
     ``profile`` (decks only): the numerics profile of the dynamic code whose steady
@@ -37,7 +37,8 @@ def steady(path=".", *, nx=None, ny=None, uniform=False, air_bearing="fv",
 
     With ``rail.dat`` + ``run.dat`` the CML Air problem is solved (its rules,
     docs/numerics.md §18.2.1); otherwise the dynamics deck's reduced suspension balances
-    the air bearing (§18.2.2).
+    the air bearing (§18.2.2).  ``fe_mesh`` (decks, ``air_bearing="fe"``): the FE film's
+    :class:`~cml_dluls.airbearing.fe.mesh.MeshOptions` (default: the time loop's mesh).
     """
     if air_bearing not in ("fv", "fe"):
         raise InputError(None, None, f"unknown air-bearing model {air_bearing!r}", "air-bearing")
@@ -45,6 +46,9 @@ def steady(path=".", *, nx=None, ny=None, uniform=False, air_bearing="fv",
     if not d.is_dir():
         raise InputError(d, None, "not a directory")
     if (d / "run.dat").is_file() and (d / "rail.dat").is_file():
+        if fe_mesh is not None:
+            raise InputError(d / "run.dat", None, "--fe-mesh applies to a dynamics deck; a rail.dat "
+                             "+ run.dat case refines its own FE mesh", "fe-mesh")
         rail = read_rail(d / "rail.dat")
         run = read_run_dat(d / "run.dat")
         if air_bearing == "fe":
@@ -53,7 +57,7 @@ def steady(path=".", *, nx=None, ny=None, uniform=False, air_bearing="fv",
                                    user_geometry=read_user_geometries(d),
                                    old_grid=_old_grid(d, run, nx, ny, uniform))
     return steady_from_deck(d, nx=nx, ny=ny, uniform=uniform, profile=profile,
-                            air_bearing=air_bearing)
+                            air_bearing=air_bearing, fe_mesh=fe_mesh)
 
 
 def _old_grid(d, run, nx, ny, uniform):

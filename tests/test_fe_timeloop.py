@@ -278,3 +278,45 @@ def _clamped_level(fe, crash, start, clamp):
         s = fe.fe.step(crash, 1e-8, s, fe.omega0, method="euler", clamp=clamp)
     s.clamp = None
     return s
+
+
+def test_fe_mesh_option_sets_the_time_loop_mesh(tmp_path):
+    """``--fe-mesh EDGE,HMAX``: the FE film of the run is meshed with those sizes (its
+    longest element edge is about HMAX, far more than the default's 0.025 L; fewer nodes),
+    the steady balance of ``--start steady`` is solved on the same mesh; sizes that are
+    not two numbers with 0 < EDGE <= HMAX, or the option without ``--air-bearing fe``,
+    exit 2 naming the option."""
+    import subprocess
+    import sys
+    from cml_dluls.airbearing.fe.mesh import MeshOptions
+    from cml_dluls.case import read_case
+    from cml_dluls.simulation.deck_steady import with_start
+    from cml_dluls.simulation.setup import build_model
+    case = read_case(FLYING)
+    coarse = build_model(case, CORRECTED, air_bearing="fe", fe_mesh=MeshOptions(edge_h=0.01,
+                                                                               h_max=0.08))
+    default = build_model(case, CORRECTED, air_bearing="fe")
+
+    def longest(mesh):
+        p = mesh.nodes[mesh.tris]
+        return max(np.linalg.norm(p[:, i] - p[:, (i + 1) % 3], axis=1).max() for i in range(3))
+
+    assert coarse.bearing.mesh.n_nodes < 0.5 * default.bearing.mesh.n_nodes
+    assert 0.04 < longest(coarse.bearing.mesh) < 0.1 and longest(default.bearing.mesh) < 0.035
+    # the balance of --start steady is that of the run's mesh: the first row of the run is
+    # the FE steady answer on the coarse mesh (api.steady with the same options)
+    from cml_dluls.api import steady
+    from cml_dluls.simulation.controller import run_model
+    st = steady(FLYING, air_bearing="fe", fe_mesh=coarse.fe_mesh)
+    run_model(with_start(case, coarse, "steady"), tmp_path, max_steps=1)
+    _t, fh, pitch = _fh_pitch(tmp_path)
+    assert fh[0] == pytest.approx(st.fh_tec_m, rel=1e-6)
+    assert pitch[0] == pytest.approx(st.pitch_rad, rel=1e-6)
+    for extra in (["--air-bearing", "fe", "--fe-mesh", "0.05,0.01"],
+                  ["--air-bearing", "fe", "--fe-mesh", "0.01"],
+                  ["--fe-mesh", "0.01,0.05"]):
+        r = subprocess.run([sys.executable, "-m", "cml_dluls", "run", str(FLYING), "--out",
+                            str(tmp_path / "bad"), "--tf", "1e-7", "--quiet", *extra],
+                           capture_output=True, text=True)
+        assert r.returncode == 2, (extra, r.stderr)
+        assert "--fe-mesh" in r.stderr and "Traceback" not in r.stderr

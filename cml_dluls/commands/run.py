@@ -34,6 +34,37 @@ def _final_time(text: str) -> float:
     return v
 
 
+def fe_mesh_sizes(text: str) -> tuple:
+    """--fe-mesh EDGE,HMAX: the FE mesh's piece length on the rail edges and its largest
+    element size (units of the slider length L), finite, > 0, EDGE <= HMAX."""
+    parts = text.split(",")
+    try:
+        edge, hmax = (float(v) for v in parts)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"expected EDGE,HMAX (two numbers), got {text!r}") from None
+    if not all(math.isfinite(v) and v > 0.0 for v in (edge, hmax)) or edge > hmax:
+        raise argparse.ArgumentTypeError(f"need 0 < EDGE <= HMAX (units of L), got {text!r}")
+    if edge < 5e-4:
+        raise argparse.ArgumentTypeError(f"EDGE below 5e-4 L makes millions of nodes, got {text!r}")
+    return edge, hmax
+
+
+def fe_mesh_options(sizes):
+    """The :class:`~cml_dluls.airbearing.fe.mesh.MeshOptions` of ``--fe-mesh`` (None: default)."""
+    if sizes is None:
+        return None
+    from ..airbearing.fe.mesh import MeshOptions
+    return MeshOptions(edge_h=sizes[0], h_max=sizes[1])
+
+
+def add_fe_mesh_argument(parser):
+    parser.add_argument("--fe-mesh", type=fe_mesh_sizes, default=None, dest="fe_mesh",
+                        metavar="EDGE,HMAX",
+                        help="--air-bearing fe: element size on the rail edges and largest "
+                             "element size of the FE mesh, units of the slider length "
+                             "(default 0.005,0.025)")
+
+
 def kernel_cache_cold() -> bool:
     """True when numba has no up-to-date cache index for a kernel module every run uses."""
     root = Path(__file__).resolve().parent.parent
@@ -63,6 +94,7 @@ def add_arguments(parser):
                              "--switch shear_hardcoded=legacy; names in cml_dluls/profiles.py")
     parser.add_argument("--air-bearing", choices=("fv", "fe"), default="fv", dest="air_bearing",
                         help="air-bearing solver (default: fv)")
+    add_fe_mesh_argument(parser)
     parser.add_argument("--tf", type=_final_time, default=None,
                         help="final time (s, finite, > 0), overrides the deck: round(tf/dt) steps")
     parser.add_argument("--out", default=None, help="output directory (default: DIR)")
@@ -106,7 +138,7 @@ def run(args) -> int:
                        air_bearing=args.air_bearing, quiet=args.quiet, solver=args.solver,
                        disk_reaction=args.disk_reaction, start=args.start,
                        time_step=args.time_step, tol=args.tol, dt_max=args.dt_max,
-                       output_dt=args.output_dt)
+                       output_dt=args.output_dt, fe_mesh=fe_mesh_options(args.fe_mesh))
     except OutputWriteError as exc:
         print(f"error: {exc}", file=sys.stderr)
         return 3

@@ -37,6 +37,8 @@ def add_arguments(parser):
                         help="fixed uniform grid (no adaptation)")
     parser.add_argument("--air-bearing", choices=("fv", "fe"), default="fv",
                         help="air-bearing solver (default fv)")
+    from .run import add_fe_mesh_argument
+    add_fe_mesh_argument(parser)
 
 
 def format_text(st) -> str:
@@ -82,8 +84,9 @@ def run(args) -> int:
         v = getattr(args, name)
         if v is not None and v < 5:
             raise InputError(None, None, f"--{name} must be at least 5, got {v}", name)
+    from .run import fe_mesh_options
     st = steady(args.dir, nx=args.nx, ny=args.ny, uniform=args.uniform,
-                air_bearing=args.air_bearing)
+                air_bearing=args.air_bearing, fe_mesh=fe_mesh_options(args.fe_mesh))
     if args.json:
         print(json.dumps(json_object(st)))
     else:

@@ -24,7 +24,8 @@ def run(path=".", profile="corrected", tf=None, **kwargs):
     ``start`` (``"deck"``: the deck's initial attitude, default; ``"steady"``: steady
     flight, see :func:`.deck_steady.with_start`), ``time_step`` (``"fixed"``, the deck's
     dt, default; ``"adaptive"``: error-controlled steps, docs/numerics.md §19) with ``tol``,
-    ``dt_max`` and ``output_dt``.
+    ``dt_max`` and ``output_dt``, ``fe_mesh`` (the FE film's mesh options under
+    ``air_bearing="fe"``).
     """
     from .controller import run_case
     return run_case(path, profile=profile, tf=tf, **kwargs)

@@ -382,7 +382,7 @@ def run_case(path=".", profile="corrected", tf=None, *, out=None, air_bearing: s
              quiet: bool = True, solver: Optional[str] = None, max_steps: Optional[int] = None,
              disk_reaction: bool = False, start: str = "deck", time_step: str = "fixed",
              tol: Optional[float] = None, dt_max: Optional[float] = None,
-             output_dt: Optional[float] = None, stop_when=None):
+             output_dt: Optional[float] = None, stop_when=None, fe_mesh=None):
     """Read the run directory ``path``, run it, write the outputs to ``out`` (default
     ``path``) and return the :class:`~cml_dluls.io.results.Results`.
 
@@ -397,7 +397,8 @@ def run_case(path=".", profile="corrected", tf=None, *, out=None, air_bearing: s
     :func:`~.deck_steady.with_start`).  ``time_step``: ``"fixed"`` (the deck's dt) or
     ``"adaptive"`` (error-controlled steps of tolerance ``tol`` up to ``dt_max`` s, the
     outputs on the grid of ``output_dt``, default the deck's dt; corrected profile only,
-    docs/numerics.md §19).  ``stop_when``: see :func:`run_model`."""
+    docs/numerics.md §19).  ``stop_when``: see :func:`run_model`.  ``fe_mesh``: the FE
+    film's mesh options under ``air_bearing="fe"`` (:func:`~.setup.build_model`)."""
     from ..case import read_case
     from ..io.deck.checks import MAX_STEPS
     from ..io.results import read_results
@@ -419,7 +420,7 @@ def run_case(path=".", profile="corrected", tf=None, *, out=None, air_bearing: s
         n = steps_to(tf, dt if output_dt is None else float(output_dt))
         max_steps = n if max_steps is None else min(max_steps, n)
     model = build_model(case, prof, air_bearing=air_bearing, tf=tf, solver=solver,
-                        disk_reaction=disk_reaction)
+                        disk_reaction=disk_reaction, fe_mesh=fe_mesh)
     model = with_start(case, model, start)
     setup = time.perf_counter() - t0
     adaptive = None

@@ -142,11 +142,11 @@ class DeckEquilibrium:
 
 
 def deck_equilibrium(case, profile: NumericsProfile, *, max_iter=40,
-                     start=None, air_bearing: str = "fv") -> DeckEquilibrium:
+                     start=None, air_bearing: str = "fv", fe_mesh=None) -> DeckEquilibrium:
     """The balance of :func:`steady_from_deck` for a read case (its iteration, see there);
     ``air_bearing`` the film balanced (``"fe"``: the FE film, whose loads, and hence the
     Jacobian of the balance, are the FE film's own)."""
-    model = build_model(case, profile, air_bearing=air_bearing, solver="newton")
+    model = build_model(case, profile, air_bearing=air_bearing, solver="newton", fe_mesh=fe_mesh)
     if model.omega == 0.0:
         raise InputError(case.deck_path, None, "steady flying needs a spinning disk (rpm > 0)",
                          "rpm")
@@ -251,7 +251,8 @@ def deck_equilibrium(case, profile: NumericsProfile, *, max_iter=40,
 
 
 def steady_from_deck(d, *, nx=None, ny=None, uniform=False, profile="corrected",
-                     max_iter=40, start=None, air_bearing: str = "fv") -> SteadyState:
+                     max_iter=40, start=None, air_bearing: str = "fv",
+                     fe_mesh=None) -> SteadyState:
     """Steady attitude of a dynamics deck (docs/numerics.md §18.2.2): lulshock's air bearing
     (its grid, adapted once at the deck's attitude; its discretisation) balanced
     against the reduced suspension (:class:`DeckBalance`).
@@ -272,7 +273,8 @@ def steady_from_deck(d, *, nx=None, ny=None, uniform=False, profile="corrected",
     rest of the solve.
 
     ``air_bearing``: ``"fv"`` (the run's grid) or ``"fe"`` (the FE film of ``run
-    --air-bearing fe`` on its mesh, the grid kept for the clearance report).
+    --air-bearing fe`` on its mesh, the grid kept for the clearance report); ``fe_mesh``
+    that mesh's options (None: the time loop's default).
 
     ``start``: optional first guess (TEC fly height m, pitch rad, roll rad) of the
     balance; default the deck's initial attitude.  The grid is always adapted at the
@@ -284,7 +286,8 @@ def steady_from_deck(d, *, nx=None, ny=None, uniform=False, profile="corrected",
                          "dynamics deck's grid is set by its grid-control menu", "nx")
     prof = NumericsProfile.from_name(profile) if isinstance(profile, str) else profile
     case = read_case(d)
-    eq = deck_equilibrium(case, prof, max_iter=max_iter, start=start, air_bearing=air_bearing)
+    eq = deck_equilibrium(case, prof, max_iter=max_iter, start=start, air_bearing=air_bearing,
+                          fe_mesh=fe_mesh)
     return steady_state(eq, adaptive=bool(case.deck.grid.iadapt))
 
 
@@ -367,7 +370,8 @@ def with_start(case, model: Model, start: str = "deck") -> Model:
                          f"start = 'steady' needs a flying or shock deck (luls_opt = 0, found "
                          f"{model.luls_opt}): a load/unload run does not start in steady flight",
                          "luls_opt")
-    eq = deck_equilibrium(case, model.profile, air_bearing=model.air_bearing)
+    eq = deck_equilibrium(case, model.profile, air_bearing=model.air_bearing,
+                          fe_mesh=model.fe_mesh)
     g, gs = model.grid, eq.model.grid
     if not (np.array_equal(g.x, gs.x) and np.array_equal(g.y, gs.y)):
         raise NumericalError("start = 'steady': the steady balance's grid differs from the run's")

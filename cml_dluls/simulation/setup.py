@@ -187,6 +187,8 @@ class Model:
     #: disk topography / slider roughness on the grid (docs/numerics.md §4.5) or None when
     #: the deck has none (then every film height is exactly the one without a floor)
     topography: Optional[Topography] = None
+    #: the FE film's mesh options (``--fe-mesh``) or None: the default mesh
+    fe_mesh: Optional[object] = None
 
 
 def surfaces_from_case(case, profile: NumericsProfile):
@@ -249,7 +251,7 @@ def _reynolds_settings(deck, profile, mfp, solver) -> ReynoldsSettings:
 
 def build_model(case, profile: NumericsProfile, *, air_bearing: str = "fv",
                 tf: Optional[float] = None, solver: Optional[str] = None,
-                disk_reaction: bool = False) -> Model:
+                disk_reaction: bool = False, fe_mesh=None) -> Model:
     """Pre-process ``case`` (docs/numerics.md §1 steps 2-12, §12.1 items 1-3).
 
     ``solver``: the Reynolds solver of the time loop (``"legacy"`` or ``"newton"``;
@@ -258,10 +260,15 @@ def build_model(case, profile: NumericsProfile, *, air_bearing: str = "fv",
     The pre-processing steady solve before adaptation always uses the legacy iteration,
     so the adapted grid reproduces the legacy x.dat/y.dat in every profile (the grid
     depends on the O(akmax) details of the converged pressure).
+    ``fe_mesh``: the FE film's :class:`~cml_dluls.airbearing.fe.mesh.MeshOptions` under
+    ``air_bearing="fe"`` (None: the default dense-edge mesh of the time loop).
     """
     if air_bearing not in AIR_BEARINGS:
         raise InputError(None, None, f"unknown air bearing {air_bearing!r} (fv, fe)",
                          field="--air-bearing")
+    if fe_mesh is not None and air_bearing != "fe":
+        raise InputError(None, None, "--fe-mesh sets the FE film's mesh: it needs --air-bearing fe",
+                         field="--fe-mesh")
     deck = case.deck
     disk_surface, slider_surface, topo_notes = surfaces_from_case(case, profile)
     pr = deck.problem
@@ -332,7 +339,8 @@ def build_model(case, profile: NumericsProfile, *, air_bearing: str = "fv",
         # the SUPG finite-element film on a conforming mesh; the FV grid stays for the
         # clearance, contact and output quantities (cml_dluls.airbearing.fe.air_bearing)
         from ..airbearing.fe.air_bearing import FEAirBearing
-        bearing = FEAirBearing(fv_bearing, geom)
+        bearing = (FEAirBearing(fv_bearing, geom) if fe_mesh is None
+                   else FEAirBearing(fv_bearing, geom, mesh_options=fe_mesh))
     if deck.grid.iadapt == 1:
         # grid.f adaptive: steady solve on the adapted grid at the input attitude, from the
         # interpolated pressure
@@ -407,4 +415,4 @@ def build_model(case, profile: NumericsProfile, *, air_bearing: str = "fv",
                  poi_x=poi_x, poi_y=poi_y, thh=thh, attitude0=att0, p0_steady=p_steady,
                  initial_residual=float(res0), write_mesh=build.write_mesh, omega=omega,
                  output=OutputParams.from_deck(deck, n_disk, n_intf, n_fdb), warnings=warnings, disk=disk,
-                 topography=topography)
+                 topography=topography, fe_mesh=fe_mesh)
