@@ -320,3 +320,39 @@ def test_fe_mesh_option_sets_the_time_loop_mesh(tmp_path):
                            capture_output=True, text=True)
         assert r.returncode == 2, (extra, r.stderr)
         assert "--fe-mesh" in r.stderr and "Traceback" not in r.stderr
+
+
+def test_fe_shear_has_the_fv_films_moments_about_the_pivot():
+    """The Couette shear's pitch and roll moments about a pivot at height zg: the FE film
+    gives the FV film's shear force (flat inclined slider, same attitude; the 1/h
+    integrals agree within 1 % once the FV sum's outline half cells are counted) and its
+    moments with the same lever and skew, so the shear enters an FE run's slider balance as it
+    enters an FV run's.  At fixed pressure the shear follows the clearance of another
+    attitude (what the coupling's shear stiffness differentiates)."""
+    from cml_dluls.airbearing.fe import mesh as M
+    from cml_dluls.airbearing.fe.air_bearing import FEAirBearing
+    from cml_dluls.airbearing.fv.bearing_fv import FVAirBearing
+    from cml_dluls.airbearing.fv.reynolds import ReynoldsSettings
+    from _fe_conditions import COND, FK, YL
+    from _fv_geometry import flat_recess
+    x = np.linspace(0, 1, 65)
+    y = np.linspace(0, YL, 53)
+    hxy, faces = flat_recess(x.size, y.size)
+    fv = FVAirBearing(x, y, hxy, faces, COND, ReynoldsSettings(FK), zg=0.3)
+    fe = FEAirBearing(fv, None, M.rectangle_mesh(YL, 0.03))
+    a = fv.solve_steady(ATT).forces
+    s = fe.solve_steady(ATT)
+    b = s.forces
+    assert abs(a.tshear) > 0 and abs(a.rshear) > 0
+    # the FV sum runs over its interior control volumes, which leave out the half cells
+    # along the outline (1/64 + 1/52 of the area here): the FE integral is that much larger
+    missing = 1 / 64 + 1 / 52
+    assert b.fshear == pytest.approx(a.fshear * (1 + missing), rel=1e-2)
+    for name in ("tshear", "rshear"):
+        assert getattr(b, name) / b.fshear == pytest.approx(getattr(a, name) / a.fshear,
+                                                            rel=1e-9), name
+    lower = Attitude(ATT.hmin * 0.9, ATT.hx0, ATT.hy)
+    moved = fe.forces(s.p, fe.clearance(lower))
+    direct = fe.fe.forces(s.fe.p, fe.fe.clearance(lower))
+    assert moved.fshear == pytest.approx(direct.fshear, rel=1e-12)
+    assert moved.f == pytest.approx(b.f, rel=1e-12) and moved.fshear > 1.01 * b.fshear

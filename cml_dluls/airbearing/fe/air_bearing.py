@@ -94,7 +94,7 @@ class FEAirBearing(AirBearing):
         self.x, self.y = fv.x, fv.y
         self.mesh = mesh if mesh is not None else mesh_slider(geom, mesh_options)
         self.fe = FEBearing(self.mesh, geom, fv.conditions, fv.settings.flow,
-                            linear_solver=linear_solver, hold_floor=True)
+                            linear_solver=linear_solver, hold_floor=True, zg=fv.zg)
         self.method = method
         X, Y = np.meshgrid(self.x, self.y, indexing="ij")
         pts = np.stack([X.ravel(), Y.ravel()], axis=1)
@@ -102,6 +102,7 @@ class FEAirBearing(AirBearing):
         bary = np.clip(bary, 0.0, 1.0)
         self._bary = bary / bary.sum(1, keepdims=True)
         self._last: Optional[FESolution] = None
+        self._last_film: Optional[FEClearance] = None
         self._last_grid: Optional[np.ndarray] = None
         self._floor_key = None
         self._floor_val = None
@@ -175,15 +176,24 @@ class FEAirBearing(AirBearing):
 
     def forces(self, p, clearance: Clearance, previous=None):
         """Forces of a grid pressure: the FE forces when ``p`` is the grid image of the
-        last FE solution (the steady pressure at t = 0), else the FV integration of ``p``."""
+        last FE solution (the steady pressure at t = 0), else the FV integration of ``p``.
+        With the clearance of another attitude (the shear's direct clearance dependence at
+        fixed pressure, for a coupling's stiffness) the FE solution's pressure is integrated
+        on that clearance's FE film."""
         last = self._last
         if last is not None and self._last_grid is not None \
                 and np.shape(p) == self._last_grid.shape and np.array_equal(p, self._last_grid):
-            return last.forces
+            fe = getattr(clearance, "fe", None)
+            if fe is None or fe is self._last_film:
+                return last.forces
+            _fl, clamp = self._film_of(clearance)
+            film = fe if clamp is None else self.fe.clamp_crashed(fe, *clamp)
+            return self.fe.forces(last.p, film)
         return self.fv.forces(p, clearance, previous)
 
     def _state(self, attitude, sol: FESolution, clr: Clearance, dt=None) -> FEAirBearingState:
         self._last = sol
+        self._last_film = getattr(clr, "fe", None)
         grid_p = self.to_grid(sol.p)
         self._last_grid = grid_p
         return FEAirBearingState(attitude, grid_p.copy(), clr, sol.forces,

@@ -69,17 +69,20 @@ class FEBearing:
 
     ``recess_fn`` an optional callable (x, y → recess in units of h_m) instead of the
     slider geometry's; ``hold_floor`` the Reynolds solver's active set at its pressure
-    floor (:meth:`.reynolds.FEReynolds.solve`)."""
+    floor (:meth:`.reynolds.FEReynolds.solve`); ``zg`` the pivot's height above the air-bearing
+    surface (units of L), the lever of the shear force's pitch and roll moments."""
 
     def __init__(self, mesh: FEMesh, geom: Optional[SliderGeometry], conditions: BearingConditions,
                  flow: FlowModel, *, supg: bool = True, linear_solver: str = "direct",
-                 recess_fn: Optional[Callable] = None, hold_floor: bool = False):
+                 recess_fn: Optional[Callable] = None, hold_floor: bool = False,
+                 zg: float = 0.0):
         self.mesh = mesh
         self.geom = geom
         self.conditions = conditions
         self.flow = flow
         c = conditions
         self.yl = c.yl
+        self.zg = float(zg)
         lam_q = None
         self.solver = None
         xq = None
@@ -140,7 +143,8 @@ class FEBearing:
         return FESolution(att, P, clr, self.forces(P, clr), st, floor=floor, clamp=clamp)
 
     def forces(self, P: np.ndarray, clr: FEClearance) -> ABSForces:
-        """Force, centres, positive/negative parts and Couette shear (docs/numerics.md §8.1)."""
+        """Force, centres, positive/negative parts, Couette shear and its moments about the
+        pivot at height ``zg`` (docs/numerics.md §8.1)."""
         c = self.conditions
         w = self.solver.w[:, None]
         pq = P[self.mesh.tris] @ GAUSS_B.T
@@ -162,7 +166,8 @@ class FEBearing:
         tau = c.amu * c.omega * bn.ra / (np.maximum(clr.hq, 1e-12) * c.hm) * w * c.xl * c.xl
         fshear = float(tau.sum())
         zshear = float((tau * (csk * yr * c.xl + ssk * (xq - 0.5) * c.xl)).sum())
-        return ABSForces(f=f, xf=float((a * xq).sum()) / flx, yf=float((a * yr).sum()) / flx,
+        return ABSForces(tshear=fshear * csk * self.zg * c.xl, rshear=fshear * ssk * self.zg * c.xl,
+                         f=f, xf=float((a * xq).sum()) / flx, yf=float((a * yr).sum()) / flx,
                          fp=fp * p0xl, xp=float((ap * xq).sum()) / fp,
                          yp=float((ap * yr).sum()) / fp, fn=fn * p0xl,
                          xn=float((an * xq).sum()) / fn, yn=float((an * yr).sum()) / fn,
