@@ -137,3 +137,96 @@ def test_held_floor_converges_where_the_undershoot_pins_the_film():
     same = bearing(5.0, True).solve(att)
     assert free.stats.converged and free.p.min() > 10 * P_FLOOR
     np.testing.assert_array_equal(free.p, same.p)
+
+
+# --- compiled element kernel and direct free-block assembly against the array version ---
+
+def _pocket(x, y):
+    """A slider-like recess: a 3 h_m deep pocket between two rails, a trailing pad."""
+    return np.where((x > 0.2) & (x < 0.75) & (np.abs(y - 0.5 * YL) < 0.3), 3.0, 0.0)
+
+
+def _array_assembly(s, P, clr, sq, old_q):
+    """Global residual and CSR Jacobian of the numpy element terms (COO summation)."""
+    from scipy import sparse
+    Re, Je = s._element_terms_numpy(P, clr, sq, old_q)
+    t = s.mesh.tris
+    R = np.bincount(t.ravel(), weights=Re.ravel(), minlength=s.n)
+    rows = np.repeat(t, 3, axis=1).ravel()
+    cols = np.tile(t, (1, 3)).ravel()
+    return R, sparse.coo_matrix((Je.ravel(), (rows, cols)), shape=(s.n, s.n)).tocsr()
+
+
+def _close(a, b, rtol=1e-12):
+    return np.abs(a - b).max() <= rtol * np.abs(b).max()
+
+
+@pytest.mark.parametrize("recess", [None, _pocket], ids=["flat", "pocket"])
+@pytest.mark.parametrize("supg", [True, False])
+@pytest.mark.parametrize("squeeze", [False, True])
+def test_compiled_assembly_matches_the_array_version(recess, supg, squeeze):
+    from cml_dluls.airbearing.fe.reynolds import GAUSS_B
+    m = M.rectangle_mesh(YL, 0.05)
+    b = FEBearing(m, None, COND, FK, supg=supg, recess_fn=recess)
+    s = b.solver
+    clr = b.clearance(ATT)
+    rng = np.random.default_rng(7)
+    P = 1.0 + 2.0 * rng.random(m.n_nodes)
+    P[m.boundary] = 1.0
+    sq, old_q = 0.0, None
+    if squeeze:
+        sq = 40.0
+        old_q = (P[m.tris] @ GAUSS_B.T) * clr.hq * (0.8 + 0.4 * rng.random((m.n_elements, 3)))
+    Rn, Jn = s._element_terms_numpy(P, clr, sq, old_q)
+    Rk, Jk = s._element_terms(P, clr, sq, old_q)
+    assert _close(Rk, Rn) and _close(Jk, Jn)
+    # the residual-only call gives the same residual to the bit (line search and Newton agree)
+    Rr, none = s._element_terms(P, clr, sq, old_q, jac=False)
+    assert none is None
+    np.testing.assert_array_equal(Rr, Rk)
+    # global CSR matrix and the free-node CSC block assembled directly
+    Ra, Ja = _array_assembly(s, P, clr, sq, old_q)
+    R, J = s.assemble(P, clr, sq, old_q)
+    assert J.format == "csr" and J.shape == (m.n_nodes, m.n_nodes)
+    assert _close(R, Ra) and _close(J.toarray(), Ja.toarray())
+    f = s.free
+    Rf, Jf = s._assemble_free(P, clr, sq, old_q)
+    assert Jf.format == "csc" and Jf.has_sorted_indices and Jf.shape == (f.size, f.size)
+    np.testing.assert_array_equal(Rf, R)
+    assert _close(Jf.toarray(), Ja[f][:, f].toarray())
+    assert Jf.nnz == Ja[f][:, f].nnz
+
+
+@pytest.mark.parametrize("hold", [False, True])
+def test_compiled_solve_gives_the_array_versions_pressure(hold):
+    """A steady solve and a squeeze step on the pocket: the Newton iteration on the compiled
+    assembly ends at the pressure of the array assembly with J[f][:, f] slicing."""
+    from cml_dluls.airbearing.fe.reynolds import GAUSS_B
+    m = M.rectangle_mesh(YL, 0.05)
+    b = FEBearing(m, None, COND, FK, recess_fn=_pocket, hold_floor=hold)
+    s = b.solver
+    clr = b.clearance(ATT)
+    f = s.free
+
+    def array_free(P, clr, sq=0.0, old_q=None, extra=None):
+        R, J = array_assemble(P, clr, sq, old_q, extra=extra)
+        return R, J[f][:, f].tocsc()
+
+    def array_assemble(P, clr, sq=0.0, old_q=None, jac=True, extra=None):
+        R, J = _array_assembly(s, P, clr, sq, old_q)
+        return R + (0.0 if extra is None else extra), (J if jac else None)
+
+    fast = s.solve(clr)
+    P0 = fast[0]
+    step_clr = b.clearance(Attitude(ATT.hmin * 0.95, ATT.hx0, ATT.hy))
+    old_q = (P0[m.tris] @ GAUSS_B.T) * clr.hq
+    extra = s.assemble(P0, clr, jac=False)[0]
+    fast_step = s.solve(step_clr, P0, sq=200.0, old_q=old_q, extra=extra)
+    s._assemble_free, s.assemble = array_free, array_assemble
+    slow = s.solve(clr)
+    slow_step = s.solve(step_clr, P0, sq=200.0, old_q=old_q, extra=extra)
+    for a, c in ((fast, slow), (fast_step, slow_step)):
+        assert a[1].converged and c[1].converged
+        assert a[1].iterations == c[1].iterations
+        assert np.abs(a[0] - c[0]).max() < 1e-10
+    assert np.abs(fast_step[0] - P0).max() > 1e-3          # the step moved the film

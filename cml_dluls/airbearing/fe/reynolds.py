@@ -48,6 +48,7 @@ from scipy.sparse.csgraph import reverse_cuthill_mckee
 
 from ..flow_factors import FlowModel, flow_qn_deriv
 from ..fv.solver_newton import NewtonStats
+from .assembly import element_terms, scatter, scatter_map
 from .mesh import FEMesh
 
 #: barycentric coordinates of the interior 3-point Gauss rule, B[q, j] = N_j(point q)
@@ -145,14 +146,13 @@ class FEReynolds:
         self.free = np.nonzero(~mesh.boundary)[0]
         n = mesh.n_nodes
         self.n = n
-        rows = np.repeat(tris, 3, axis=1).ravel()
-        cols = np.tile(tris, (1, 3)).ravel()
-        key = rows * n + cols
-        self._order = np.argsort(key, kind="stable")
-        ks = key[self._order]
-        self._starts = np.concatenate([[0], np.nonzero(ks[1:] != ks[:-1])[0] + 1])
-        uk = ks[self._starts]
-        self._jrows, self._jcols = uk // n, uk % n
+        # where each element-matrix entry goes: the global CSR matrix and the CSC matrix
+        # of the free-free block (the Newton system, Dirichlet rows and columns left out)
+        self._csr = scatter_map(tris, np.arange(n), n)
+        fidx = np.full(n, -1)
+        fidx[self.free] = np.arange(self.free.size)
+        self._csc_free = scatter_map(tris, fidx, self.free.size, by_column=True)
+        self._no_old = np.zeros((1, 3))
         self._perm = None
         self.trace = False
 
@@ -165,7 +165,23 @@ class FEReynolds:
         return FEClearance(hq, grad, h_nodes, bool((hq <= 0).any()))
 
     def _element_terms(self, P, clr: FEClearance, sq: float, old_q=None, jac=True):
-        """Element residuals (M, 3) and Jacobians (M, 3, 3).
+        """Element residuals (M, 3) and Jacobians (M, 3, 3) (None unless ``jac``).
+
+        The compiled kernel :func:`.assembly.element_terms`; with discontinuity capturing
+        (``dc`` > 0) :meth:`_element_terms_numpy`."""
+        if self.dc > 0.0:
+            return self._element_terms_numpy(P, clr, sq, old_q, jac)
+        c = np.ascontiguousarray
+        old = c(old_q, float) if sq > 0.0 else self._no_old
+        Re, Je = element_terms(c(P, float), self.mesh.tris, self.grad, self.gg, c(self.lam_q),
+                               self.lam_n, self.w, GAUSS_B, c(clr.hq, float),
+                               c(clr.grad, float), float(sq), old, bool(self.supg), bool(jac),
+                               *self.flow.params())
+        return Re, (Je if jac else None)
+
+    def _element_terms_numpy(self, P, clr: FEClearance, sq: float, old_q=None, jac=True):
+        """Element residuals (M, 3) and Jacobians (M, 3, 3), array operations over all
+        elements (the discontinuity-capturing term included).
 
         ``sq`` ≥ 0 adds the squeeze term sq·(P H − old_q) at the Gauss points (``old_q``
         (M, 3) the previous-level PH, or the explicit part of the time rule)."""
@@ -257,20 +273,35 @@ class FEReynolds:
 
         ``extra`` (N,) a constant vector added to the residual (the old-level half of the
         trapezoidal rule)."""
+        R, Je = self._residual(P, clr, sq, old_q, jac, extra)
+        if not jac:
+            return R, None
+        return R, self._matrix(Je, self._csr, sp.csr_matrix, self.n)
+
+    def _assemble_free(self, P, clr: FEClearance, sq: float = 0.0, old_q=None, extra=None):
+        """Global residual (N,) and the CSC Jacobian of the free nodes (the Newton system,
+        rows and columns in the order of :attr:`free`), summed directly into its storage."""
+        R, Je = self._residual(P, clr, sq, old_q, True, extra)
+        return R, self._matrix(Je, self._csc_free, sp.csc_matrix, self.free.size)
+
+    def _residual(self, P, clr, sq, old_q, jac, extra):
         Re, Je = self._element_terms(P, clr, sq, old_q, jac)
         R = np.bincount(self.mesh.tris.ravel(), weights=Re.ravel(), minlength=self.n)
         if extra is not None:
             R = R + extra
-        if not jac:
-            return R, None
-        data = np.add.reduceat(Je.reshape(-1)[self._order], self._starts)
-        J = sp.csr_matrix((data, (self._jrows, self._jcols)), shape=(self.n, self.n))
-        return R, J
+        return R, Je
+
+    @staticmethod
+    def _matrix(Je, layout, kind, n):
+        pos, indices, indptr = layout
+        data = scatter(np.ascontiguousarray(Je), pos, indices.size)
+        return kind((data, indices, indptr), shape=(n, n))
 
     # ------------------------------------------------------------------
-    def _solve_linear(self, A: sp.csr_matrix, b: np.ndarray) -> np.ndarray:
+    def _solve_linear(self, A: sp.spmatrix, b: np.ndarray) -> np.ndarray:
         if self.linear_solver == "direct":
             return spla.splu(A.tocsc(), permc_spec="COLAMD").solve(b)
+        A = A.tocsr()
         if self._perm is None or self._perm.size != A.shape[0]:
             self._perm = reverse_cuthill_mckee(A, symmetric_mode=False)
         pr = self._perm
@@ -302,7 +333,7 @@ class FEReynolds:
         P = np.ones(self.n) if p0 is None else np.array(p0, float)
         P[self.mesh.boundary] = 1.0
         f = self.free
-        R, J = self.assemble(P, clr, sq, old_q, extra=extra)
+        R, Jf = self._assemble_free(P, clr, sq, old_q, extra=extra)
         r = R[f]
         held = np.zeros(f.size, bool)
         norm = np.linalg.norm(r)
@@ -315,9 +346,9 @@ class FEReynolds:
         solves = 0
         converged = False
         hist = []
+        Rn = R                     # the residual at the current iterate P
         while it < max_iter:
             it += 1
-            Jf = J[f][:, f]
             d = -self._solve_linear(Jf, r)
             solves += 1
             if self.hold_floor:
@@ -352,9 +383,9 @@ class FEReynolds:
             hist.append(norm)
             if len(hist) > STALL_WINDOW and norm > 0.5 * hist[-1 - STALL_WINDOW]:
                 break          # stalled (e.g. pinned at P_FLOOR): report not converged
-            R, J = self.assemble(P, clr, sq, old_q, extra=extra)
+            R, Jf = self._assemble_free(P, clr, sq, old_q, extra=extra)
             r = R[f]
-        rfin = self.assemble(P, clr, sq, old_q, jac=False, extra=extra)[0][f][~held]
+        rfin = Rn[f][~held]
         return P, NewtonStats(it, float(np.abs(rfin).max()) if rfin.size else 0.0, converged,
                               linear_solves=solves, pinned=int(held.sum()))
 
@@ -362,9 +393,8 @@ class FEReynolds:
                       old_q=None) -> np.ndarray:
         """dP/dq for columns of ∂R/∂q (N, k) at the solution: k extra linear solves with
         the Jacobian (the three attitude sensitivities of the inverse problem)."""
-        _, J = self.assemble(P, clr, sq, old_q)
+        _, A = self._assemble_free(P, clr, sq, old_q)
         f = self.free
-        A = J[f][:, f].tocsc()
         lu = spla.splu(A, permc_spec="COLAMD")
         out = np.zeros((self.n, dR_dq.shape[1]))
         out[f] = -lu.solve(np.ascontiguousarray(dR_dq[f]))
