@@ -120,7 +120,7 @@ def main():
     for label, fns in (("numpy", (ref.assemble_free, ref.assemble)), ("numba", fast)):
         s._assemble_free, s.assemble = fns
         t, (P2, st) = best(lambda: s.solve(clr2, P, sq=sq, old_q=old_q, extra=extra),
-                           max(2, args.repeat // 3))
+                           max(3, args.repeat // 2))
         out[label] = (t, P2, st)
         del s._assemble_free, s.assemble                      # back to the class methods
     (ta, Pa, sa), (tb, Pb, sb) = out["numpy"], out["numba"]

@@ -21,13 +21,23 @@ from ..flow_factors import flow_qn_deriv_batch
 
 
 @njit(cache=True, error_model="numpy")
-def xi_scalar(pe):
-    """(coth Pe − 1/Pe, its derivative) with the small/large-Pe branches of ``reynolds._xi``."""
+def xi_value(pe):
+    """coth Pe − 1/Pe with the small/large-Pe branches of ``reynolds._xi``."""
     if pe < 1e-3:
-        return pe / 3.0, 1.0 / 3.0 - pe * pe / 15.0
+        return pe / 3.0
     if pe > 30.0:
-        return 1.0 - 1.0 / pe, 1.0 / pe ** 2
-    return 1.0 / np.tanh(pe) - 1.0 / pe, 1.0 / pe ** 2 - 1.0 / np.sinh(pe) ** 2
+        return 1.0 - 1.0 / pe
+    return 1.0 / np.tanh(pe) - 1.0 / pe
+
+
+@njit(cache=True, error_model="numpy")
+def xi_derivative(pe):
+    """d(coth Pe − 1/Pe)/dPe with the small/large-Pe branches of ``reynolds._xi``."""
+    if pe < 1e-3:
+        return 1.0 / 3.0 - pe * pe / 15.0
+    if pe > 30.0:
+        return 1.0 / pe ** 2
+    return 1.0 / pe ** 2 - 1.0 / np.sinh(pe) ** 2
 
 
 @njit(cache=True, error_model="numpy")
@@ -126,8 +136,7 @@ def element_terms(P, tris, grad, gg, lam_q, lam_n, w, B, hq, hgrad, sq, old_q, s
         else:
             pe = 0.0
             fac = 0.0
-        xi, dxi = xi_scalar(pe)
-        tau = fac * xi
+        tau = fac * xi_value(pe)
         hgx = hgrad[e, 0]
         hgy = hgrad[e, 1]
         rs = 0.0
@@ -149,7 +158,7 @@ def element_terms(P, tris, grad, gg, lam_q, lam_n, w, B, hq, hgrad, sq, old_q, s
                     if use_sq:
                         s += sq * h[q] * B[q, j]
                 drs[j] = s
-            dtau_dk = fac * dxi * (-pe / kc)
+            dtau_dk = fac * xi_derivative(pe) * (-pe / kc)
             for i in range(3):
                 wb = we * bn[i]
                 for j in range(3):

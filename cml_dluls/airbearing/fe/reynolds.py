@@ -24,6 +24,11 @@ The SUPG term multiplies the strong residual Λ·(H∇P + P∇H) (+ the squeeze 
 the diffusion part of the strong residual vanishes for linear elements.  ∇H inside an
 element is the gradient of the linear fit of the three Gauss-point heights.
 
+Assembly: the element residuals and Jacobians come from the compiled kernel of
+:mod:`.assembly`, summed straight into the CSC matrix of the free nodes (the Newton
+system) through a per-mesh map of the element entries; the array version of the same
+terms (``_element_terms_numpy``) serves the discontinuity-capturing option.
+
 Newton's method with the exact Jacobian (flow-factor and τ derivatives included) and a
 backtracking line search on ‖R‖₂; linear solves by SuperLU (COLAMD ordering) or by
 ILU-preconditioned GMRES on the reverse-Cuthill–McKee ordered matrix (``linear_solver``;
