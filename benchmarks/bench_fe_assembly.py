@@ -10,7 +10,10 @@ bearing's default mesh in the time loop); conditions of bench_fe_tfc3 (10 000 rp
 skew 5.5 deg, FK table).  Assembly at the steady solution with the squeeze term of a
 trapezoidal time step of 1e-7 s (sq = 2σ/dt, old PH the current one).  Times are the
 minimum over ``--repeat`` calls (the machine is shared).  Printed: the times of both
-paths, their ratio, and the largest differences of residual, Jacobian and solved P.
+paths, their ratio, and the largest differences of residual, Jacobian and solved P; then
+one Newton solve of a time step, and one time step as the time loop takes it
+(``FEBearing.step`` and ``load_stiffness``: the Newton solve, six residuals of the
+attitude derivative, one more Jacobian and factorisation).
 """
 from __future__ import annotations
 
@@ -112,22 +115,31 @@ def main():
               f"{ta / tb:6.2f}")
         tl, _ = best(lambda: spla.splu(Jb, permc_spec="COLAMD"), max(3, args.repeat // 2))
         print(f"{name:>10} {'splu (for scale)':>14} {1e3 * tl:9.2f}")
-    # one Newton solve of a time step from the previous level's P, both paths
+    # one Newton solve of a time step from the previous level's P, and one time step as
+    # the time loop takes it (FEBearing.step + its algorithmic stiffness), both paths
     att2 = Attitude(att.hmin * 0.98, att.hx0, att.hy)
     clr2 = b.clearance(att2)
-    fast = s._assemble_free, s.assemble
+    paths = (("numpy", (ref.assemble_free, ref.assemble)),
+             ("numba", (s._assemble_free, s.assemble)))
     out = {}
-    for label, fns in (("numpy", (ref.assemble_free, ref.assemble)), ("numba", fast)):
+    for label, fns in paths:
         s._assemble_free, s.assemble = fns
         t, (P2, st) = best(lambda: s.solve(clr2, P, sq=sq, old_q=old_q, extra=extra),
                            max(3, args.repeat // 2))
-        out[label] = (t, P2, st)
+
+        def step():
+            new = b.step(att2, 1e-7, sol, cond.omega)
+            return new, b.load_stiffness(new)
+        ts, (new, k) = best(step, max(3, args.repeat // 2))
+        out[label] = (t, P2, st, ts, new.p, k)
         del s._assemble_free, s.assemble                      # back to the class methods
-    (ta, Pa, sa), (tb, Pb, sb) = out["numpy"], out["numba"]
+    (ta, Pa, sa, tsa, pa, ka), (tb, Pb, sb, tsb, pb, kb) = out["numpy"], out["numba"]
     print(f"solve (time step, hmin -2 %): numpy {1e3 * ta:.1f} ms ({sa.iterations} it), "
           f"numba {1e3 * tb:.1f} ms ({sb.iterations} it), ratio {ta / tb:.2f}, "
           f"max|dP| {np.abs(Pa - Pb).max():.2e}")
-
+    print(f"step + step stiffness: numpy {1e3 * tsa:.1f} ms, numba {1e3 * tsb:.1f} ms, "
+          f"ratio {tsa / tsb:.2f}, max|dP| {np.abs(pa - pb).max():.2e}, "
+          f"max rel diff stiffness {np.abs(ka - kb).max() / np.abs(ka).max():.2e}")
 
 if __name__ == "__main__":
     main()
