@@ -1,7 +1,8 @@
-"""Assembly of the FE Reynolds Newton system on the time loop's TFC3 mesh: the array
-(numpy) element terms + sort-based global CSR matrix + free-node slicing against the
-compiled element kernel summed directly into the CSC free-node matrix, with one SuperLU
-factorisation and one Newton solve for scale.
+"""Assembly and factorisation of the FE Reynolds Newton system on the time loop's TFC3
+mesh: the array (numpy) element terms + sort-based global CSR matrix + free-node slicing
+against the compiled element kernel summed directly into the CSC free-node matrix; the
+SuperLU factorisation with its COLAMD ordering recomputed against stored per mesh; one
+Newton solve and one time step for scale.
 
 Run:  python benchmarks/bench_fe_assembly.py [--repeat 7] [--edge 0.005 --hmax 0.025]
 
@@ -11,9 +12,11 @@ skew 5.5 deg, FK table).  Assembly at the steady solution with the squeeze term 
 trapezoidal time step of 1e-7 s (sq = 2σ/dt, old PH the current one).  Times are the
 minimum over ``--repeat`` calls (the machine is shared).  Printed: the times of both
 paths, their ratio, and the largest differences of residual, Jacobian and solved P; then
-one Newton solve of a time step, and one time step as the time loop takes it
-(``FEBearing.step`` and ``load_stiffness``: the Newton solve, six residuals of the
-attitude derivative, one more Jacobian and factorisation).
+the SuperLU factorisation with the COLAMD ordering computed each time and with the
+ordering stored per mesh (``FEReynolds._factor_free``); then, old path (array assembly,
+COLAMD each time) against new, one Newton solve of a time step and one time step as the
+time loop takes it (``FEBearing.step`` and ``load_stiffness``: the Newton solve, six
+residuals of the attitude derivative, one more Jacobian and factorisation).
 """
 from __future__ import annotations
 
@@ -114,16 +117,22 @@ def main():
         print(f"{name:>10} {'R + J global':>14} {1e3 * ta:9.2f} {1e3 * tb:9.2f} "
               f"{ta / tb:6.2f}")
         tl, _ = best(lambda: spla.splu(Jb, permc_spec="COLAMD"), max(3, args.repeat // 2))
-        print(f"{name:>10} {'splu (for scale)':>14} {1e3 * tl:9.2f}")
+        s._factor_free(Jb)                                    # stores the ordering
+        tn, _ = best(lambda: s._factor_free(Jb), max(3, args.repeat // 2))
+        print(f"{name:>10} {'splu':>14} {1e3 * tl:9.2f} {1e3 * tn:9.2f} {tl / tn:6.2f}"
+              "   (COLAMD each time / stored COLAMD ordering)")
     # one Newton solve of a time step from the previous level's P, and one time step as
     # the time loop takes it (FEBearing.step + its algorithmic stiffness), both paths
     att2 = Attitude(att.hmin * 0.98, att.hx0, att.hy)
     clr2 = b.clearance(att2)
-    paths = (("numpy", (ref.assemble_free, ref.assemble)),
-             ("numba", (s._assemble_free, s.assemble)))
+    def colamd(A):
+        return spla.splu(A, permc_spec="COLAMD").solve
+
+    paths = (("numpy", (ref.assemble_free, ref.assemble, colamd)),
+             ("numba", (s._assemble_free, s.assemble, s._factor_free)))
     out = {}
     for label, fns in paths:
-        s._assemble_free, s.assemble = fns
+        s._assemble_free, s.assemble, s._factor_free = fns
         t, (P2, st) = best(lambda: s.solve(clr2, P, sq=sq, old_q=old_q, extra=extra),
                            max(3, args.repeat // 2))
 
@@ -132,7 +141,7 @@ def main():
             return new, b.load_stiffness(new)
         ts, (new, k) = best(step, max(3, args.repeat // 2))
         out[label] = (t, P2, st, ts, new.p, k)
-        del s._assemble_free, s.assemble                      # back to the class methods
+        del s._assemble_free, s.assemble, s._factor_free      # back to the class methods
     (ta, Pa, sa, tsa, pa, ka), (tb, Pb, sb, tsb, pb, kb) = out["numpy"], out["numba"]
     print(f"solve (time step, hmin -2 %): numpy {1e3 * ta:.1f} ms ({sa.iterations} it), "
           f"numba {1e3 * tb:.1f} ms ({sb.iterations} it), ratio {ta / tb:.2f}, "

@@ -201,6 +201,7 @@ def test_compiled_assembly_matches_the_array_version(recess, supg, squeeze):
 def test_compiled_solve_gives_the_array_versions_pressure(hold):
     """A steady solve and a squeeze step on the pocket: the Newton iteration on the compiled
     assembly ends at the pressure of the array assembly with J[f][:, f] slicing."""
+    import scipy.sparse.linalg as spla
     from cml_dluls.airbearing.fe.reynolds import GAUSS_B
     m = M.rectangle_mesh(YL, 0.05)
     b = FEBearing(m, None, COND, FK, recess_fn=_pocket, hold_floor=hold)
@@ -216,13 +217,16 @@ def test_compiled_solve_gives_the_array_versions_pressure(hold):
         R, J = _array_assembly(s, P, clr, sq, old_q)
         return R + (0.0 if extra is None else extra), (J if jac else None)
 
+    def colamd(A):
+        return spla.splu(A, permc_spec="COLAMD").solve
+
     fast = s.solve(clr)
     P0 = fast[0]
     step_clr = b.clearance(Attitude(ATT.hmin * 0.95, ATT.hx0, ATT.hy))
     old_q = (P0[m.tris] @ GAUSS_B.T) * clr.hq
     extra = s.assemble(P0, clr, jac=False)[0]
     fast_step = s.solve(step_clr, P0, sq=200.0, old_q=old_q, extra=extra)
-    s._assemble_free, s.assemble = array_free, array_assemble
+    s._assemble_free, s.assemble, s._factor_free = array_free, array_assemble, colamd
     slow = s.solve(clr)
     slow_step = s.solve(step_clr, P0, sq=200.0, old_q=old_q, extra=extra)
     for a, c in ((fast, slow), (fast_step, slow_step)):
@@ -230,3 +234,28 @@ def test_compiled_solve_gives_the_array_versions_pressure(hold):
         assert a[1].iterations == c[1].iterations
         assert np.abs(a[0] - c[0]).max() < 1e-10
     assert np.abs(fast_step[0] - P0).max() > 1e-3          # the step moved the film
+
+
+def test_stored_colamd_ordering_gives_the_colamd_solution():
+    """The free-node system's factorisation with the COLAMD ordering of the first one
+    stored (the pattern is the mesh's) solves another matrix of the same mesh as a fresh
+    COLAMD factorisation does."""
+    import scipy.sparse.linalg as spla
+    m = M.rectangle_mesh(YL, 0.05)
+    b = FEBearing(m, None, COND, FK, recess_fn=_pocket)
+    s = b.solver
+    clr = b.clearance(ATT)
+    rng = np.random.default_rng(11)
+    P = 1.0 + rng.random(m.n_nodes)
+    rhs = rng.random((s.free.size, 2))
+    _, A0 = s._assemble_free(P, clr)
+    x0 = s._factor_free(A0)(rhs)
+    assert s._colamd is not None
+    assert np.abs(A0 @ x0 - rhs).max() < 1e-10
+    for sq in (0.0, 50.0):
+        old = (P[m.tris] @ np.full((3, 3), 1 / 3)) * clr.hq if sq else None
+        _, A = s._assemble_free(2.0 * P, clr, sq, old)
+        x = s._factor_free(A)(rhs)
+        ref = spla.splu(A, permc_spec="COLAMD").solve(rhs)
+        assert np.abs(x - ref).max() <= 1e-12 * np.abs(ref).max()
+        assert np.abs(A @ x - rhs).max() < 1e-10

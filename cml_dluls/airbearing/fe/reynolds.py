@@ -159,6 +159,7 @@ class FEReynolds:
         self._csc_free = scatter_map(tris, fidx, self.free.size, by_column=True)
         self._no_old = np.zeros((1, 3))
         self._perm = None
+        self._colamd = None
         self.trace = False
 
     # ------------------------------------------------------------------
@@ -303,8 +304,35 @@ class FEReynolds:
         return kind((data, indices, indptr), shape=(n, n))
 
     # ------------------------------------------------------------------
-    def _solve_linear(self, A: sp.spmatrix, b: np.ndarray) -> np.ndarray:
+    def _factor_free(self, A: sp.csc_matrix):
+        """Solve function of the SuperLU factors of the free-node system ``A`` (the
+        pattern of :meth:`_assemble_free`).
+
+        The COLAMD column ordering depends only on the sparsity pattern, fixed by the
+        mesh: it is taken from the first factorisation and then applied to the columns
+        before a factorisation in the natural order (the same ordering and pivoting, the
+        same factors, without recomputing the ordering)."""
+        if self._colamd is None:
+            lu = spla.splu(A, permc_spec="COLAMD")
+            inv = np.empty_like(lu.perm_c)
+            inv[lu.perm_c] = np.arange(inv.size)
+            self._colamd = inv
+            return lu.solve
+        cols = self._colamd
+        lu = spla.splu(A[:, cols], permc_spec="NATURAL")
+
+        def solve(b):
+            y = lu.solve(b)
+            x = np.empty_like(y)
+            x[cols] = y
+            return x
+        return solve
+
+    def _solve_linear(self, A: sp.spmatrix, b: np.ndarray, free: bool = False) -> np.ndarray:
+        """Solution of A x = b; ``free``: A is the whole free-node system."""
         if self.linear_solver == "direct":
+            if free:
+                return self._factor_free(A)(b)
             return spla.splu(A.tocsc(), permc_spec="COLAMD").solve(b)
         A = A.tocsr()
         if self._perm is None or self._perm.size != A.shape[0]:
@@ -354,7 +382,7 @@ class FEReynolds:
         Rn = R                     # the residual at the current iterate P
         while it < max_iter:
             it += 1
-            d = -self._solve_linear(Jf, r)
+            d = -self._solve_linear(Jf, r, free=True)
             solves += 1
             if self.hold_floor:
                 held = (P[f] <= P_FLOOR * (1.0 + 1e-12)) & (d < 0.0)
@@ -400,7 +428,6 @@ class FEReynolds:
         the Jacobian (the three attitude sensitivities of the inverse problem)."""
         _, A = self._assemble_free(P, clr, sq, old_q)
         f = self.free
-        lu = spla.splu(A, permc_spec="COLAMD")
         out = np.zeros((self.n, dR_dq.shape[1]))
-        out[f] = -lu.solve(np.ascontiguousarray(dR_dq[f]))
+        out[f] = -self._factor_free(A)(np.ascontiguousarray(dR_dq[f]))
         return out
