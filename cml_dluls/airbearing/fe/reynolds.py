@@ -30,7 +30,8 @@ system) through a per-mesh map of the element entries; the array version of the 
 terms (``_element_terms_numpy``) serves the discontinuity-capturing option.
 
 Newton's method with the exact Jacobian (flow-factor and τ derivatives included) and a
-backtracking line search on ‖R‖₂; linear solves by SuperLU (COLAMD ordering) or by
+backtracking line search on ‖R‖₂; linear solves by SuperLU (COLAMD ordering, computed
+once per mesh: it depends only on the sparsity pattern) or by
 ILU-preconditioned GMRES on the reverse-Cuthill–McKee ordered matrix (``linear_solver``;
 the preconditioner is SuperLU's incomplete LU with drop tolerance 1e-5 and fill ≤ 3, in
 the role of the dissertation's ILU(0); benchmarks/bench_fe_solvers.py measures both).
