@@ -356,3 +356,22 @@ def test_fe_shear_has_the_fv_films_moments_about_the_pivot():
     direct = fe.fe.forces(s.fe.p, fe.fe.clearance(lower))
     assert moved.fshear == pytest.approx(direct.fshear, rel=1e-12)
     assert moved.f == pytest.approx(b.f, rel=1e-12) and moved.fshear > 1.01 * b.fshear
+
+
+def test_an_unconverged_fe_solve_is_counted_and_warned_once(monkeypatch, caplog):
+    """An FE film solve that ends without convergence (here: one Newton iteration from
+    ambient pressure) is not passed on silently: the adapter warns once, naming the held
+    nodes and the mesh, and counts every such solve for the run's report."""
+    import logging
+    from cml_dluls.airbearing.fe.reynolds import FEReynolds
+    fv, fe = flat_bearings(0.03)
+    orig = FEReynolds.solve
+    monkeypatch.setattr(FEReynolds, "solve",
+                        lambda self, clr, p0=None, **k: orig(self, clr, None, **{**k, "max_iter": 1}))
+    with caplog.at_level(logging.WARNING, logger="cml_dluls.fe"):
+        s0 = fe.solve_steady(ATT)
+        fe.step(ATT, 1e-7, s0)
+    assert not s0.fe.stats.converged
+    assert fe.unconverged == 2
+    warned = [r for r in caplog.records if "not converged" in r.getMessage()]
+    assert len(warned) == 1 and "--fe-mesh" in warned[0].getMessage()

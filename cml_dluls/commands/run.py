@@ -148,6 +148,9 @@ def run(args) -> int:
         print(f"done: {st['steps']} steps to t = {st['t']:.9g} s ({st['fine_intervals']} "
               f"fine-stepped intervals) in {st['total']:.1f} s ({setup}, time loop "
               f"{st['wall']:.1f} s)", file=sys.stderr)
+        if st.get("fe_unconverged"):
+            print(f"warning: {st['fe_unconverged']} FE film solves did not converge (the mesh does "
+                  f"not resolve the film; use a finer --fe-mesh)", file=sys.stderr)
         if "accepted_steps" in st:
             print(f"adaptive steps: {st['accepted_steps']} accepted, {st['rejected_steps']} "
                   f"rejected (timestep.dat)", file=sys.stderr)

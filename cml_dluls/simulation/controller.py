@@ -366,7 +366,8 @@ def run_model(model: Model, out_dir: Path, *, quiet: bool = True, max_steps: Opt
             "coupling_passes": stepper.counts["passes"], "reynolds_iterations": stepper.counts["reynolds"],
             "stiffness_evaluations": (None if stepper.newton is None
                                       else stepper.newton.stats["stiffness"]),
-            "stopped": stopped}
+            "stopped": stopped,
+            "fe_unconverged": getattr(m.bearing, "unconverged", None)}
 
 
 def steps_to(tf: float, dt: float) -> int:

@@ -33,6 +33,7 @@ The old-grid inserted point (``igp1``) has no meaning on the mesh.
 """
 from __future__ import annotations
 
+import logging
 from dataclasses import dataclass
 from typing import Optional
 
@@ -46,6 +47,8 @@ from ..types import Attitude, Clearance
 from .bearing_fe import FEBearing, FESolution
 from .mesh import FEMesh, MeshOptions, locate, mesh_slider
 from .reynolds import FEClearance
+
+log = logging.getLogger("cml_dluls.fe")
 
 
 @dataclass
@@ -103,6 +106,8 @@ class FEAirBearing(AirBearing):
         self._bary = bary / bary.sum(1, keepdims=True)
         self._last: Optional[FESolution] = None
         self._last_film: Optional[FEClearance] = None
+        #: FE solves that ended without convergence (the run reports the count)
+        self.unconverged = 0
         self._last_grid: Optional[np.ndarray] = None
         self._floor_key = None
         self._floor_val = None
@@ -192,6 +197,16 @@ class FEAirBearing(AirBearing):
         return self.fv.forces(p, clearance, previous)
 
     def _state(self, attitude, sol: FESolution, clr: Clearance, dt=None) -> FEAirBearingState:
+        if not sol.stats.converged:
+            self.unconverged += 1
+            if self.unconverged == 1:
+                c = self.conditions
+                log.warning("FE film not converged at FH %.4g nm (residual %.3g, %d nodes held at "
+                            "the pressure floor): the mesh (%d nodes) does not resolve the film "
+                            "there, its pressure and forces are unreliable; a finer --fe-mesh is "
+                            "needed (the run reports how many solves did not converge)",
+                            attitude.hmin * c.hm * 1e9, sol.stats.residual, sol.stats.pinned,
+                            self.mesh.n_nodes)
         self._last = sol
         self._last_film = getattr(clr, "fe", None)
         grid_p = self.to_grid(sol.p)
