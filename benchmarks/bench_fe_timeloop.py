@@ -6,9 +6,13 @@ the CPU time per coarse step (and the air bearing's share of the loop), the numb
 fine-stepped intervals, and at the end the last row's fly height, pitch and minimum clearance,
 the run's minimum FH and minimum clearance, the largest impact force, with the FE − FV
 differences in per cent.  ``--start steady`` starts both from their own steady balance.
+``--fe-mesh EDGE,HMAX`` meshes the FE film as ``run --fe-mesh`` does; ``--fv-case DIR`` runs
+the FV film on another copy of the deck (e.g. one with a finer saved grid), so that the two
+films can be compared at equal accuracy.
 
     python benchmarks/bench_fe_timeloop.py --case DIR [--steps N] [--start deck|steady]
                                            [--profile corrected] [--solver newton|legacy]
+                                           [--fe-mesh EDGE,HMAX] [--fv-case DIR]
 """
 from __future__ import annotations
 
@@ -24,6 +28,7 @@ REPO = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(REPO))
 
 from cml_dluls.case import read_case  # noqa: E402
+from cml_dluls.commands.run import fe_mesh_options, fe_mesh_sizes  # noqa: E402
 from cml_dluls.io.tables import read_table  # noqa: E402
 from cml_dluls.profiles import NumericsProfile  # noqa: E402
 from cml_dluls.simulation.controller import run_model  # noqa: E402
@@ -31,10 +36,11 @@ from cml_dluls.simulation.deck_steady import with_start  # noqa: E402
 from cml_dluls.simulation.setup import build_model  # noqa: E402
 
 
-def _one(case, prof, ab, steps, start, solver, keep):
+def _one(case, prof, ab, steps, start, solver, keep, fe_mesh=None):
     t0 = time.perf_counter()
     c0 = time.process_time()
-    model = with_start(case, build_model(case, prof, air_bearing=ab, solver=solver), start)
+    model = with_start(case, build_model(case, prof, air_bearing=ab, solver=solver,
+                                         fe_mesh=fe_mesh if ab == "fe" else None), start)
     setup = time.perf_counter() - t0
     setup_cpu = time.process_time() - c0
     out = Path(keep) / ab if keep else Path(tempfile.mkdtemp())
@@ -55,11 +61,17 @@ def main(argv=None) -> int:
     ap.add_argument("--profile", default="corrected")
     ap.add_argument("--solver", default=None, choices=(None, "newton", "legacy"))
     ap.add_argument("--keep", default=None, help="write the outputs to KEEP/fv, KEEP/fe")
+    ap.add_argument("--fe-mesh", type=fe_mesh_sizes, default=None, dest="fe_mesh",
+                    help="EDGE,HMAX of the FE mesh (units of L; default the run's)")
+    ap.add_argument("--fv-case", default=None, help="deck of the FV run (default --case)")
     a = ap.parse_args(argv)
     prof = NumericsProfile.from_name(a.profile)
     case = read_case(a.case)
-    res = [_one(case, prof, ab, a.steps, a.start, a.solver, a.keep) for ab in ("fv", "fe")]
-    print(f"case {Path(a.case).name}, profile {prof.name}, start {a.start}, {a.steps} steps")
+    fv_case = case if a.fv_case is None else read_case(a.fv_case)
+    res = [_one(fv_case, prof, "fv", a.steps, a.start, a.solver, a.keep),
+           _one(case, prof, "fe", a.steps, a.start, a.solver, a.keep, fe_mesh_options(a.fe_mesh))]
+    print(f"case {Path(a.case).name}" + (f" (FV: {Path(a.fv_case).name})" if a.fv_case else "")
+          + f", profile {prof.name}, start {a.start}, {a.steps} steps")
     for r in res:
         s = r["stats"]
         n = max(s["steps"], 1)

@@ -217,11 +217,29 @@ def test_fe_run_from_the_fe_steady_balance_stays_there(tmp_path):
     assert abs(fh[0] - fh_fv[-1]) > 0.01 * fh_fv[-1]
 
 
+def last_period(t, y, smooth=10e-6):
+    """(start, end) of the last full period of the slow oscillation of ``y(t)``: from the
+    third-last to the last crossing of its mean over the record's second half, on ``y``
+    smoothed by a moving mean over ``smooth`` seconds (the air-bearing modes average out)."""
+    dt = t[1] - t[0]
+    k = max(1, int(round(smooth / dt)))
+    ys = np.convolve(y, np.ones(k) / k, mode="valid")
+    ts = t[k - 1:]
+    d = ys - ys[ys.size // 2:].mean()
+    cross = np.nonzero(np.sign(d[:-1]) != np.sign(d[1:]))[0]
+    assert cross.size >= 3, "less than one full period of the slow oscillation"
+    return ts[cross[-3]], ts[cross[-1]]
+
+
 @pytest.mark.slow
 def test_fe_run_of_steady98_settles_at_the_fe_steady_solve(tmp_path):
-    """Acceptance: ``run --air-bearing fe`` of steady-98 from the deck's attitude, mean over
-    the last 50 us of the 600 us, within 0.1 % of ``steady --air-bearing fe`` of the deck on
-    the same mesh (FH and pitch)."""
+    """``run --air-bearing fe`` of steady-98 from the deck's attitude (600 us, start-up
+    crash with BEM impact included) settles at ``steady --air-bearing fe`` of the deck on the
+    same mesh: FH and pitch averaged over the last full period of the slow oscillation
+    within 0.1 %.  The deck's HGA has a lightly damped pitch mode of about 2.5 kHz: the
+    50-us means of pitch swing by +-2 % and decay by about a tenth per period (a 3 ms FV run
+    of the deck), so a 50-us mean at 600 us is 1.7 % off the steady pitch for the FV film as
+    for the FE one; over one period both are within 0.02 % of their steady answers."""
     from cml_dluls.api import steady
     from cml_dluls.simulation import run
     src = ORACLE / "steady-98"
@@ -232,7 +250,10 @@ def test_fe_run_of_steady98_settles_at_the_fe_steady_solve(tmp_path):
     st = steady(d, air_bearing="fe")
     run(d, air_bearing="fe", out=d)
     t, fh, pitch = _fh_pitch(d)
-    last = t >= t[-1] - 50e-6
+    assert t[-1] == pytest.approx(600.1e-6)
+    t0, t1 = last_period(t, pitch)
+    assert 200e-6 < t1 - t0 < 800e-6
+    last = (t >= t0) & (t < t1)
     assert fh[last].mean() == pytest.approx(st.fh_tec_m, rel=1e-3)
     assert pitch[last].mean() == pytest.approx(st.pitch_rad, rel=1e-3)
 
