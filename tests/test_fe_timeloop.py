@@ -324,6 +324,9 @@ def test_fe_mesh_option_sets_the_time_loop_mesh(tmp_path):
 
     assert coarse.bearing.mesh.n_nodes < 0.5 * default.bearing.mesh.n_nodes
     assert 0.04 < longest(coarse.bearing.mesh) < 0.1 and longest(default.bearing.mesh) < 0.035
+    # a ready mesh (e.g. one refined at a given attitude) is taken as it is
+    given = build_model(case, CORRECTED, air_bearing="fe", fe_mesh=coarse.bearing.mesh)
+    assert given.bearing.mesh is coarse.bearing.mesh and given.fe_mesh is coarse.bearing.mesh
     # the balance of --start steady is that of the run's mesh: the first row of the run is
     # the FE steady answer on the coarse mesh (api.steady with the same options)
     from cml_dluls.api import steady

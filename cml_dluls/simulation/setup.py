@@ -261,7 +261,9 @@ def build_model(case, profile: NumericsProfile, *, air_bearing: str = "fv",
     so the adapted grid reproduces the legacy x.dat/y.dat in every profile (the grid
     depends on the O(akmax) details of the converged pressure).
     ``fe_mesh``: the FE film's :class:`~cml_dluls.airbearing.fe.mesh.MeshOptions` under
-    ``air_bearing="fe"`` (None: the default dense-edge mesh of the time loop).
+    ``air_bearing="fe"``, or a ready :class:`~cml_dluls.airbearing.fe.mesh.FEMesh` of the
+    slider (e.g. one refined by :func:`~cml_dluls.airbearing.fe.refine.adapt_forward`); None:
+    the default dense-edge mesh of the time loop.
     """
     if air_bearing not in AIR_BEARINGS:
         raise InputError(None, None, f"unknown air bearing {air_bearing!r} (fv, fe)",
@@ -339,8 +341,13 @@ def build_model(case, profile: NumericsProfile, *, air_bearing: str = "fv",
         # the SUPG finite-element film on a conforming mesh; the FV grid stays for the
         # clearance, contact and output quantities (cml_dluls.airbearing.fe.air_bearing)
         from ..airbearing.fe.air_bearing import FEAirBearing
-        bearing = (FEAirBearing(fv_bearing, geom) if fe_mesh is None
-                   else FEAirBearing(fv_bearing, geom, mesh_options=fe_mesh))
+        from ..airbearing.fe.mesh import FEMesh
+        if fe_mesh is None:
+            bearing = FEAirBearing(fv_bearing, geom)
+        elif isinstance(fe_mesh, FEMesh):
+            bearing = FEAirBearing(fv_bearing, geom, mesh=fe_mesh)
+        else:
+            bearing = FEAirBearing(fv_bearing, geom, mesh_options=fe_mesh)
     if deck.grid.iadapt == 1:
         # grid.f adaptive: steady solve on the adapted grid at the input attitude, from the
         # interpolated pressure
