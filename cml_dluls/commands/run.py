@@ -150,7 +150,8 @@ def run(args) -> int:
               f"{st['wall']:.1f} s)", file=sys.stderr)
         if st.get("fe_unconverged"):
             print(f"warning: {st['fe_unconverged']} FE film solves did not converge (the mesh does "
-                  f"not resolve the film; use a finer --fe-mesh)", file=sys.stderr)
+                  f"not resolve the film; refine it: a finer --fe-mesh or an adapted mesh)",
+                  file=sys.stderr)
         if "accepted_steps" in st:
             print(f"adaptive steps: {st['accepted_steps']} accepted, {st['rejected_steps']} "
                   f"rejected (timestep.dat)", file=sys.stderr)

@@ -203,8 +203,9 @@ class FEAirBearing(AirBearing):
                 c = self.conditions
                 log.warning("FE film not converged at FH %.4g nm (residual %.3g, %d nodes held at "
                             "the pressure floor): the mesh (%d nodes) does not resolve the film "
-                            "there, its pressure and forces are unreliable; a finer --fe-mesh is "
-                            "needed (the run reports how many solves did not converge)",
+                            "there, its pressure and forces are unreliable; refine it where the "
+                            "film is thinnest (a finer --fe-mesh or an adapted mesh; the run "
+                            "reports how many solves did not converge)",
                             attitude.hmin * c.hm * 1e9, sol.stats.residual, sol.stats.pinned,
                             self.mesh.n_nodes)
         self._last = sol
