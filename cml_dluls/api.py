@@ -38,7 +38,8 @@ def steady(path=".", *, nx=None, ny=None, uniform=False, air_bearing="fv",
     With ``rail.dat`` + ``run.dat`` the CML Air problem is solved (its rules,
     docs/numerics.md §18.2.1); otherwise the dynamics deck's reduced suspension balances
     the air bearing (§18.2.2).  ``fe_mesh`` (decks, ``air_bearing="fe"``): the FE film's
-    :class:`~cml_dluls.airbearing.fe.mesh.MeshOptions` (default: the time loop's mesh).
+    :class:`~cml_dluls.airbearing.fe.mesh.MeshOptions` or a ready mesh (default: the time
+    loop's mesh).
     """
     if air_bearing not in ("fv", "fe"):
         raise InputError(None, None, f"unknown air-bearing model {air_bearing!r}", "air-bearing")

@@ -88,6 +88,13 @@ class ForceGrid:
     igp1: bool
 
 
+def shear_moments(fshear: float, csk: float, ssk: float, zg: float, xl: float) -> tuple:
+    """Pitch and roll moments (N·m) of the shear force ``fshear`` (N) about the pivot at
+    height ``zg`` (units of L), the force along the disk's motion at skew cos/sin ``csk``,
+    ``ssk``: (fshear·csk·zg·L, fshear·ssk·zg·L)."""
+    return fshear * csk * zg * xl, fshear * ssk * zg * xl
+
+
 def force_grid(x: np.ndarray, y: np.ndarray, yl: float, igp1: bool = False) -> ForceGrid:
     """Precompute the grid-only parts of :func:`abs_force` (pass it as ``grid``)."""
     x = np.asarray(x, float)
@@ -169,8 +176,7 @@ def abs_force(x: np.ndarray, y: np.ndarray, p: np.ndarray, h: np.ndarray, *, yl:
     tau = mu * omega * ra / h[g.sel] / hm * dxdy * xl * xl
     fshear = float(tau.sum())
     zshear = float((tau * (csk * ylever * xl + ssk * g.x_half * xl)).sum())
-    tshear = fshear * csk * zg * xl
-    rshear = fshear * ssk * zg * xl
+    tshear, rshear = shear_moments(fshear, csk, ssk, zg, xl)
     return ABSForces(f=f, xf=xf, yf=yf, fp=fp * p0xl, xp=tlp / fp, yp=rlp / fp,
                      fn=fn * p0xl, xn=tln / fn, yn=rln / fn, fl=fl, fshear=fshear,
                      zshear=zshear, tshear=tshear, rshear=rshear)

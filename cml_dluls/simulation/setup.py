@@ -187,7 +187,7 @@ class Model:
     #: disk topography / slider roughness on the grid (docs/numerics.md §4.5) or None when
     #: the deck has none (then every film height is exactly the one without a floor)
     topography: Optional[Topography] = None
-    #: the FE film's mesh options (``--fe-mesh``) or None: the default mesh
+    #: the FE film's mesh options (``--fe-mesh``), a ready FE mesh, or None: the default mesh
     fe_mesh: Optional[object] = None
 
 

@@ -25,7 +25,7 @@ from ...geometry.rails import SliderGeometry
 from ...geometry.recess import point_recess
 from ..bearing import BearingConditions, calc_bearing_number, squeeze_number
 from ..flow_factors import FlowModel
-from ..forces import G_LEGACY, ABSForces
+from ..forces import G_LEGACY, ABSForces, shear_moments
 from ..types import Attitude
 from ..fv.solver_newton import NewtonStats
 from .mesh import FEMesh
@@ -166,8 +166,8 @@ class FEBearing:
         tau = c.amu * c.omega * bn.ra / (np.maximum(clr.hq, 1e-12) * c.hm) * w * c.xl * c.xl
         fshear = float(tau.sum())
         zshear = float((tau * (csk * yr * c.xl + ssk * (xq - 0.5) * c.xl)).sum())
-        return ABSForces(tshear=fshear * csk * self.zg * c.xl, rshear=fshear * ssk * self.zg * c.xl,
-                         f=f, xf=float((a * xq).sum()) / flx, yf=float((a * yr).sum()) / flx,
+        tshear, rshear = shear_moments(fshear, csk, ssk, self.zg, c.xl)
+        return ABSForces(tshear=tshear, rshear=rshear, f=f, xf=float((a * xq).sum()) / flx, yf=float((a * yr).sum()) / flx,
                          fp=fp * p0xl, xp=float((ap * xq).sum()) / fp,
                          yp=float((ap * yr).sum()) / fp, fn=fn * p0xl,
                          xn=float((an * xq).sum()) / fn, yn=float((an * yr).sum()) / fn,
