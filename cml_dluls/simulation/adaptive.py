@@ -38,6 +38,11 @@ LADDER_RUNG = 2.0 ** (1.0 / LADDER)
 #: (a looser coupling makes the accelerations, hence the error estimate, noisy: more
 #: rejected steps, not fewer passes)
 COUPLING_TOL_FRACTION = 0.1
+#: the variable-step loop keeps the coupling's stiffness over steps within this factor of the
+#: step it was evaluated at (the ladder moves the step by 2^(1/4) per rung; a kept stiffness
+#: that stops contracting is refreshed by the coupling itself): on shock-steady 46 instead of
+#: 99 stiffness evaluations for the same number of coupling passes
+STIFFNESS_DT_RATIO = 4.0
 
 __all__ = ["Recorder", "AdaptiveLoop", "AdaptiveSettings", "output_times", "check_time_step",
            "ADAPTIVE_PROFILES"]
@@ -112,6 +117,7 @@ class AdaptiveLoop:
         self.norm = ErrorNorm.for_model(m)
         if stepper.newton is not None:
             stepper.newton.step_test = (self.norm.attitude_scales(m), COUPLING_TOL_FRACTION * float(tol))
+            stepper.newton.stiffness_dt_ratio = STIFFNESS_DT_RATIO
         self.contact_dt = m.dt / float(max(1, m.dtfac))
         self.dt = self.ctrl.quantise(m.dt)
         self.recorder = Recorder()

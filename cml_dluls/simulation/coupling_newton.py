@@ -121,6 +121,8 @@ class NewtonCoupling:
         #: (scales of zc, hx0, hy in h_m, limit): the variable-step loop's test of a
         #: converged step, |Δq| / scale <= limit, in place of ``changes``/``open_``
         self.step_test: Optional[tuple] = None
+        #: a kept stiffness serves steps within this factor of the step it was evaluated at
+        self.stiffness_dt_ratio = STIFFNESS_DT_RATIO
         self.stiffness: Optional[np.ndarray] = None
         self.stiffness_dt: Optional[float] = None
         #: (key, 3×3 Jacobian of G) kept from pass to pass and step to step, secant-updated;
@@ -278,7 +280,8 @@ class NewtonCoupling:
         stp = self.stp
         self.stats["steps"] += 1
         if self.stiffness_dt is not None and not (
-                self.stiffness_dt / STIFFNESS_DT_RATIO <= dt <= self.stiffness_dt * STIFFNESS_DT_RATIO):
+                self.stiffness_dt / self.stiffness_dt_ratio <= dt
+                <= self.stiffness_dt * self.stiffness_dt_ratio):
             self.stiffness = None
         att, p = self._predicted(st, dt) if PREDICTOR else (st.attitude, st.p)
         if LINEAR_PREDICTOR and self.stiffness is not None and st.step > 0:
