@@ -81,6 +81,8 @@ class NumericsProfile:
     single_precision_literals: bool = False
     #: the coupling iteration of a coarse step is the fixed point, not Newton with the algorithmic stiffness
     coupling_fixed_point: bool = False
+    #: the ramp target's acceleration divides its velocity change by the current step only
+    ramp_backward_difference: bool = False
 
     # ------------------------------------------------------------------
     @classmethod

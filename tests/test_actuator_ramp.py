@@ -411,3 +411,65 @@ def test_load_initial_state_tab_on_ramp_and_attitude_quirk():
     assert init_c.zc != pytest.approx(init_l.zc)
     with pytest.raises(InputError, match="off the ramp"):
         toy_model(CORRECTED, LulsMode.LOAD, th, z).initial_state(InitialAttitude(0, 0, 0), dact=-0.02)
+
+
+def _quadratic_target_steps(dt_prev_of):
+    """Ramp targets of a tab pushed along a linear ramp by an actuator at constant angular
+    acceleration (the ramp height is then quadratic in time) over steps that double and
+    halve; ``dt_prev_of(k, dts)`` the previous step handed to ramp_target_step."""
+    from cml_dluls.structure.ramp import ramp_target_step
+    ramp = RampProfile(np.array([-1.0, 1.0]), np.array([-0.5, 0.5]))   # height = -dact/2 mm
+    alpha = 1.0e5                                                       # rad/s^2
+    dts = [1e-7, 2e-7, 4e-7, 1e-7, 1e-8, 3e-7, 5e-7]
+    t = 0.0
+    u, v = 0.0, 0.0
+    out = []
+    for k, dt in enumerate(dts):
+        t += dt
+        dact = 0.5 * alpha * t * t
+        u, v, a = ramp_target_step(ramp, dact, 0.0, u, v, dt, dt_prev_of(k, dts))
+        out.append(a)
+    return np.array(out), -0.5 * alpha          # the exact acceleration of the height (mm/s^2)
+
+
+def test_ramp_target_acceleration_over_changing_steps_is_the_divided_difference():
+    """A target quadratic in time has one acceleration: the corrected divided difference over
+    the two steps returns it at every step after the first two (whatever the steps), the
+    legacy backward difference (switch ramp_backward_difference) is off wherever the step
+    changes, and both agree where it does not."""
+    a_div, exact = _quadratic_target_steps(lambda k, d: d[k - 1] if k else None)
+    a_bwd, _ = _quadratic_target_steps(lambda k, d: None)
+    np.testing.assert_allclose(a_div[2:], exact, rtol=1e-5)   # round-off of a 1e-8 s step
+    assert max(abs(a_bwd[k] / exact - 1.0) for k in range(2, 7)) > 0.5
+    # equal steps: the same number (the fixed-step runs do not change)
+    from cml_dluls.structure.ramp import ramp_target_step
+    ramp = RampProfile(np.array([-1.0, 1.0]), np.array([-0.5, 0.5]))
+    r1 = ramp_target_step(ramp, 0.3, 0.0, 0.01, 2.0, 1e-7, 1e-7)
+    r2 = ramp_target_step(ramp, 0.3, 0.0, 0.01, 2.0, 1e-7)
+    assert r1 == r2
+
+
+@pytest.mark.parametrize("profile", [CORRECTED, LEGACY, ORACLE_CORRECTED], ids=lambda p: p.name)
+def test_suspension_solve_takes_the_ramp_step_of_the_committed_target(profile):
+    """The suspension solve of a load model uses the committed target's own step (ramp_dt,
+    set by advance) in the corrected profile and ignores it in legacy and oracle-corrected
+    (switch ramp_backward_difference): a committed target formed over a ten times shorter
+    step changes the corrected ramp acceleration by the divided difference's factor
+    2 / (1 + 1/10) and leaves the legacy one as it is."""
+    th = np.array([-1.0, 0.0, 0.04, 1.0])
+    z = np.array([0.2, 0.2, -1.0, -1.0])
+    dt = 1e-6
+    model = toy_model(profile, LulsMode.LOAD, th, z, dt)
+    st0 = model.initial_state(InitialAttitude(0.0, 0.0, 0.0), dact=-0.01).state
+    loads = SliderLoads(fz=model.static.gram_force)
+    tr0 = model.solve(st0, loads, dact=-0.01)
+    st1, _ = model.advance(st0, tr0)
+    assert st1.ramp_dt == tr0.dt == dt
+    st = replace(st1, ramp_v=st1.ramp_v + 1.0)      # the target moved at 1 mm/s more before
+    same = model.solve(st, loads, dact=-0.0102)
+    short = model.solve(replace(st, ramp_dt=dt / 10.0), loads, dact=-0.0102)
+    assert same.ramp_a != 0.0
+    if profile.ramp_backward_difference:
+        assert short.ramp_a == same.ramp_a
+    else:
+        assert short.ramp_a == pytest.approx(same.ramp_a * 2.0 / 1.1, rel=1e-9)

@@ -285,3 +285,20 @@ def test_adaptive_steps_load_the_suspension_with_the_fixed_step_actuator_lag(sha
     ad = read_table(tmp_path / "adaptive" / "fhhist.dat")
     assert res.stats["accepted_steps"] < 60                 # steps far above dt_deck
     assert abs(ad[-1, 1] - fixed[-1, 1]) < 4.0e-9           # FH of about 4 um; 8.6 nm with a whole-step lag
+
+
+def test_adaptive_steps_on_a_load_deck_are_warned_about(shared, case_copy, tmp_path, caplog):
+    """A load deck (luls_opt 1) with variable steps gets one warning that names the option to
+    use (its landing is not reproduced); a shock deck gets none."""
+    import logging
+    from cml_dluls.simulation.controller import run_case
+    with caplog.at_level(logging.WARNING, logger="cml_dluls"):
+        run_case(case_copy(shared / "oracle" / "load-landing"), out=tmp_path / "load",
+                 tf=3.0e-7, time_step="adaptive")
+    msgs = [r.getMessage() for r in caplog.records if r.name == "cml_dluls.adaptive"]
+    assert len(msgs) == 1 and "luls_opt 1" in msgs[0] and "--time-step fixed" in msgs[0]
+    caplog.clear()
+    with caplog.at_level(logging.WARNING, logger="cml_dluls"):
+        run_case(case_copy(shared / "oracle" / "flying"), out=tmp_path / "fly", tf=3.0e-7,
+                 time_step="adaptive")
+    assert not [r for r in caplog.records if r.name == "cml_dluls.adaptive"]

@@ -15,6 +15,7 @@ step one ``timestep.dat`` row.
 from __future__ import annotations
 
 import dataclasses
+import logging
 import math
 from typing import Optional
 
@@ -43,6 +44,8 @@ COUPLING_TOL_FRACTION = 0.1
 #: that stops contracting is refreshed by the coupling itself): on shock-steady 46 instead of
 #: 99 stiffness evaluations for the same number of coupling passes
 STIFFNESS_DT_RATIO = 4.0
+
+log = logging.getLogger("cml_dluls.adaptive")
 
 __all__ = ["Recorder", "AdaptiveLoop", "AdaptiveSettings", "output_times", "check_time_step",
            "ADAPTIVE_PROFILES"]
@@ -338,6 +341,13 @@ class AdaptiveSettings:
 
     @classmethod
     def for_model(cls, m, *, tol=None, dt_max=None, output_dt=None) -> "AdaptiveSettings":
+        """The settings of a variable-step run of model ``m`` (defaults of §19); a load deck
+        (luls_opt 1) is warned about: its landing is not reproduced (docs/numerics.md §19.8)."""
+        if getattr(m, "luls_opt", 0) == 1:
+            log.warning("variable steps on a load deck (luls_opt 1) do not reproduce the landing "
+                        "of fixed steps (on the load-landing oracle deck the slider lands tens of "
+                        "microseconds later or not at all; docs/numerics.md §19.8): use "
+                        "--time-step fixed for load runs")
         dt_out = m.dt if output_dt is None else float(output_dt)
         return cls(tol=DEFAULT_TOL if tol is None else float(tol),
                    dt_max=DEFAULT_DT_MAX_FACTOR * m.dt if dt_max is None else float(dt_max),

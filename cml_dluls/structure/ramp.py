@@ -119,16 +119,23 @@ def ramp_height(ramp: RampProfile, dact: float, ztab0: float, held: float) -> fl
 
 
 def ramp_target_step(ramp: RampProfile, dact: float, ztab0: float, u_prev: float, v_prev: float,
-                     dt: float) -> tuple[float, float, float]:
+                     dt: float, dt_prev: float | None = None) -> tuple[float, float, float]:
     """Ramp target of one suspension solve (section 9.5 step 2).
 
     u_r = ramp height at ``dact`` (held at ``u_prev`` beyond the table),
-    v_r = (u_r - u_prev)/dt, a_r = (v_r - v_prev)/dt (backward differences of
-    the committed previous values ``f_ulul``, ``f_vlul``).
+    v_r = (u_r - u_prev)/dt (backward difference of the committed previous value
+    ``f_ulul``), a_r = (v_r - v_prev)/dt with ``dt_prev`` None (the legacy backward
+    difference, docs/numerics.md, switch `ramp_backward_difference`), else the divided
+    difference (v_r - v_prev)/((dt + dt_prev)/2) over the step ``dt_prev`` of the committed
+    ``v_prev``: exact for a target that is quadratic in time whatever the two steps, and the
+    same number as the backward difference when they are equal.
     """
     u = ramp_height(ramp, dact, ztab0, held=u_prev)
     v = (u - u_prev) / dt
-    a = (v - v_prev) / dt
+    if dt_prev is None:
+        a = (v - v_prev) / dt
+    else:
+        a = (v - v_prev) / (0.5 * (dt + dt_prev))
     return u, v, a
 
 

@@ -447,7 +447,10 @@ class SuspensionModel:
         kk, fac = self._factor(st.closed, st.ramp_on, fine, matrix_dt)
         n, d = self.n, p.dofs
         if p.mode in (LulsMode.LOAD, LulsMode.UNLOAD):
-            ru, rv, ra = ramp_target_step(p.ramp, dact, self.static.ztab0, st.ramp_u, st.ramp_v, dts)
+            dt_prev = None if self.profile.ramp_backward_difference or st.ramp_dt is None \
+                else st.ramp_dt
+            ru, rv, ra = ramp_target_step(p.ramp, dact, self.static.ztab0, st.ramp_u, st.ramp_v, dts,
+                                          dt_prev)
         else:
             ru, rv, ra = st.ramp_u, st.ramp_v, st.ramp_a
         ut, vt = self.solver.predictor(st.u, st.v, st.a, dts)
@@ -537,7 +540,7 @@ class SuspensionModel:
                     events.append(StatusEvent("contact", k, False))
         new = SuspensionState(u=u1, v=v1, a=a1, closed=tuple(closed), ramp_on=ramp_on,
                               ramp_u=trial.ramp_u, ramp_v=trial.ramp_v, ramp_a=trial.ramp_a,
-                              ffac=ffac)
+                              ffac=ffac, ramp_dt=trial.dt)
         return new, events
 
     # -------------------------------------------------------------- outputs

@@ -171,7 +171,8 @@ class SuspensionState:
     ``u, v, a``: all N augmented DOFs (multipliers scaled by ``ffac``);
     ``closed``: status of each contact element; ``ramp_on``: tab on the ramp;
     ``ramp_u, ramp_v, ramp_a``: the ramp target (mm), its velocity and
-    acceleration (``f_ulul, f_vlul, f_alul``).  Treat as immutable.
+    acceleration (``f_ulul, f_vlul, f_alul``); ``ramp_dt``: the step over which ``ramp_v``
+    was formed (None before the first solve).  Treat as immutable.
     """
 
     u: np.ndarray
@@ -183,6 +184,7 @@ class SuspensionState:
     ramp_v: float
     ramp_a: float
     ffac: float
+    ramp_dt: float | None = None
 
 
 @dataclass(frozen=True)
