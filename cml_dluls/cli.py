@@ -34,6 +34,7 @@ COMMANDS = {
     "fileproc": "convert ANSYS substructure dumps into suspension files",
     "hga": "build a parametric head-gimbal-assembly model",
     "cache": "show or clear the compiled numba kernel cache",
+    "fe-mesh": "adapt the FE air-bearing mesh of a deck at chosen attitudes and save it",
     "sweep": "run a design study (many runs over parameters) on dask.distributed",
 }
 
@@ -69,7 +70,7 @@ def build_parser(commands=None) -> argparse.ArgumentParser:
     for name, help_text in COMMANDS.items():
         p = sub.add_parser(name, help=help_text, description=help_text)
         if commands is None or name in commands:
-            mod = importlib.import_module(f".commands.{name}", __package__)
+            mod = importlib.import_module(f".commands.{name.replace('-', '_')}", __package__)
             mod.add_arguments(p)
             p.set_defaults(_module=mod)
     return parser

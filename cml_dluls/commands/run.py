@@ -1,5 +1,5 @@
-"""`cml-dluls run [DIR] [--profile corrected|legacy] [--air-bearing fv|fe] [--tf S] [--out OUTDIR]
-[--quiet]` (docs/cli.md), plus ``--switch NAME=legacy|fixed`` (repeatable) to flip
+"""`cml-dluls run [DIR] [--profile corrected|legacy] [--air-bearing fv|fe]
+[--fe-mesh EDGE,HMAX|FILE] [--tf S] [--out OUTDIR] [--quiet]` (docs/cli.md), plus ``--switch NAME=legacy|fixed`` (repeatable) to flip
 single numerics switches of the profile.
 
 Exit status: 0 done; 2 input error (also an output directory or file that cannot be
@@ -41,7 +41,8 @@ def fe_mesh_sizes(text: str) -> tuple:
     try:
         edge, hmax = (float(v) for v in parts)
     except ValueError:
-        raise argparse.ArgumentTypeError(f"expected EDGE,HMAX (two numbers), got {text!r}") from None
+        raise argparse.ArgumentTypeError(f"expected EDGE,HMAX (two numbers) or a mesh file "
+                                         f"(.npz), got {text!r}") from None
     if not all(math.isfinite(v) and v > 0.0 for v in (edge, hmax)) or edge > hmax:
         raise argparse.ArgumentTypeError(f"need 0 < EDGE <= HMAX (units of L), got {text!r}")
     if edge < 5e-4:
@@ -49,20 +50,39 @@ def fe_mesh_sizes(text: str) -> tuple:
     return edge, hmax
 
 
-def fe_mesh_options(sizes):
-    """The :class:`~cml_dluls.airbearing.fe.mesh.MeshOptions` of ``--fe-mesh`` (None: default)."""
-    if sizes is None:
+def fe_mesh_value(text: str):
+    """--fe-mesh EDGE,HMAX or FILE: a path that exists or ends with the mesh file's suffix
+    is a mesh file (a :class:`~pathlib.Path`), anything else the two sizes."""
+    from ..io.fe_mesh_file import SUFFIX
+    if text.lower().endswith(SUFFIX) or Path(text).exists():
+        return Path(text)
+    return fe_mesh_sizes(text)
+
+
+def fe_mesh_options(value):
+    """What ``--fe-mesh`` passes as ``fe_mesh`` (None: the default mesh): the
+    :class:`~cml_dluls.airbearing.fe.mesh.MeshOptions` of EDGE,HMAX, or the
+    :class:`~cml_dluls.airbearing.fe.mesh.FEMesh` read from a mesh file
+    (docs/file-formats.md §10)."""
+    if value is None:
         return None
+    if isinstance(value, Path):
+        from ..airbearing.fe.mesh import FEMesh
+        from ..io.fe_mesh_file import read_fe_mesh
+        a = read_fe_mesh(value)
+        return FEMesh(a.nodes, a.tris, a.lines, a.yl)
     from ..airbearing.fe.mesh import MeshOptions
-    return MeshOptions(edge_h=sizes[0], h_max=sizes[1])
+    return MeshOptions(edge_h=value[0], h_max=value[1])
 
 
-def add_fe_mesh_argument(parser):
-    parser.add_argument("--fe-mesh", type=fe_mesh_sizes, default=None, dest="fe_mesh",
-                        metavar="EDGE,HMAX",
-                        help="--air-bearing fe: element size on the rail edges and largest "
-                             "element size of the FE mesh, units of the slider length "
-                             "(default 0.005,0.025)")
+def add_fe_mesh_argument(parser, start: bool = False):
+    what = ("the mesh refinement starts from: " if start else "--air-bearing fe: ")
+    parser.add_argument("--fe-mesh", type=fe_mesh_value, default=None, dest="fe_mesh",
+                        metavar="EDGE,HMAX|FILE",
+                        help=what + "element size on the rail edges and largest element size "
+                             "of the dense-edge FE mesh, units of the slider length (default "
+                             "0.005,0.025), or a mesh file written by `cml-dluls fe-mesh` "
+                             "(.npz)")
 
 
 def kernel_cache_cold() -> bool:
@@ -130,6 +150,7 @@ def run(args) -> int:
         profile = NumericsProfile.from_name(args.profile).with_switches(args.switch)
     except ValueError as exc:
         raise InputError("--switch", None, str(exc)) from None
+    fe_mesh = fe_mesh_options(args.fe_mesh)
     cold = kernel_cache_cold()
     if cold and not args.quiet:
         print("compiling numba kernels (first run only, 1-3 min)", file=sys.stderr, flush=True)
@@ -138,7 +159,7 @@ def run(args) -> int:
                        air_bearing=args.air_bearing, quiet=args.quiet, solver=args.solver,
                        disk_reaction=args.disk_reaction, start=args.start,
                        time_step=args.time_step, tol=args.tol, dt_max=args.dt_max,
-                       output_dt=args.output_dt, fe_mesh=fe_mesh_options(args.fe_mesh))
+                       output_dt=args.output_dt, fe_mesh=fe_mesh)
     except OutputWriteError as exc:
         print(f"error: {exc}", file=sys.stderr)
         return 3
@@ -148,6 +169,8 @@ def run(args) -> int:
         print(f"done: {st['steps']} steps to t = {st['t']:.9g} s ({st['fine_intervals']} "
               f"fine-stepped intervals) in {st['total']:.1f} s ({setup}, time loop "
               f"{st['wall']:.1f} s)", file=sys.stderr)
+        if st.get("fe_nodes"):
+            print(f"FE film: {st['fe_nodes']} nodes", file=sys.stderr)
         if st.get("fe_unconverged"):
             print(f"warning: {st['fe_unconverged']} FE film solves did not converge (the mesh does "
                   f"not resolve the film; refine it: a finer --fe-mesh or an adapted mesh)",

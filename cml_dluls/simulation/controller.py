@@ -367,7 +367,8 @@ def run_model(model: Model, out_dir: Path, *, quiet: bool = True, max_steps: Opt
             "stiffness_evaluations": (None if stepper.newton is None
                                       else stepper.newton.stats["stiffness"]),
             "stopped": stopped,
-            "fe_unconverged": getattr(m.bearing, "unconverged", None)}
+            "fe_unconverged": getattr(m.bearing, "unconverged", None),
+            "fe_nodes": getattr(getattr(m.bearing, "mesh", None), "n_nodes", None)}
 
 
 def steps_to(tf: float, dt: float) -> int:

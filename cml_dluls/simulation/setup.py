@@ -345,6 +345,10 @@ def build_model(case, profile: NumericsProfile, *, air_bearing: str = "fv",
         if fe_mesh is None:
             bearing = FEAirBearing(fv_bearing, geom)
         elif isinstance(fe_mesh, FEMesh):
+            if not math.isclose(fe_mesh.yl, geom.yl, rel_tol=1e-6):
+                raise InputError("--fe-mesh", None, f"the FE mesh is of a slider of width "
+                                 f"W/L = {fe_mesh.yl:.6g}, the deck's slider has W/L = "
+                                 f"{geom.yl:.6g}: a mesh of another slider")
             bearing = FEAirBearing(fv_bearing, geom, mesh=fe_mesh)
         else:
             bearing = FEAirBearing(fv_bearing, geom, mesh_options=fe_mesh)

@@ -305,23 +305,26 @@ def _forward_solve(make_bearing, mesh, att, prev_mesh, prev_p):
 def adapt_forward(make_bearing: Callable[[FEMesh], FEBearing], mesh: FEMesh, att: Attitude,
                   criterion: str, *, forms: str = "standard", max_nodes: int = 40000,
                   factor: float = 0.25, max_steps: int = 15,
-                  marking: Optional[Marking] = None, h_min: float = H_MIN) -> list:
+                  marking: Optional[Marking] = None, h_min: float = H_MIN,
+                  on_step: Optional[Callable[[ForwardStep], None]] = None) -> list:
     """Forward problem at the fixed attitude ``att``: solve, mark by ``criterion`` of the
     set ``forms`` (:func:`indicator`), refine the marked elements to ``factor`` of their
     area, repeat until ``max_nodes``; returns the :class:`ForwardStep` list (one per mesh).
-    Marking and the element-size floor ``h_min`` as in :func:`adapt`."""
+    Marking and the element-size floor ``h_min`` as in :func:`adapt`; ``on_step`` is called
+    with each step as soon as its mesh is solved (and marked)."""
     marking = marking or Marking()
     steps = []
     prev_mesh = prev_p = None
     for _ in range(max_steps):
         b, s, mesh = _forward_solve(make_bearing, mesh, att, prev_mesh, prev_p)
         steps.append(ForwardStep(mesh.n_nodes, b.load_vector(s.p), s))
-        if mesh.n_nodes >= max_nodes:
+        if mesh.n_nodes < max_nodes:
+            marked = marking(indicator(b, s, criterion, forms), element_diameter(mesh) > h_min)
+            steps[-1].marked = int(marked.sum())
+        if on_step is not None:
+            on_step(steps[-1])
+        if mesh.n_nodes >= max_nodes or not steps[-1].marked:
             break
-        marked = marking(indicator(b, s, criterion, forms), element_diameter(mesh) > h_min)
-        if not marked.any():
-            break
-        steps[-1].marked = int(marked.sum())
         prev_mesh, prev_p = mesh, s.p
         mesh = refine_marked(mesh, marked, factor)
     return steps
