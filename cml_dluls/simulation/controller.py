@@ -400,7 +400,8 @@ def run_case(path=".", profile="corrected", tf=None, *, out=None, air_bearing: s
     ``"adaptive"`` (error-controlled steps of tolerance ``tol`` up to ``dt_max`` s, the
     outputs on the grid of ``output_dt``, default the deck's dt; corrected profile only,
     docs/numerics.md §19).  ``stop_when``: see :func:`run_model`.  ``fe_mesh``: the FE
-    film's mesh options under ``air_bearing="fe"`` (:func:`~.setup.build_model`)."""
+    film's mesh options or a ready mesh under ``air_bearing="fe"`` (:func:`~.setup.build_model`;
+    the run's statistics give its node count as ``fe_nodes``)."""
     from ..case import read_case
     from ..io.deck.checks import MAX_STEPS
     from ..io.results import read_results
