@@ -203,3 +203,19 @@ def test_fe_mesh_input_errors_exit_2_naming_the_option_or_file(tmp_path, capsys)
     rc, _out, err = _cli(capsys, "fe-mesh", FLYING, "--at", "deck", "--save", tmp_path / "m.pkl")
     assert rc == 2 and "--save" in err
     assert not save.exists()
+
+
+def test_at_steady_is_the_fe_balance_on_the_start_mesh(tmp_path, capsys):
+    """``--at steady``: the stage flies at the deck's steady balance on the FE film of the
+    mesh it starts from, the answer of ``steady DIR --air-bearing fe --fe-mesh`` on the same
+    mesh (fly height at the trailing-edge centre and pitch as that command reports them)."""
+    from cml_dluls.api import steady
+    st = steady(FLYING, air_bearing="fe", fe_mesh=M.MeshOptions(edge_h=0.02, h_max=0.08))
+    rc, out, err = _cli(capsys, "fe-mesh", FLYING, "--at", "steady", "--fe-mesh", COARSE,
+                        "--max-nodes", "100", "--save", tmp_path / "m.npz")
+    assert rc == 0, err
+    head = out.splitlines()[0]
+    assert "(steady)" in head
+    assert float(head.split("FH ")[1].split()[0]) == pytest.approx(st.fh_tec_m * 1e9, abs=2e-4)
+    assert float(head.split("pitch ")[1].split()[0]) == pytest.approx(st.pitch_rad * 1e6,
+                                                                      abs=2e-4)

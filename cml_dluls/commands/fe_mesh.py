@@ -103,7 +103,7 @@ def _stages(args, case):
             except ValueError as exc:
                 raise InputError(fh, None, f"--times: {exc}", "--times") from None
             att = attitude_from_fhhist_row(rows[k], HM, xl)
-            wanted.append((f"t = {rows[k, 0]:.6g} s (fhhist.dat line {k + 1})", att))
+            wanted.append((f"t = {rows[k, 0]:.6g} s, fhhist.dat line {k + 1}", att))
     if not wanted:
         raise InputError("--at", None, "nothing to adapt at: give --at steady|deck and/or "
                                        "--from-run OUT --times T1,...")
