@@ -1,6 +1,6 @@
 """`cml-dluls run [DIR] [--profile corrected|legacy] [--air-bearing fv|fe]
-[--fe-mesh EDGE,HMAX|FILE] [--tf S] [--out OUTDIR] [--quiet]` (docs/cli.md), plus ``--switch NAME=legacy|fixed`` (repeatable) to flip
-single numerics switches of the profile.
+[--fe-mesh EDGE,HMAX|FILE] [--tf S] [--out OUTDIR] [--quiet]` (docs/cli.md), plus
+``--switch NAME=legacy|fixed`` (repeatable) to flip single numerics switches of the profile.
 
 Exit status: 0 done; 2 input error (also an output directory or file that cannot be
 written); 3 numerical failure (step, time and reason) or an output file that could not be
