@@ -367,7 +367,8 @@ def run_model(model: Model, out_dir: Path, *, quiet: bool = True, max_steps: Opt
             "stiffness_evaluations": (None if stepper.newton is None
                                       else stepper.newton.stats["stiffness"]),
             "stopped": stopped,
-            "fe_unconverged": getattr(m.bearing, "unconverged", None)}
+            "fe_unconverged": getattr(m.bearing, "unconverged", None),
+            "fe_nodes": getattr(getattr(m.bearing, "mesh", None), "n_nodes", None)}
 
 
 def steps_to(tf: float, dt: float) -> int:
@@ -399,7 +400,8 @@ def run_case(path=".", profile="corrected", tf=None, *, out=None, air_bearing: s
     ``"adaptive"`` (error-controlled steps of tolerance ``tol`` up to ``dt_max`` s, the
     outputs on the grid of ``output_dt``, default the deck's dt; corrected profile only,
     docs/numerics.md §19).  ``stop_when``: see :func:`run_model`.  ``fe_mesh``: the FE
-    film's mesh options under ``air_bearing="fe"`` (:func:`~.setup.build_model`)."""
+    film's mesh options or a ready mesh under ``air_bearing="fe"`` (:func:`~.setup.build_model`;
+    the run's statistics give its node count as ``fe_nodes``)."""
     from ..case import read_case
     from ..io.deck.checks import MAX_STEPS
     from ..io.results import read_results
