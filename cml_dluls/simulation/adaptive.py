@@ -21,7 +21,7 @@ from typing import Optional
 import numpy as np
 
 from ..errors import InputError, NumericalError
-from .dense_output import susp_rates, min_clearance_at, state_at
+from .dense_output import DenseStep, min_clearance_at, susp_rates
 from .state import MinClearance, RunState, SliderAttitude
 from .step_control import (DEFAULT_DT_MAX_FACTOR, DEFAULT_TOL, DT_MIN_FACTOR, LADDER, SHRINK_MIN,
                            ErrorNorm, StepController, breakpoints)
@@ -278,9 +278,12 @@ class AdaptiveLoop:
         mc_prev, mc_new = self.last_mc, self.recorder.mc
         sink = self.stepper.sink
         t_hi = new.t * (1.0 + 1e-12)
+        dense = None
         while self.k_next < self.times.size and self.times[self.k_next] <= t_hi:
             tk = float(self.times[self.k_next])
-            sk = state_at(self.m, prev, new, tk, self.k_next + 1)
+            if dense is None:
+                dense = DenseStep(self.m, prev, new)
+            sk = dense.at(tk, self.k_next + 1)
             frac = 1.0 if new.t == prev.t else (tk - prev.t) / (new.t - prev.t)
             mc = min_clearance_at(mc_prev, mc_new, frac)
             sink.group_b(sk, events)
