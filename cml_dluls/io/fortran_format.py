@@ -404,29 +404,97 @@ class FortranFormat:
 _EXP_MAP = {("e%+03d" % k): ("E%+03d" % (k + 1)) for k in range(-99, 99)}
 
 
+def _fast_ok(dsc: Descriptor) -> bool:
+    """An E item the fast path writes: two-digit exponent form with room for the sign
+    and the leading zero."""
+    return dsc.kind == "E" and dsc.e is None and dsc.d >= 1 and dsc.w >= dsc.d + 7
+
+
 def _make_fast_writer(plan: _Plan):
     """A row writer for ``plan``: one ``%``-format call for all E items of the row.
 
-    Values the fast path cannot render (zero, NaN, Infinity, three-digit
-    exponents, narrow fields) go through :func:`format_e`, so the output is
-    the same as item-by-item formatting.
+    Values the fast path cannot render (NaN, Infinity, three-digit exponents, narrow
+    fields) go through :func:`format_e`, so the output is the same as item-by-item
+    formatting (zero included: ``0.000E+00`` with the sign of the zero).
     """
     descs = plan.descs
-    before = plan.before
-    end = plan.end
-    # E items that take the fast path: two-digit exponent form with room for
-    # the sign and the leading zero; every other item is formatted on its own
-    e_idx = [i for i, dsc in enumerate(descs)
-             if dsc.kind == "E" and dsc.e is None and dsc.d >= 1 and dsc.w >= dsc.d + 7]
+    e_idx = [i for i, dsc in enumerate(descs) if _fast_ok(dsc)]
     if not e_idx:
-        def slow(values):
-            parts: list[str] = []
-            for b, dsc, v in zip(before, descs, values):
-                parts.append(b)
-                parts.append(dsc(v))
-            parts.append(end)
-            return "".join(parts)
-        return slow
+        return _slow_writer(plan)
+    if len({(descs[i].w, descs[i].d) for i in e_idx}) == 1:
+        return _uniform_writer(plan, e_idx)
+    return _mixed_writer(plan, e_idx)
+
+
+def _slow_writer(plan: _Plan):
+    before, descs, end = plan.before, plan.descs, plan.end
+
+    def slow(values):
+        parts: list[str] = []
+        for b, dsc, v in zip(before, descs, values):
+            parts.append(b)
+            parts.append(dsc(v))
+        parts.append(end)
+        return "".join(parts)
+    return slow
+
+
+def _uniform_writer(plan: _Plan, e_idx: list):
+    """Fast E items of one width and digit count: each ``%+.{d-1}e`` text ``sD.DDDesXX``
+    maps to the field with a sign-indexed lead (blanks, sign, ``0.``), the digits and
+    the shifted exponent; a zero is ``0.000E+00`` with its sign."""
+    descs, before, end = plan.descs, plan.before, plan.end
+    w, d = descs[e_idx[0]].w, descs[e_idx[0]].d
+    pad = " " * (w - d - 7)
+    lead = {"+": pad + " 0.", "-": pad + "-0."}
+    zero = {"+": pad + " 0." + "0" * d + "E+00", "-": pad + "-0." + "0" * d + "E+00"}
+    spec = "|".join(["%%+.%de" % (d - 1)] * len(e_idx))
+    k = d + 2                   # start of the exponent ("e-07") in the %e text
+    exp_map = _EXP_MAP
+    n = len(descs)
+    all_e = len(e_idx) == n
+    seps = set(before[1:])
+    # the row is sep.join(items) when every item is a fast E item after one separator
+    sep = seps.pop() if all_e and before[0] == "" and len(seps) == 1 else None
+    if all_e and n == 1 and before[0] == "":
+        sep = ""
+    others = [(i, descs[i]) for i in range(n) if i not in set(e_idx)]
+    getter = (lambda values: tuple(map(float, values))) if all_e else \
+        (lambda values: tuple([float(values[i]) for i in e_idx]))
+    exact = _items_exact(descs, e_idx)
+
+    def fast(values):
+        try:
+            parts = (spec % getter(values)).split("|")
+            txt = [zero[p[0]] if p[1] == "0" else lead[p[0]] + p[1] + p[3:k] + exp_map[p[k:]]
+                   for p in parts]
+        except (TypeError, ValueError, KeyError):
+            txt = exact(values)
+        if sep is not None:
+            return sep.join(txt) + end
+        if others:
+            full = [""] * n
+            for i, t in zip(e_idx, txt):
+                full[i] = t
+            for i, dsc in others:
+                full[i] = dsc(values[i])
+            txt = full
+        return "".join([b + t for b, t in zip(before, txt)]) + end
+    return fast
+
+
+def _items_exact(descs, e_idx):
+    """The texts of the items ``e_idx`` one by one with :func:`format_e`."""
+    info = [(i, descs[i].w, descs[i].d) for i in e_idx]
+
+    def exact(values):
+        return [format_e(values[i], w, d) for i, w, d in info]
+    return exact
+
+
+def _mixed_writer(plan: _Plan, e_idx: list):
+    """Fast E items of several widths or digit counts, each with its own ``%`` item."""
+    descs, before, end = plan.descs, plan.before, plan.end
     spec = "|".join("%%.%de" % (descs[i].d - 1) for i in e_idx)
     info = [(i, descs[i].w, descs[i].d, " " * (descs[i].w - descs[i].d - 7), "0" * descs[i].d)
             for i in e_idx]

@@ -27,6 +27,7 @@ reader never sees a partial row.
 from __future__ import annotations
 
 import os
+import struct
 from pathlib import Path
 from typing import Sequence
 
@@ -47,6 +48,13 @@ RUN_FIELD_FILES = ("topog", "press1", "press2", "press3", "press4", "presf_ABS",
                    "disktop", "disktop1", "disktop2", "disktop3", "xfw", "wave3d", "xfa", "asper3d")
 
 
+def _descriptor_text(d) -> str:
+    """The edit descriptor ``d`` as format text (``E16.9``, ``E12.6E2``, ``I1``)."""
+    if d.kind == "I":
+        return f"I{d.w}"
+    return f"{d.kind}{d.w}.{d.d}" + ("" if d.e is None else f"E{d.e}")
+
+
 def _open_for_writing(path: Path, truncate: bool) -> int:
     """A write-only descriptor of ``path`` (created if missing, emptied if ``truncate``)."""
     flags = os.O_WRONLY | os.O_CREAT | (os.O_TRUNC if truncate else 0) | getattr(os, "O_CLOEXEC", 0)
@@ -57,11 +65,11 @@ def _write_rows(fd: int, data: bytes, size: int) -> int:
     """Append ``data`` (whole rows) to the file ``fd`` holding ``size`` bytes; returns the
     new size.  On an error (a full disk) the file is cut back to its last complete row
     and the error propagates."""
-    view = memoryview(data)
     done = 0
     try:
+        done = os.write(fd, data)
         while done < len(data):
-            done += os.write(fd, view[done:])
+            done += os.write(fd, memoryview(data)[done:])
     except BaseException:
         keep = size + data.rfind(b"\n", 0, done) + 1
         try:
@@ -90,6 +98,16 @@ class TimeHistoryWriter:
         self._n = len(spec.columns)
         self._flush = flush
         self._int_cols = tuple(i for i, c in enumerate(spec.columns) if c.integer)
+        # rows whose values after the first (the time) have the bits of the previous row's
+        # reuse that row's text after the first field (a field's text depends on its value
+        # only, and the first field is always w characters wide)
+        self._tail_key = struct.Struct(f"<{self._n - 1}d") if self._n > 1 else None
+        self._last_key: bytes | None = None
+        self._last_tail = ""
+        plan = self._fmt.plan(self._n)
+        self._head_len = len(plan.before[0]) + plan.descs[0].w
+        self._head = fortran_format("(" + _descriptor_text(plan.descs[0]) + ")")
+        self._head_before = plan.before[0]
         self._fd: int | None = None
         self._closed = False
         self._size = 0                      # bytes of complete rows in the file
@@ -132,7 +150,18 @@ class TimeHistoryWriter:
             values = list(values)
             for i in self._int_cols:
                 values[i] = int(values[i])
-        return self._fmt.write(values)
+        key = None
+        if self._tail_key is not None:
+            try:
+                key = self._tail_key.pack(*values[1:])
+            except (struct.error, TypeError):
+                key = None
+            if key is not None and key == self._last_key:
+                return self._head_before + self._head.write(values[:1]) + self._last_tail
+        text = self._fmt.write(values)
+        if key is not None:
+            self._last_key, self._last_tail = key, text[self._head_len:]
+        return text
 
     def _append(self, text: str, n: int) -> None:
         if self._closed:
@@ -144,7 +173,18 @@ class TimeHistoryWriter:
 
     def write(self, *values) -> None:
         """Append one row (values in column order, in the column units)."""
-        self._append(self._line(values) + "\n", 1)
+        text = self._line(values) + "\n"
+        fd = self._fd
+        if fd is None or not self._flush or self._pending or self._closed:
+            self._append(text, 1)
+            return
+        self.rows += 1
+        try:
+            self._size = _write_rows(fd, text.encode("ascii"), self._size)
+        except OSError as exc:
+            if exc.filename is None:
+                exc.filename = str(self.path)
+            raise
 
     def write_named(self, **values) -> None:
         """Append one row given by column name."""
