@@ -82,6 +82,10 @@ class CommonRows(RowSet):
         self.toutp = list(model.output.pressure_times)
         self.last_min = (0, 0)
         self.out_dir = Path(out.directory) if hasattr(out, "directory") else None
+        # the four points of interest (x, y, recess) as floats, for hpoint.dat
+        self._poi = tuple(zip(np.asarray(model.poi_x[:4], float).tolist(),
+                              np.asarray(model.poi_y[:4], float).tolist(),
+                              np.asarray(model.thh[:4], float).tolist()))
 
     def group_a(self, st: RunState, mc: MinClearance, fine: Optional[FineMaxima]) -> None:
         m, o = self.m, self.out
@@ -96,8 +100,8 @@ class CommonRows(RowSet):
                 if t >= self.toutp[k - 1]:
                     o.write_pressure_snapshot(k, (st.p - 1.0).T)
                     self._press_pending.discard(k)
-        flht = [hmin * hm + hp * (1.0 - m.poi_x[i]) * xl
-                - (a.hy * hm / xl) * (0.5 * yl - m.poi_y[i]) * xl + hm * m.thh[i] for i in range(4)]
+        flht = [hmin * hm + hp * (1.0 - px) * xl - (a.hy * hm / xl) * (0.5 * yl - py) * xl + hm * th
+                for px, py, th in self._poi]
         o["hpoint"].write(t, *flht)
         topo = m.topography
         if topo is None:
@@ -146,8 +150,8 @@ class CommonRows(RowSet):
         s, tr = m.susp, st.trial
         ss = st.susp
         o["slider"].write(st.t, tr.fldz, *s.slider_displacements(ss))
-        gaps = s.contact_gaps(ss)
-        forces = s.contact_forces(ss)
+        gaps = s.contact_gaps(ss).tolist()
+        forces = s.contact_forces(ss).tolist()
         vals = [st.t]
         for k in range(s.nc):
             vals += [1 if ss.closed[k] else 0, gaps[k], forces[k]]
