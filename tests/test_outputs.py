@@ -21,8 +21,8 @@ from cml_dluls.io.fortran_format import (FortranFormat, format_e, format_e_array
                                          fortran_format)
 from cml_dluls.io.grid_files import write_grid_files
 from cml_dluls.io.outputs import (FIELD_FILES, OutputOptions, OutputSet, TimeHistoryWriter,
-                                  cestatii_spec, files_for_options, write_disk_mesh, write_field,
-                                  write_topog)
+                                  cestatii_spec, file_spec, files_for_options, write_disk_mesh,
+                                  write_field, write_topog)
 from cml_dluls.io.results import read_results, read_time_history
 from cml_dluls.io.tables import read_table, read_wrapped_table
 
@@ -120,6 +120,32 @@ def test_array_formatting_equals_scalar_formatting():
     rows = vals[:500].reshape(50, 10)
     assert f.write_rows(rows) == [
         format_e(r[0], 16, 9) + "".join("   " + format_e(v, 16, 9) for v in r[1:]) for r in rows]
+
+
+def test_rows_with_a_repeated_tail_keep_every_value_s_own_text(tmp_path):
+    # consecutive rows that differ after the time only in the sign of a zero, a NaN or an
+    # integer flag, and rows that repeat: every line as the exact decimal rendering gives it
+    spec = file_spec("lultab")
+    rows = [(1e-7, 1, 0.5, 0.0, 2.0, -3e-5, 1.0, 0.0),
+            (2e-7, 1, 0.5, 0.0, 2.0, -3e-5, 1.0, 0.0),
+            (3e-7, 1, 0.5, -0.0, 2.0, -3e-5, 1.0, 0.0),
+            (4e-7, 0, 0.5, -0.0, 2.0, -3e-5, 1.0, 0.0),
+            (5e-7, 0, 0.5, -0.0, 2.0, -3e-5, 1.0, math.nan),
+            (6e-7, 0, 0.5, -0.0, 2.0, -3e-5, 1.0, math.nan),
+            (7e-7, 0, 0.5, -0.0, 2.0, -3e-5, 1.0, 1e-101)]
+    w = TimeHistoryWriter(tmp_path / "lultab.dat", spec)
+    for r in rows:
+        w.write(*r)
+    w.close()
+
+    def text(v):
+        if math.isnan(v):
+            return "             NaN"
+        if v == 1e-101:
+            return " 0.100000000-100"
+        return _e_by_decimal(v, 16, 9)
+    expected = [text(r[0]) + f"   {r[1]}" + "".join("   " + text(v) for v in r[2:]) for r in rows]
+    assert (tmp_path / "lultab.dat").read_text().splitlines() == expected
 
 
 def test_format_processing_stops_without_trailing_blanks_and_wraps():
