@@ -154,7 +154,7 @@ class TimeHistoryWriter:
         if self._tail_key is not None:
             try:
                 key = self._tail_key.pack(*values[1:])
-            except (struct.error, TypeError):
+            except (struct.error, TypeError, OverflowError):
                 key = None
             if key is not None and key == self._last_key:
                 return self._head_before + self._head.write(values[:1]) + self._last_tail
