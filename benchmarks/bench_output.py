@@ -7,19 +7,19 @@ formatted writes of every time-history file); in a ``--time-step adaptive`` run 
 the dense output (:func:`~cml_dluls.simulation.dense_output.state_at`) of every row
 between two accepted steps (``AdaptiveLoop._write_rows``).
 
-For each measurement a fresh process builds the model and runs ``rows`` output rows,
-recording the sink calls (fixed) or the accepted-step pairs of the dense output
-(adaptive); it then replays them ``--inner`` times into fresh output files of a
-temporary directory and reports the least CPU time (``time.process_time``) per row.
-Set-up, the time steps and numba compilation are not timed.
+For each mode one worker process per tree builds the model and runs ``rows`` output
+rows, recording the sink calls (fixed) or the accepted-step pairs of the dense output
+(adaptive); the workers then replay them into fresh output files of a temporary
+directory, ``--repeat`` times each, taking turns (this tree, the other tree, this tree,
+...), and the least CPU time (``time.process_time``) per row counts.  Set-up, the time
+steps and numba compilation are not timed.
 
 With ``--against PATH`` (another checkout, e.g. ``git worktree add /tmp/base HEAD``)
-every measurement is repeated with that tree's code in the same run, interleaved
-(this tree, other tree, this tree, ...), and the ratio other / this is printed: on a
-shared machine only measurements taken side by side compare.
+every replay of this tree is followed by one of that tree's, and the ratio other / this
+is printed: on a shared machine only measurements taken side by side compare.
 
     python benchmarks/bench_output.py [--modes adaptive,fixed,fixed-v51] [--rows N]
-        [--repeat R] [--inner K] [--against PATH]
+        [--repeat R] [--against PATH]
 """
 from __future__ import annotations
 
@@ -38,8 +38,9 @@ MODES = {"adaptive": (ORACLE / "shock-steady", "corrected", "adaptive"),
          "fixed-v51": (REPO / "example1", "corrected", "fixed")}
 
 
-def _worker(tree: str, case: str, profile: str, time_step: str, rows: int, inner: int) -> None:
-    """Run in a fresh process with ``tree`` first on sys.path; prints one JSON line."""
+def _worker(tree: str, case: str, profile: str, time_step: str, rows: int) -> None:
+    """Run in a fresh process with ``tree`` first on sys.path: records, then replays once
+    per ``replay`` line on stdin, printing one JSON line per replay."""
     sys.path.insert(0, tree)
     import copy
     import tempfile
@@ -82,9 +83,8 @@ def _worker(tree: str, case: str, profile: str, time_step: str, rows: int, inner
         adaptive = adaptive_mod.AdaptiveSettings.for_model(m)
     with tempfile.TemporaryDirectory() as tmp:
         controller.run_model(m, Path(tmp), max_steps=rows, adaptive=adaptive)
-    best = float("inf")
-    n_rows = 0
-    for _ in range(inner):
+
+    def replay() -> tuple:
         with tempfile.TemporaryDirectory() as tmp:
             out = OutputSet(Path(tmp), m.output.options)
             w = controller.OutputWriter(controller.output_writer(m, out).parts)
@@ -104,20 +104,51 @@ def _worker(tree: str, case: str, profile: str, time_step: str, rows: int, inner
                 n_rows = sum(1 for name, _ in calls if name == "group_a")
             cpu = time.process_time() - c0
             out.close()
-        best = min(best, cpu)
-    print(json.dumps({"cpu": best, "rows": n_rows,
-                      "steps": len(calls) if time_step == "adaptive" else n_rows}))
+        return cpu, n_rows
+
+    steps = len(calls)
+    print(json.dumps({"ready": True}), flush=True)
+    for line in sys.stdin:
+        if line.strip() != "replay":
+            break
+        cpu, n_rows = replay()
+        print(json.dumps({"cpu": cpu, "rows": n_rows,
+                          "steps": steps if time_step == "adaptive" else n_rows}), flush=True)
 
 
-def _measure(tree: Path, mode: str, rows: int, inner: int) -> dict:
-    case, profile, time_step = MODES[mode]
-    env = dict(os.environ, PYTHONPATH=str(tree), OPENBLAS_NUM_THREADS="1")
-    cmd = [sys.executable, str(Path(__file__).resolve()), "--worker", str(tree), str(case),
-           profile, time_step, str(rows), str(inner)]
-    r = subprocess.run(cmd, capture_output=True, text=True, env=env, cwd=str(tree))
-    if r.returncode != 0:
-        raise RuntimeError(f"{tree} {mode}: {r.stderr[-2000:]}")
-    return json.loads(r.stdout.strip().splitlines()[-1])
+class _Worker:
+    """A worker process of one tree and mode: records once, then replays on request."""
+
+    def __init__(self, tree: Path, mode: str, rows: int):
+        case, profile, time_step = MODES[mode]
+        env = dict(os.environ, PYTHONPATH=str(tree), OPENBLAS_NUM_THREADS="1")
+        cmd = [sys.executable, str(Path(__file__).resolve()), "--worker", str(tree), str(case),
+               profile, time_step, str(rows)]
+        self.tree = tree
+        self.proc = subprocess.Popen(cmd, stdin=subprocess.PIPE, stdout=subprocess.PIPE,
+                                     text=True, env=env, cwd=str(tree))
+        self._read()
+
+    def _read(self) -> dict:
+        line = self.proc.stdout.readline()
+        while line and not line.startswith("{"):
+            line = self.proc.stdout.readline()
+        if not line:
+            raise RuntimeError(f"{self.tree}: worker ended (exit {self.proc.wait()})")
+        return json.loads(line)
+
+    def replay(self) -> dict:
+        self.proc.stdin.write("replay\n")
+        self.proc.stdin.flush()
+        return self._read()
+
+    def close(self) -> None:
+        try:
+            self.proc.stdin.write("quit\n")
+            self.proc.stdin.close()
+        except OSError:
+            pass
+        self.proc.wait()
 
 
 def _load() -> str:
@@ -129,30 +160,34 @@ def _load() -> str:
 
 def main(argv=None) -> int:
     if argv is None and len(sys.argv) > 1 and sys.argv[1] == "--worker":
-        _worker(sys.argv[2], sys.argv[3], sys.argv[4], sys.argv[5], int(sys.argv[6]),
-                int(sys.argv[7]))
+        _worker(sys.argv[2], sys.argv[3], sys.argv[4], sys.argv[5], int(sys.argv[6]))
         return 0
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--modes", default="adaptive,fixed,fixed-v51",
                     help=f"comma list of {', '.join(MODES)}")
     ap.add_argument("--rows", type=int, default=400, help="output rows recorded per run")
-    ap.add_argument("--repeat", type=int, default=3, help="processes per tree and mode")
-    ap.add_argument("--inner", type=int, default=3, help="replays per process (least counts)")
+    ap.add_argument("--repeat", type=int, default=10,
+                    help="replays per tree and mode, alternating between the trees")
     ap.add_argument("--against", default=None, help="another tree, measured interleaved")
     a = ap.parse_args(argv)
     trees = [REPO] + ([Path(a.against).resolve()] if a.against else [])
     modes = [x for x in a.modes.split(",") if x]
     best: dict = {}
-    for rep in range(a.repeat):
-        for mode in modes:
-            for tree in trees:
-                r = _measure(tree, mode, a.rows, a.inner)
-                us = 1e6 * r["cpu"] / r["rows"]
-                key = (mode, str(tree))
-                if key not in best or us < best[key][0]:
-                    best[key] = (us, r)
-                print(f"[{rep}] load {_load()}  {mode:10s} {us:8.1f} us/row ({r['rows']} rows, "
-                      f"{r['steps']} steps)  {tree}", flush=True)
+    for mode in modes:
+        workers = [_Worker(tree, mode, a.rows) for tree in trees]
+        try:
+            for rep in range(a.repeat):
+                for wk in workers:
+                    r = wk.replay()
+                    us = 1e6 * r["cpu"] / r["rows"]
+                    key = (mode, str(wk.tree))
+                    if key not in best or us < best[key][0]:
+                        best[key] = (us, r)
+                    print(f"[{rep}] load {_load()}  {mode:10s} {us:8.1f} us/row ({r['rows']} rows, "
+                          f"{r['steps']} steps)  {wk.tree}", flush=True)
+        finally:
+            for wk in workers:
+                wk.close()
     print()
     print("best CPU us per output row" + (f"; ratio = {trees[1]} / {trees[0]}" if a.against else ""))
     for mode in modes:
