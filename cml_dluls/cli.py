@@ -52,8 +52,25 @@ class _Terminated(KeyboardInterrupt):
     signum = signal.SIGTERM
 
 
-def _on_sigterm(signum, frame):
-    raise _Terminated("stopped during set-up; the output files were not touched")
+class _Interrupted(KeyboardInterrupt):
+    """A signal that arrived while a library was being imported or initialised: the
+    library turned the handler's exception into its own error (numpy, for one, into an
+    ImportError), which is reported as the signal it was."""
+
+    def __init__(self, signum: int):
+        super().__init__("stopped during set-up; the output files were not touched")
+        self.signum = signum
+
+
+def _signal_handler(received: list):
+    """SIGINT/SIGTERM handler of the command line: notes the signal in ``received`` and
+    raises (KeyboardInterrupt, or _Terminated for SIGTERM)."""
+    def on_signal(signum, frame):
+        received.append(signum)
+        if signum == signal.SIGTERM:
+            raise _Terminated("stopped during set-up; the output files were not touched")
+        raise KeyboardInterrupt
+    return on_signal
 
 
 def build_parser(commands=None) -> argparse.ArgumentParser:
@@ -104,9 +121,20 @@ def main(argv: list[str] | None = None) -> int:
     logger = logging.getLogger("cml_dluls")
     logger.addHandler(handler)
     main_thread = threading.current_thread() is threading.main_thread()
-    old_term = signal.signal(signal.SIGTERM, _on_sigterm) if main_thread else None
+    received: list = []
+    old = {}
+    if main_thread:
+        on_signal = _signal_handler(received)
+        old = {s: signal.signal(s, on_signal) for s in (signal.SIGINT, signal.SIGTERM)}
     try:
-        return int(args._module.run(args) or 0)
+        try:
+            return int(args._module.run(args) or 0)
+        except KeyboardInterrupt:
+            raise
+        except Exception as exc:
+            if received:
+                raise _Interrupted(received[0]) from exc
+            raise
     except InputError as exc:
         print(f"error: {exc}", file=sys.stderr)
         return 2
@@ -126,8 +154,8 @@ def main(argv: list[str] | None = None) -> int:
         print(f"error: {_os_error_line(exc)}", file=sys.stderr)
         return 2
     finally:
-        if main_thread:
-            signal.signal(signal.SIGTERM, old_term if old_term is not None else signal.SIG_DFL)
+        for s_, h in old.items():
+            signal.signal(s_, h if h is not None else signal.SIG_DFL)
         logger.removeHandler(handler)
 
 

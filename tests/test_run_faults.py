@@ -304,3 +304,27 @@ def test_tf_override_runs_round_tf_over_dt_steps(tmp_path, capsys, monkeypatch):
     assert len(read_table(d / "fhhist.dat")) == 3
     assert not any((d / s).exists() for s in ("press1.dat", "attitude.dat", "disktop.dat"))
     assert (d / "presf_ABS.dat").is_file() and (d / "topog.dat").is_file()
+
+
+@pytest.mark.parametrize("sig,rc,says", [(signal.SIGINT, 130, "interrupted"),
+                                         (signal.SIGTERM, 143, "terminated")])
+def test_a_signal_a_library_turns_into_its_own_error_is_reported_as_the_signal(
+        sig, rc, says, monkeypatch, capsys):
+    """A library being imported when the signal arrives may replace the handler's exception
+    by its own (numpy raises ImportError): the command line still exits with 128 + the
+    signal's number and names it, without a traceback."""
+    import cml_dluls.commands.validate as validate
+    from cml_dluls.cli import main
+
+    def run(args):
+        try:
+            os.kill(os.getpid(), sig)
+            time.sleep(1.0)
+        except BaseException as exc:
+            raise ImportError("C extension failed to initialise") from exc
+        return 0
+
+    monkeypatch.setattr(validate, "run", run)
+    assert main(["validate", "."]) == rc
+    err = capsys.readouterr().err
+    assert says in err and "Traceback" not in err and "ImportError" not in err
