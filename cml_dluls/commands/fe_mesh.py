@@ -17,6 +17,7 @@ refined mesh.
 from __future__ import annotations
 
 import argparse
+import math
 from pathlib import Path
 
 from ..errors import InputError
@@ -24,34 +25,36 @@ from ..errors import InputError
 __all__ = ["add_arguments", "run"]
 
 
-def _times(text: str) -> tuple:
-    """--times T1,T2,...: finite numbers of seconds."""
+def _comma_values(text: str, convert, expected: str, check) -> tuple:
+    """The comma-separated values of ``text``, each ``convert``-ed (a failure: "expected
+    ``expected`` separated by commas") and passed to ``check(value, part)``, which returns an
+    error message or None."""
     out = []
     for part in text.split(","):
         try:
-            v = float(part)
+            v = convert(part)
         except ValueError:
-            raise argparse.ArgumentTypeError(f"expected times in s separated by commas, got "
+            raise argparse.ArgumentTypeError(f"expected {expected} separated by commas, got "
                                              f"{part.strip()!r}") from None
-        if v != v or v in (float("inf"), float("-inf")):
-            raise argparse.ArgumentTypeError(f"not a finite time: {part.strip()!r}")
+        msg = check(v, part)
+        if msg:
+            raise argparse.ArgumentTypeError(msg)
         out.append(v)
     return tuple(out)
+
+
+def _times(text: str) -> tuple:
+    """--times T1,T2,...: finite numbers of seconds."""
+    return _comma_values(text, float, "times in s",
+                         lambda v, part: None if math.isfinite(v)
+                         else f"not a finite time: {part.strip()!r}")
 
 
 def _node_budgets(text: str) -> tuple:
     """--max-nodes N[,N...]: whole numbers >= 100."""
-    out = []
-    for part in text.split(","):
-        try:
-            v = int(part)
-        except ValueError:
-            raise argparse.ArgumentTypeError(f"expected whole node counts separated by commas, "
-                                             f"got {part.strip()!r}") from None
-        if v < 100:
-            raise argparse.ArgumentTypeError(f"a node budget must be at least 100, got {v}")
-        out.append(v)
-    return tuple(out)
+    return _comma_values(text, int, "whole node counts",
+                         lambda v, part: None if v >= 100
+                         else f"a node budget must be at least 100, got {v}")
 
 
 def add_arguments(parser):
