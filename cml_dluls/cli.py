@@ -46,16 +46,11 @@ class _Parser(argparse.ArgumentParser):
         self.exit(2, f"error: {self.prog}: {message} (see {self.prog} --help)\n")
 
 
-class _Terminated(KeyboardInterrupt):
-    """SIGTERM outside the time loop (the loop handles it itself)."""
-
-    signum = signal.SIGTERM
-
-
 class _Interrupted(KeyboardInterrupt):
-    """A signal that arrived while a library was being imported or initialised: the
-    library turned the handler's exception into its own error (numpy, for one, into an
-    ImportError), which is reported as the signal it was."""
+    """A signal outside the time loop (the loop handles its own): SIGTERM during set-up,
+    or a signal that arrived while a library was being imported or initialised and that the
+    library turned into its own error (numpy, for one, into an ImportError); reported as the
+    signal it was."""
 
     def __init__(self, signum: int):
         super().__init__("stopped during set-up; the output files were not touched")
@@ -64,11 +59,11 @@ class _Interrupted(KeyboardInterrupt):
 
 def _signal_handler(received: list):
     """SIGINT/SIGTERM handler of the command line: notes the signal in ``received`` and
-    raises (KeyboardInterrupt, or _Terminated for SIGTERM)."""
+    raises (KeyboardInterrupt for SIGINT, _Interrupted for SIGTERM)."""
     def on_signal(signum, frame):
         received.append(signum)
         if signum == signal.SIGTERM:
-            raise _Terminated("stopped during set-up; the output files were not touched")
+            raise _Interrupted(signum)
         raise KeyboardInterrupt
     return on_signal
 
