@@ -254,8 +254,7 @@ def test_adaptive_steady_98_settles_as_fixed(shared, case_copy, tmp_path):
 @pytest.mark.slow
 @pytest.mark.parametrize("case,what", [
     ("unload-liftoff", "lift_off"),
-    pytest.param("load-landing", "landing", marks=pytest.mark.xfail(
-        strict=True, reason="lands 78 us late at the default tolerance (docs/numerics.md §19.8)"))])
+    ("load-landing", "landing")])
 def test_adaptive_load_unload_times(shared, case_copy, case, what):
     from cml_dluls.simulation.controller import run_case
     from cml_dluls.simulation.loadunload import landing_time, lift_off_time
@@ -287,18 +286,28 @@ def test_adaptive_steps_load_the_suspension_with_the_fixed_step_actuator_lag(sha
     assert abs(ad[-1, 1] - fixed[-1, 1]) < 4.0e-9           # FH of about 4 um; 8.6 nm with a whole-step lag
 
 
-def test_adaptive_steps_on_a_load_deck_are_warned_about(shared, case_copy, tmp_path, caplog):
-    """A load deck (luls_opt 1) with variable steps gets one warning that names the option to
-    use (its landing is not reproduced); a shock deck gets none."""
-    import logging
+def test_adaptive_tab_leaves_the_ramp_once_with_the_ramp_target_of_the_reference(shared,
+                                                                                case_copy):
+    """load-landing to 240 us with variable steps: the tab leaves the ramp once, within 1 us of
+    the reference build's release, and the ramp target's velocity in lultab.dat stays within
+    1 mm/s of the reference's (about 270 mm/s at the release).  A lag of the actuator that
+    drops from dt_deck to zero when the step shrinks at the release makes that velocity jump
+    tenfold and throws the tab back onto the ramp (docs/numerics.md §19.7)."""
     from cml_dluls.simulation.controller import run_case
-    with caplog.at_level(logging.WARNING, logger="cml_dluls"):
-        run_case(case_copy(shared / "oracle" / "load-landing"), out=tmp_path / "load",
-                 tf=3.0e-7, time_step="adaptive")
-    msgs = [r.getMessage() for r in caplog.records if r.name == "cml_dluls.adaptive"]
-    assert len(msgs) == 1 and "luls_opt 1" in msgs[0] and "--time-step fixed" in msgs[0]
-    caplog.clear()
-    with caplog.at_level(logging.WARNING, logger="cml_dluls"):
-        run_case(case_copy(shared / "oracle" / "flying"), out=tmp_path / "fly", tf=3.0e-7,
-                 time_step="adaptive")
-    assert not [r for r in caplog.records if r.name == "cml_dluls.adaptive"]
+    d = case_copy(shared / "oracle" / "load-landing")
+    run_case(d, tf=2.4e-4, time_step="adaptive")
+    ad = read_table(d / "lultab.dat")
+    ref = read_table(shared / "oracle" / "load-landing" / "expected-corrected" / "lultab.dat")
+    ref = ref[: len(ad)]
+    assert np.allclose(ad[:, 0], ref[:, 0], rtol=0, atol=1e-12)
+
+    def changes(tab):
+        k = np.nonzero(np.diff(tab[:, 1]))[0]
+        return tab[k + 1, 0], tab[k + 1, 1]
+
+    t_ad, s_ad = changes(ad)
+    t_ref, s_ref = changes(ref)
+    assert len(t_ref) == 1 and s_ref[0] == 0            # the reference: one release
+    assert len(t_ad) == 1 and s_ad[0] == 0
+    assert abs(t_ad[0] - t_ref[0]) <= 1e-6
+    assert np.max(np.abs(ad[:, 6] - ref[:, 6])) < 1.0

@@ -47,6 +47,12 @@ class AirBearingState:
     residual: float
     iterations: int
     dt: Optional[float] = None
+    #: P·H of the level this state was stepped from (the two-step time rule's second
+    #: old level at the next step); None where the bearing keeps no history
+    old_ph: Optional[np.ndarray] = None
+    #: (Δt, H_old, P_old) the step's squeeze term was formed with, where the time rule
+    #: made them differ from (dt, previous H, previous P)
+    time_terms: Optional[tuple] = None
 
     @property
     def crash(self) -> bool:

@@ -15,7 +15,6 @@ step one ``timestep.dat`` row.
 from __future__ import annotations
 
 import dataclasses
-import logging
 import math
 from typing import Optional
 
@@ -45,7 +44,6 @@ COUPLING_TOL_FRACTION = 0.1
 #: 99 stiffness evaluations for the same number of coupling passes
 STIFFNESS_DT_RATIO = 4.0
 
-log = logging.getLogger("cml_dluls.adaptive")
 
 __all__ = ["Recorder", "AdaptiveLoop", "AdaptiveSettings", "output_times", "check_time_step",
            "ADAPTIVE_PROFILES"]
@@ -308,6 +306,10 @@ class AdaptiveLoop:
 #: deck's fixed step: their outputs are the reference builds')
 ADAPTIVE_PROFILES = ("corrected",)
 
+#: time rule of the FV squeeze term under variable steps (second order; backward Euler's
+#: first-order error grows with the step and the estimate on the structure does not see it)
+VARIABLE_STEP_TIME_RULE = "bdf2"
+
 
 def check_time_step(time_step: str, profile, air_bearing: str, tol, dt_max, output_dt) -> None:
     """InputError (exit 2) for an unknown mode, a profile or model the variable-step loop
@@ -344,13 +346,7 @@ class AdaptiveSettings:
 
     @classmethod
     def for_model(cls, m, *, tol=None, dt_max=None, output_dt=None) -> "AdaptiveSettings":
-        """The settings of a variable-step run of model ``m`` (defaults of §19); a load deck
-        (luls_opt 1) is warned about: its landing is not reproduced (docs/numerics.md §19.8)."""
-        if getattr(m, "luls_opt", 0) == 1:
-            log.warning("variable steps on a load deck (luls_opt 1) do not reproduce the landing "
-                        "of fixed steps (on the load-landing oracle deck the slider lands tens of "
-                        "microseconds later or not at all; docs/numerics.md §19.8): use "
-                        "--time-step fixed for load runs")
+        """The settings of a variable-step run of model ``m`` (defaults of §19)."""
         dt_out = m.dt if output_dt is None else float(output_dt)
         return cls(tol=DEFAULT_TOL if tol is None else float(tol),
                    dt_max=DEFAULT_DT_MAX_FACTOR * m.dt if dt_max is None else float(dt_max),
@@ -361,6 +357,9 @@ class AdaptiveSettings:
         from ..io.outputs import TIMESTEP_FILE, TimeHistoryWriter
         from pathlib import Path
         self.writer = TimeHistoryWriter(Path(out_dir) / TIMESTEP_FILE.filename, TIMESTEP_FILE)
+        if hasattr(m.bearing, "time_rule"):
+            # variable steps: the squeeze term's two-step rule (docs/numerics.md §19.7)
+            m.bearing.time_rule = VARIABLE_STEP_TIME_RULE
         times = output_times(self.output_dt, m.tf, max_rows)
         self._loop = AdaptiveLoop(m, stepper, sink, times, tol=self.tol, dt_max=self.dt_max,
                                   dt_min=min(self.dt_min, self.dt_max),

@@ -43,7 +43,7 @@ from ..contact.asperity import AsperityResult, asperity_contact
 from ..contact.impact import ImpactResult
 from ..contact.surface_forces import SurfaceForce, electrostatic_force, intermolecular_force
 from ..errors import NumericalError
-from ..structure.actuator import advance_actuator
+from ..structure.actuator import actuator_kinematics_at, advance_actuator
 from ..structure.shock import (shock_acceleration, slider_drive_angle,
                                suspension_shock_components)
 from ..structure.suspension import slider_loads_from_forces
@@ -331,19 +331,19 @@ class Stepper:
 
     def _actuator_lag(self, st: RunState, t_new: float, dt: float):
         """A variable step (docs/numerics.md §19.7) loads the suspension with the actuator
-        of t_new − dt_deck, the time the fixed-step loop's one-step lag gives (the legacy
-        uses t_n; over a step of many dt_deck that lag would move the tab on the ramp by
-        the actuator's travel over the whole step).  Sets ``st.act`` to those values and
-        returns the state to put back before the actuator advances, or None."""
+        of max(t_new − dt_deck, 0), the fixed-step loop's one-step lag, for every step (a
+        step shorter than dt_deck takes the actuator back from t_n), so that the tab's ramp
+        target stays continuous in time when the steps shrink.  Sets ``st.act`` to those
+        values and returns the state to put back before the actuator advances, or None."""
         m = self.m
         if self._step_dt is None or not self.actuator_moves or m.actuator.nap <= 1:
             return None
-        t_eval = t_new - m.dt
-        if not t_eval > st.t * (1.0 + 1e-12):
+        ev = actuator_kinematics_at(m.actuator, st.act, max(t_new - m.dt, 0.0), dt)
+        if ev is None:
             return None
-        ev = advance_actuator(m.actuator, st.act, t_eval, dt)
+        dact, vact, aact = ev
         kept = st.act
-        st.act = replace(kept, dact=ev.dact, vact=ev.vact, aact=ev.aact)
+        st.act = replace(kept, dact=dact, vact=vact, aact=aact)
         return kept
 
     def _after_step_actuator(self, st: RunState, dt: float) -> None:

@@ -16,6 +16,7 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass, replace
+from typing import Optional
 
 import numpy as np
 
@@ -23,6 +24,7 @@ from ..errors import InputError, NumericalError
 from ..profiles import NumericsProfile
 
 __all__ = ["ActuatorParams", "ActuatorState", "initial_actuator_state", "advance_actuator",
+           "actuator_kinematics_at",
            "spindle_speed", "actuator_geometry", "actuator_induced_velocity",
            "disk_relative_velocity", "effective_skew", "actuator_log_row", "TWOPI"]
 
@@ -197,6 +199,24 @@ def advance_actuator(p: ActuatorParams, s: ActuatorState, t: float, dt: float) -
         return replace(s, t=t, omega=omega, aact=aact, vact=vact, dact=dact, dst=dst, vst=vst)
     # t inside the profile range but only in zero-length segments: nothing changes
     return replace(s, t=t, omega=omega)
+
+
+def actuator_kinematics_at(p: ActuatorParams, s: ActuatorState, t: float,
+                           dt: float) -> Optional[tuple[float, float, float]]:
+    """(dact, vact, aact) at time ``t`` from the state ``s`` of time ``s.t``, or None when
+    ``t`` is ``s.t`` (to round-off).  Forward: :func:`advance_actuator` (``dt`` the current
+    step); backward (a time less than a step before ``s.t``): along the state's velocity and
+    acceleration, dact − vact τ + aact τ²/2, vact − aact τ (exact for a constant angular
+    acceleration, the profile segments' jerk is left out)."""
+    tol = 1e-12 * max(abs(s.t), dt)
+    if t > s.t + tol:
+        ev = advance_actuator(p, s, t, dt)
+        return ev.dact, ev.vact, ev.aact
+    if t < s.t - tol:
+        tau = s.t - t
+        a = s.aact
+        return s.dact - s.vact * tau + 0.5 * a * tau * tau, s.vact - a * tau, a
+    return None
 
 
 def actuator_geometry(p: ActuatorParams, dact: float) -> tuple[float, float]:

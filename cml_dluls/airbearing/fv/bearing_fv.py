@@ -14,6 +14,11 @@ from .reynolds import ReynoldsSettings, ReynoldsSolver
 from .sensitivity import SensitivityWork, transient_force_sensitivity
 
 
+#: largest step ratio dt/dt_prev of the BDF2 time rule (zero-stable below 1 + √2); a
+#: larger growth takes one backward-Euler step
+BDF2_MAX_RATIO = 2.0
+
+
 class FVAirBearing(AirBearing):
     """Patankar finite-volume Reynolds solver on a fixed grid.
 
@@ -43,6 +48,9 @@ class FVAirBearing(AirBearing):
         self.sigma = squeeze_number(c.amu, self.omega0, c.xl, c.p0, c.hm)
         self._force_grid = None
         self._sens_work: Optional[SensitivityWork] = None
+        #: time rule of the squeeze term: "euler" (backward Euler, the legacy's) or "bdf2"
+        #: (the variable-step two-step backward difference, docs/numerics.md §19.7)
+        self.time_rule = "euler"
 
     @property
     def conditions(self) -> BearingConditions:
@@ -93,10 +101,44 @@ class FVAirBearing(AirBearing):
             p = previous.p.copy() if p_guess is None else np.array(p_guess, dtype=float)
             return AirBearingState(attitude, p, clr, self.forces(p, clr, previous.forces),
                                    previous.residual, 0, dt)
-        r = self.solver.transient(clr, self.bearing.bx, self.bearing.by, previous.clearance.h,
-                                  previous.p, dt, self.sigma, self.omega0, p_guess)
+        smooth = floor is None and not clr.crash
+        dt_eff, h_old, p_old = terms = (self.time_terms(dt, previous) if smooth
+                                        else (dt, previous.clearance.h, previous.p))
+        r = self.solver.transient(clr, self.bearing.bx, self.bearing.by, h_old, p_old, dt_eff,
+                                  self.sigma, self.omega0,
+                                  previous.p if p_guess is None else p_guess)
+        keep = self.time_rule == "bdf2" and smooth and not previous.clearance.crash
         return AirBearingState(attitude, r.p, clr, self.forces(r.p, clr, previous.forces),
-                               r.residual, r.iterations, dt)
+                               r.residual, r.iterations, dt,
+                               old_ph=previous.p * previous.clearance.h if keep else None,
+                               time_terms=terms if p_old is not previous.p else None)
+
+    def time_terms(self, dt: float, previous: AirBearingState) -> tuple:
+        """(Δt_eff, H_old, P_old) of the squeeze term c·(H P − H_old P_old)/Δt_eff of a step
+        ``dt`` from ``previous``.
+
+        Backward Euler: (dt, H_n, P_n).  BDF2 with variable steps (ω = dt/dt_prev), when
+        ``previous`` holds the level before it (``old_ph``, its step ``dt``) and ω ≤
+        :data:`BDF2_MAX_RATIO`: ∂(PH)/∂t ≈ [α0 (PH)_{n+1} − α1 (PH)_n + α2 (PH)_{n−1}]/dt with
+        α0 = (1+2ω)/(1+ω), α1 = 1+ω, α2 = ω²/(1+ω), written as the Euler form with Δt_eff =
+        dt/α0 and P_old = (α1 (PH)_n − α2 (PH)_{n−1})/(α0 H_n); the kernels are unchanged.
+        Second order in time, exact for PH linear in t, zero at a steady film.  A step
+        whose film is floored or crashed at the new level (the caller's test) or whose
+        older levels were (no ``old_ph``) is a backward-Euler step: the clamp changes the
+        film discontinuously, and a two-step difference across it is no rate of the film."""
+        h_n, p_n = previous.clearance.h, previous.p
+        ph_prev = previous.old_ph
+        if (self.time_rule != "bdf2" or ph_prev is None or previous.dt is None
+                or ph_prev.shape != p_n.shape):
+            return dt, h_n, p_n
+        w = dt / previous.dt
+        if not (0.0 < w <= BDF2_MAX_RATIO) or not np.all(h_n > 0.0):
+            return dt, h_n, p_n
+        a0 = (1.0 + 2.0 * w) / (1.0 + w)
+        a1 = 1.0 + w
+        a2 = w * w / (1.0 + w)
+        p_eff = (a1 * p_n * h_n - a2 * ph_prev) / (a0 * h_n)
+        return dt / a0, h_n, p_eff
 
     def force_sensitivity(self, state: AirBearingState, previous: AirBearingState,
                           fresh: bool = False) -> Optional[np.ndarray]:
@@ -111,10 +153,14 @@ class FVAirBearing(AirBearing):
         if self._sens_work is None:
             self._sens_work = SensitivityWork(self.x, self.y, self.conditions.yl, self.igp1)
         s = self.settings
-        sq = (float(self.sigma), float(state.dt), float(self.omega0))
+        if state.time_terms is not None:
+            dt_eff, h_old, p_old = state.time_terms
+        else:
+            dt_eff, h_old, p_old = state.dt, previous.clearance.h, previous.p
+        sq = (float(self.sigma), float(dt_eff), float(self.omega0))
         k = transient_force_sensitivity(
             self.solver.newton_solver(), self._sens_work, self.x, self.y, state.p,
             state.clearance, self.bearing.bx, self.bearing.by, s.scheme, s.exp_limit,
-            s.flow.params(), sq, previous.clearance.h, previous.p, fresh=fresh)
+            s.flow.params(), sq, h_old, p_old, fresh=fresh)
         c = self.conditions
         return k * np.array([c.p0 * c.xl ** 2, c.p0 * c.xl ** 3, c.p0 * c.xl ** 3])[:, None]
