@@ -207,9 +207,10 @@ def test_time_step_options_are_checked():
     from cml_dluls.simulation.adaptive import check_time_step
     corr = NumericsProfile.from_name("corrected")
     check_time_step("adaptive", corr, "fv", 1e-4, 1e-6, None)
+    check_time_step("adaptive", corr, "fe", None, None, None)
     for args in (("sometimes", corr, "fv", None, None, None),
                  ("adaptive", NumericsProfile.from_name("legacy"), "fv", None, None, None),
-                 ("adaptive", corr, "fe", None, None, None),
+                 ("adaptive", corr, "fem", None, None, None),
                  ("adaptive", corr, "fv", -1.0, None, None),
                  ("fixed", corr, "fv", None, 1e-6, None)):
         with pytest.raises(InputError):

@@ -217,6 +217,32 @@ def test_fe_run_from_the_fe_steady_balance_stays_there(tmp_path):
     assert abs(fh[0] - fh_fv[-1]) > 0.01 * fh_fv[-1]
 
 
+def test_fe_variable_steps_from_the_fe_steady_balance_stay_there(tmp_path):
+    """``run --air-bearing fe --time-step adaptive --start steady``: the steps grow to dt_max
+    (the film at rest has nothing to resolve) and every output row stays at the FE balance,
+    as the fixed-step FE run does; the outputs keep the deck's time grid."""
+    from cml_dluls.case import read_case
+    from cml_dluls.io.tables import read_table
+    from cml_dluls.simulation.adaptive import AdaptiveSettings
+    from cml_dluls.simulation.controller import run_model
+    from cml_dluls.simulation.deck_steady import with_start
+    from cml_dluls.simulation.setup import build_model
+    case = read_case(FLYING)
+    model = with_start(case, build_model(case, CORRECTED, air_bearing="fe"), "steady")
+    n_rows = 60
+    settings = AdaptiveSettings.for_model(model)
+    run_model(model, tmp_path, max_steps=n_rows, adaptive=settings)
+    t, fh, pitch = _fh_pitch(tmp_path)
+    assert t.size == n_rows + 1
+    np.testing.assert_allclose(np.diff(t), model.dt, rtol=1e-6)
+    att = model.attitude0
+    np.testing.assert_allclose(fh, att.hmin * model.hm, rtol=2e-4)
+    np.testing.assert_allclose(pitch, -att.hx0 * model.hm / model.xl, rtol=2e-4)
+    ts = read_table(tmp_path / "timestep.dat")
+    assert ts.shape[0] < n_rows / 4                      # far fewer steps than rows
+    assert np.max(ts[:, 1]) == pytest.approx(settings.dt_max, rel=1e-9)
+
+
 def last_period(t, y, smooth=10e-6):
     """(start, end) of the last full period of the slow oscillation of ``y(t)``: from the
     third-last to the last crossing of its mean over the record's second half, on ``y``

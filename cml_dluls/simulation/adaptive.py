@@ -312,8 +312,8 @@ VARIABLE_STEP_TIME_RULE = "bdf2"
 
 
 def check_time_step(time_step: str, profile, air_bearing: str, tol, dt_max, output_dt) -> None:
-    """InputError (exit 2) for an unknown mode, a profile or model the variable-step loop
-    does not support, or a non-positive tolerance / step bound."""
+    """InputError (exit 2) for an unknown mode or air bearing, a profile the variable-step
+    loop does not support, or a non-positive tolerance / step bound."""
     if time_step not in ("fixed", "adaptive"):
         raise InputError("--time-step", None, f"must be 'fixed' or 'adaptive', got {time_step!r}")
     if time_step == "fixed":
@@ -325,9 +325,8 @@ def check_time_step(time_step: str, profile, air_bearing: str, tol, dt_max, outp
     if base not in ADAPTIVE_PROFILES:
         raise InputError("--time-step", None, f"adaptive time steps need the corrected profile; "
                                               f"the {base} profile runs the deck's fixed dt")
-    if air_bearing != "fv":
-        raise InputError("--time-step", None, f"adaptive time steps are not supported with the "
-                                              f"{air_bearing!r} air bearing yet (use fv)")
+    if air_bearing not in ("fv", "fe"):
+        raise InputError("--air-bearing", None, f"unknown air bearing {air_bearing!r}")
     for name, v in (("--tol", tol), ("--dt-max", dt_max), ("--output-dt", output_dt)):
         if v is not None and not (math.isfinite(float(v)) and float(v) > 0.0):
             raise InputError(name, None, f"must be a finite number > 0, got {v!r}")
