@@ -312,3 +312,18 @@ def test_adaptive_tab_leaves_the_ramp_once_with_the_ramp_target_of_the_reference
     assert len(t_ad) == 1 and s_ad[0] == 0
     assert abs(t_ad[0] - t_ref[0]) <= 1e-6
     assert np.max(np.abs(ad[:, 6] - ref[:, 6])) < 1.0
+
+
+def test_a_persisting_crash_is_stepped_at_the_contact_step_without_retries(shared, case_copy):
+    """steady-98 from the deck's attitude touches the disk within the first microsecond and
+    stays crashed for several contact steps: the step after a crash step is proposed at the
+    contact step again (a grown step would stop at the crash and be redone), so only the first
+    step of the crash has rejected attempts."""
+    from cml_dluls.simulation.controller import run_case
+    d = case_copy(shared / "oracle" / "steady-98")
+    run_case(d, tf=2.0e-6, time_step="adaptive")
+    ts = read_table(d / "timestep.dat")
+    contact = ts[:, 1] <= 1.0e-8 * (1.0 + 1e-9)          # dt_deck / i_dtfac of the deck
+    runs = np.flatnonzero(contact[1:] & contact[:-1]) + 1
+    assert runs.size >= 4                                 # a crash over several contact steps
+    assert np.all(ts[runs, 5] == 0)

@@ -267,6 +267,10 @@ class AdaptiveLoop:
                 self.cap = self.cap * LADDER_RUNG
                 self._since_cap = 0
         self.dt = min(nxt, max(self.cap, self.ctrl.dt_min))
+        if crash:
+            # while the film stays crashed every step is a crash step: propose the contact
+            # step again instead of a grown step that would stop at the crash and be redone
+            self.dt = min(self.dt, self.contact_dt)
         if self.timestep_writer is not None:
             self.timestep_writer.write(new.t, dt, err, float(passes), float(reyn),
                                        float(rejected_here))
