@@ -90,7 +90,8 @@ class FVAirBearing(AirBearing):
 
     def step(self, attitude: Attitude, dt: float, previous: AirBearingState, p_guess=None, *,
              floor=None, clearance: Optional[Clearance] = None) -> AirBearingState:
-        """``reyneq(0)``: backward Euler from ``previous`` (its node heights and pressure).
+        """``reyneq(0)``: one step from ``previous`` (its node heights and pressure), backward
+        Euler, or the two-step rule of :meth:`time_terms` with ``time_rule`` "bdf2".
 
         ``p_guess`` defaults to ``previous.p`` (the legacy's starting iterate is the
         latest pressure).  With ω = 0 the legacy skips the solve: the previous pressure
@@ -122,7 +123,7 @@ class FVAirBearing(AirBearing):
         :data:`BDF2_MAX_RATIO`: ∂(PH)/∂t ≈ [α0 (PH)_{n+1} − α1 (PH)_n + α2 (PH)_{n−1}]/dt with
         α0 = (1+2ω)/(1+ω), α1 = 1+ω, α2 = ω²/(1+ω), written as the Euler form with Δt_eff =
         dt/α0 and P_old = (α1 (PH)_n − α2 (PH)_{n−1})/(α0 H_n); the kernels are unchanged.
-        Second order in time, exact for PH linear in t, zero at a steady film.  A step
+        Second order in time, exact for PH quadratic in t, zero at a steady film.  A step
         whose film is floored or crashed at the new level (the caller's test) or whose
         older levels were (no ``old_ph``) is a backward-Euler step: the clamp changes the
         film discontinuously, and a two-step difference across it is no rate of the film."""
@@ -142,7 +143,7 @@ class FVAirBearing(AirBearing):
 
     def force_sensitivity(self, state: AirBearingState, previous: AirBearingState,
                           fresh: bool = False) -> Optional[np.ndarray]:
-        """Algorithmic stiffness of the backward-Euler step ``previous`` -> ``state``
+        """Algorithmic stiffness of the step ``previous`` -> ``state`` (its time terms)
         (:mod:`.sensitivity`); ``fresh`` factors the Jacobian instead of refining with the
         solver's last factors.  Zero with ω = 0 (no solve, zero forces); None for a state
         without a time step."""
