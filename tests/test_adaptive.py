@@ -327,3 +327,20 @@ def test_a_persisting_crash_is_stepped_at_the_contact_step_without_retries(share
     runs = np.flatnonzero(contact[1:] & contact[:-1]) + 1
     assert runs.size >= 4                                 # a crash over several contact steps
     assert np.all(ts[runs, 5] == 0)
+
+
+@pytest.mark.slow
+def test_steady_98_from_the_deck_start_settles_at_its_steady_solve(shared, case_copy):
+    """The corrected profile's own steady solve is where its dynamics settle: steady-98 from
+    the deck's attitude, run with variable steps to 17 ms (the HGA's 2.5 kHz pitch mode,
+    damped by about 1.2 %, needs that long to fall below 0.1 % in a 50-us mean), ends with
+    the last-50-us means of fly height, pitch and roll within 0.1 % of ``steady`` of the deck."""
+    from cml_dluls.api import steady
+    from cml_dluls.simulation.controller import run_case
+    d = case_copy(shared / "oracle" / "steady-98")
+    st = steady(d)
+    run_case(d, tf=1.7e-2, time_step="adaptive")
+    last = _last_50us(read_table(d / "fhhist.dat"))
+    assert last[:, 1].mean() == pytest.approx(st.fh_tec_m, rel=1e-3)
+    assert last[:, 2].mean() == pytest.approx(st.pitch_rad, rel=1e-3)
+    assert last[:, 3].mean() == pytest.approx(st.roll_rad, rel=1e-3)
