@@ -102,7 +102,7 @@ class FVAirBearing(AirBearing):
             p = previous.p.copy() if p_guess is None else np.array(p_guess, dtype=float)
             return AirBearingState(attitude, p, clr, self.forces(p, clr, previous.forces),
                                    previous.residual, 0, dt)
-        smooth = floor is None and not clr.crash
+        smooth = not clr.crash          # a crashed film is clamped (§12.3)
         dt_eff, h_old, p_old = terms = (self.time_terms(dt, previous) if smooth
                                         else (dt, previous.clearance.h, previous.p))
         r = self.solver.transient(clr, self.bearing.bx, self.bearing.by, h_old, p_old, dt_eff,
@@ -124,9 +124,9 @@ class FVAirBearing(AirBearing):
         α0 = (1+2ω)/(1+ω), α1 = 1+ω, α2 = ω²/(1+ω), written as the Euler form with Δt_eff =
         dt/α0 and P_old = (α1 (PH)_n − α2 (PH)_{n−1})/(α0 H_n); the kernels are unchanged.
         Second order in time, exact for PH quadratic in t, zero at a steady film.  A step
-        whose film is floored or crashed at the new level (the caller's test) or whose
-        older levels were (no ``old_ph``) is a backward-Euler step: the clamp changes the
-        film discontinuously, and a two-step difference across it is no rate of the film."""
+        whose film is crashed (clamped) at the new level (the caller's test) or whose older
+        levels were (no ``old_ph``) is a backward-Euler step: the clamp changes the film
+        discontinuously, and a two-step difference across it is no rate of the film."""
         h_n, p_n = previous.clearance.h, previous.p
         ph_prev = previous.old_ph
         if (self.time_rule != "bdf2" or ph_prev is None or previous.dt is None
