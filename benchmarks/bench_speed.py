@@ -20,9 +20,12 @@ per-step CPU without start-up: (CPU of the window - CPU of one step) / (steps - 
 
     python benchmarks/bench_speed.py [--cases a,b] [--tf S|full] [--repeat N]
         [--legacy-exe PATH] [--compare-tree PATH] [--tol X] [--startup-cases a,b]
+        [--modes fixed,fixed-dt/2,adaptive]
 
 ``--tf`` defaults to a short window (5 us) so the script runs in minutes; the
-acceptance figures use ``--tf full`` (each deck's own final time).  The machine's load
+acceptance figures use ``--tf full`` (each deck's own final time).  A ``--tf`` beyond a
+deck's final time runs on (a long flight: ``--cases steady-98 --tf 1.7e-2 --modes
+fixed,adaptive --startup-cases ''``).  The machine's load
 average is printed: wall times scale with it, CPU times much less.
 """
 from __future__ import annotations
@@ -228,12 +231,17 @@ def startup(names, legacy_exe, compare_tree, repeat, tmp: Path) -> dict:
     return best
 
 
-def speed(names, tf_opt, legacy_exe, repeat, tol, tmp: Path, start_best: dict):
-    modes = ["fixed", "fixed-dt/2"]
-    if adaptive_supported():
-        modes.append("adaptive")
-    else:
-        print("\nnote: run_case has no time_step option in this tree: adaptive runs skipped")
+PORT_MODES = ("fixed", "fixed-dt/2", "adaptive")
+
+
+def speed(names, tf_opt, legacy_exe, repeat, tol, tmp: Path, start_best: dict,
+          port_modes=PORT_MODES):
+    modes = [m for m in port_modes if m != "adaptive"]
+    if "adaptive" in port_modes:
+        if adaptive_supported():
+            modes.append("adaptive")
+        else:
+            print("\nnote: run_case has no time_step option in this tree: adaptive runs skipped")
     if legacy_exe:
         modes.append("legacy")
     res = {}
@@ -241,7 +249,7 @@ def speed(names, tf_opt, legacy_exe, repeat, tol, tmp: Path, start_best: dict):
         for name in names:
             src = CASES[name]
             dt, deck_tf = _deck_times(src)
-            tf = deck_tf if tf_opt == "full" else min(float(tf_opt), deck_tf)
+            tf = deck_tf if tf_opt == "full" else float(tf_opt)
             for mode in modes:
                 tag = f"{rep}-{name}-{mode.replace('/', '')}"
                 if mode == "legacy":
@@ -318,7 +326,16 @@ def main(argv=None) -> int:
     ap.add_argument("--startup-cases", default="flying,steady-98",
                     help="cases of the one-step start-up section ('' = none)")
     ap.add_argument("--no-speed", action="store_true", help="start-up section only")
+    ap.add_argument("--modes", default=",".join(PORT_MODES),
+                    help="port modes of the speed section, of fixed, fixed-dt/2, adaptive "
+                         "(default all; e.g. fixed,adaptive for a long --tf)")
     a = ap.parse_args(argv)
+    port_modes = [m for m in a.modes.split(",") if m]
+    for m in port_modes:
+        if m not in PORT_MODES:
+            ap.error(f"unknown mode {m!r} (of {', '.join(PORT_MODES)})")
+    if "fixed" not in port_modes:
+        ap.error("--modes must include fixed (the reference of the ratios)")
     names = [c for c in a.cases.split(",") if c]
     su = [c for c in a.startup_cases.split(",") if c]
     for c in names + su:
@@ -345,7 +362,7 @@ def main(argv=None) -> int:
                 _measure(_port_cmd(d, d / "out", dt), d, _env(tree))
         best = startup(su, legacy, compare, a.repeat, tmp) if su else {}
         if not a.no_speed:
-            speed(names, a.tf, legacy, a.repeat, a.tol, tmp, best)
+            speed(names, a.tf, legacy, a.repeat, a.tol, tmp, best, port_modes)
     print(f"\nload average at the end {os.getloadavg()[0]:.1f}")
     return 0
 
