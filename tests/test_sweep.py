@@ -219,8 +219,10 @@ def test_ctrl_c_keeps_finished_rows_and_the_next_call_completes(case_dir, real_c
     f = _write(case_dir.parent / "int.toml", """base = "case"
 tf = 1.5e-6
 [parameters]
-"shock.amplitude" = [10.0, 20.0, 30.0, 40.0, 50.0, 60.0]
+"shock.amplitude" = [10.0, 20.0, 30.0, 40.0, 50.0, 60.0, 70.0, 80.0, 90.0, 100.0]
 """)
+    # ten runs on two workers: several seconds of work remain after the first row, so the
+    # signal arrives mid-sweep even when this process is slow to notice that row
     results = f.parent / "int" / "results.csv"
     proc = subprocess.Popen([sys.executable, "-m", "cml_dluls", "sweep", str(f), "--scheduler",
                              real_cluster, "--quiet"], env=_env(), stderr=subprocess.PIPE, text=True)
@@ -238,17 +240,18 @@ tf = 1.5e-6
             proc.kill()
     assert proc.returncode == 130, err
     kept = read_table_rows(results, text_columns=("id", "status", "message", "worker"))
-    assert 1 <= len(kept) < 6
+    assert 1 <= len(kept) < 10
     assert "interrupted" in (f.parent / "int" / "study.log").read_text()
     df = sweep(f, client=client)
-    assert list(df["shock.amplitude"]) == [10.0, 20.0, 30.0, 40.0, 50.0, 60.0]
+    assert list(df["shock.amplitude"]) == [10.0, 20.0, 30.0, 40.0, 50.0, 60.0, 70.0, 80.0,
+                                           90.0, 100.0]
     assert (df["status"] == "ok").all()
     by_id = {r["id"]: r for r in kept}
     for _, r in df.iterrows():
         if r["id"] in by_id:            # a kept row is not run again
             assert r["wall_s"] == by_id[r["id"]]["wall_s"]
     log = (f.parent / "int" / "study.log").read_text().splitlines()
-    assert log[-1].endswith(f"{6 - len(kept)} run now")
+    assert log[-1].endswith(f"{10 - len(kept)} run now")
 
 
 # ------------------------------------------------------------------ bad study files
