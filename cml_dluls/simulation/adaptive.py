@@ -22,6 +22,7 @@ import numpy as np
 
 from ..errors import InputError, NumericalError
 from .dense_output import DenseStep, min_clearance_at, susp_rates
+from .setup import AIR_BEARINGS
 from .state import MinClearance, RunState, SliderAttitude
 from .step_control import (DEFAULT_DT_MAX_FACTOR, DEFAULT_TOL, DT_MIN_FACTOR, LADDER, SHRINK_MIN,
                            ErrorNorm, StepController, breakpoints)
@@ -313,6 +314,8 @@ ADAPTIVE_PROFILES = ("corrected",)
 #: time rule of the FV squeeze term under variable steps (second order; backward Euler's
 #: first-order error grows with the step and the estimate on the structure does not see it)
 VARIABLE_STEP_TIME_RULE = "bdf2"
+#: ... and under the deck's fixed step (the legacy's backward Euler)
+FIXED_STEP_TIME_RULE = "euler"
 
 
 def check_time_step(time_step: str, profile, air_bearing: str, tol, dt_max, output_dt) -> None:
@@ -329,7 +332,7 @@ def check_time_step(time_step: str, profile, air_bearing: str, tol, dt_max, outp
     if base not in ADAPTIVE_PROFILES:
         raise InputError("--time-step", None, f"adaptive time steps need the corrected profile; "
                                               f"the {base} profile runs the deck's fixed dt")
-    if air_bearing not in ("fv", "fe"):
+    if air_bearing not in AIR_BEARINGS:
         raise InputError("--air-bearing", None, f"unknown air bearing {air_bearing!r}")
     for name, v in (("--tol", tol), ("--dt-max", dt_max), ("--output-dt", output_dt)):
         if v is not None and not (math.isfinite(float(v)) and float(v) > 0.0):
@@ -360,9 +363,6 @@ class AdaptiveSettings:
         from ..io.outputs import TIMESTEP_FILE, TimeHistoryWriter
         from pathlib import Path
         self.writer = TimeHistoryWriter(Path(out_dir) / TIMESTEP_FILE.filename, TIMESTEP_FILE)
-        if hasattr(m.bearing, "time_rule"):
-            # variable steps: the squeeze term's two-step rule (docs/numerics.md §19.7)
-            m.bearing.time_rule = VARIABLE_STEP_TIME_RULE
         times = output_times(self.output_dt, m.tf, max_rows)
         self._loop = AdaptiveLoop(m, stepper, sink, times, tol=self.tol, dt_max=self.dt_max,
                                   dt_min=min(self.dt_min, self.dt_max),

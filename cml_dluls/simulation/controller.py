@@ -37,7 +37,8 @@ from ..profiles import NumericsProfile
 from .output_rows import CommonRows, Rows64, disktop_rows
 from .setup import Model, build_model
 from .state import FineMaxima, MinClearance, RunState
-from .adaptive import AdaptiveSettings, check_time_step
+from .adaptive import (FIXED_STEP_TIME_RULE, VARIABLE_STEP_TIME_RULE, AdaptiveSettings,
+                       check_time_step)
 from .stepper import Stepper
 from .v51_rows import RowsV51
 
@@ -303,6 +304,9 @@ def run_model(model: Model, out_dir: Path, *, quiet: bool = True, max_steps: Opt
     _check_output_files(out_dir, outputs.filenames + list(fields) + list(_END_FIELDS),
                         n_steps * outputs.bytes_per_step())
     writer = output_writer(m, outputs)
+    if hasattr(m.bearing, "time_rule"):
+        # the squeeze term's time rule of this run (docs/numerics.md §19.7)
+        m.bearing.time_rule = FIXED_STEP_TIME_RULE if adaptive is None else VARIABLE_STEP_TIME_RULE
     stepper = Stepper(m, writer)
     progress = Progress(m, not quiet, progress_stream)
     topo = m.topography
