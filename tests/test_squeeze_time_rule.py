@@ -95,3 +95,26 @@ def test_variable_steps_through_the_start_up_crash_converge_every_reynolds_solve
     assert len(ts) > 5 and np.min(ts[:, 1]) < 5e-8      # it did shrink the steps at the contact
     per_pass = ts[:, 4] / ts[:, 3]
     assert np.max(per_pass) < MAX_NEWTON
+
+
+def test_a_fixed_step_run_after_a_variable_step_run_is_backward_euler(shared, tmp_path):
+    """A model run with variable steps and then with the deck's fixed step gives the fixed
+    rows of a fresh model: each run sets its own time rule.  The two-step rule carried into
+    the fixed-step run moves fly height, pitch and roll by about 1e-4 of their size within
+    20 steps; a reused model otherwise differs from a fresh one only by the solver's kept
+    factorisations (about 1e-8)."""
+    from cml_dluls.case import read_case
+    from cml_dluls.profiles import CORRECTED
+    from cml_dluls.simulation.adaptive import AdaptiveSettings
+    from cml_dluls.simulation.controller import run_model
+    from cml_dluls.simulation.setup import build_model
+    case = read_case(shared / "oracle" / "shock-steady")
+    reused = build_model(case, CORRECTED)
+    run_model(reused, tmp_path / "adaptive", max_steps=20,
+              adaptive=AdaptiveSettings.for_model(reused))
+    run_model(reused, tmp_path / "fixed-after", max_steps=20)
+    run_model(build_model(case, CORRECTED), tmp_path / "fixed-fresh", max_steps=20)
+    after = read_table(tmp_path / "fixed-after" / "fhhist.dat")[:, 1:4]
+    fresh = read_table(tmp_path / "fixed-fresh" / "fhhist.dat")[:, 1:4]
+    assert after.shape == fresh.shape
+    assert np.max(np.abs(after - fresh) / np.max(np.abs(fresh), axis=0)) < 1e-6
