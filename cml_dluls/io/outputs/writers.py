@@ -128,12 +128,16 @@ class TimeHistoryWriter:
         if self._pending and fd is not None:
             data = b"".join(self._pending)
             self._pending = []
-            try:
-                self._size = _write_rows(fd, data, self._size)
-            except OSError as exc:
-                if exc.filename is None:
-                    exc.filename = str(self.path)
-                raise
+            self._write_out(fd, data)
+
+    def _write_out(self, fd: int, data: bytes) -> None:
+        """Whole rows ``data`` to ``fd``; an error names this file."""
+        try:
+            self._size = _write_rows(fd, data, self._size)
+        except OSError as exc:
+            if exc.filename is None:
+                exc.filename = str(self.path)
+            raise
 
     def row_bytes(self) -> int:
         """Length in bytes of one row of this file (an estimate for vector files)."""
@@ -179,12 +183,7 @@ class TimeHistoryWriter:
             self._append(text, 1)
             return
         self.rows += 1
-        try:
-            self._size = _write_rows(fd, text.encode("ascii"), self._size)
-        except OSError as exc:
-            if exc.filename is None:
-                exc.filename = str(self.path)
-            raise
+        self._write_out(fd, text.encode("ascii"))
 
     def write_named(self, **values) -> None:
         """Append one row given by column name."""
