@@ -4,7 +4,7 @@ The output path is what a run does per output row besides stepping: in a fixed-s
 the sink calls (``group_b``, ``disk_atd``, ``actuator``, ``group_a`` of
 :class:`~cml_dluls.simulation.controller.OutputWriter`: the row values and the
 formatted writes of every time-history file); in a ``--time-step adaptive`` run also
-the dense output (:func:`~cml_dluls.simulation.dense_output.state_at`) of every row
+the dense output (:class:`~cml_dluls.simulation.dense_output.DenseStep`) of every row
 between two accepted steps (``AdaptiveLoop._write_rows``).
 
 For each mode one worker process per tree builds the model and runs ``rows`` output

@@ -18,12 +18,12 @@ import numpy as np
 from ..structure.shock import shock_acceleration
 from .state import MinClearance, RunState, SliderAttitude
 
-__all__ = ["hermite", "lerp", "lerp_plan", "DenseStep", "state_at", "min_clearance_at",
-           "susp_rates"]
+__all__ = ["lerp_plan", "DenseStep", "min_clearance_at", "susp_rates"]
 
 
 def _hermite_weights(t0: float, t1: float, t: float) -> tuple:
-    """(h00, h10 h, h01, h11 h): the weights of y0, v0, y1, v1 in :func:`hermite`."""
+    """(h00, h10 h, h01, h11 h): the weights of y0, v0, y1, v1 of the cubic Hermite
+    interpolant of (y, dy/dt) at t0, t1, evaluated at t."""
     h = t1 - t0
     s = (t - t0) / h
     s2, s3 = s * s, s * s * s
@@ -32,12 +32,6 @@ def _hermite_weights(t0: float, t1: float, t: float) -> tuple:
     h01 = -2 * s3 + 3 * s2
     h11 = s3 - s2
     return h00, h10 * h, h01, h11 * h
-
-
-def hermite(t0: float, t1: float, y0, y1, v0, v1, t: float):
-    """Cubic Hermite interpolant of (y, dy/dt) at t0, t1, evaluated at t."""
-    w00, w10, w01, w11 = _hermite_weights(t0, t1, t)
-    return w00 * y0 + w10 * v0 + w01 * y1 + w11 * v1
 
 
 @lru_cache(maxsize=None)
@@ -59,8 +53,10 @@ class _Constant:
 
 
 def lerp_plan(a, b):
-    """``lerp(a, b, .)`` as a function of s, with the work that does not depend on s
-    (type dispatch, field lists, the differences b - a) done once."""
+    """(1 - s) a + s b as a function of s, for floats and equal-shape float arrays, field by
+    field for dataclasses; anything else (ints, bools, tuples, None, mismatched shapes) is
+    b.  The work that does not depend on s (type dispatch, field lists, the differences
+    b - a) is done once."""
     if a is None or b is None:
         return _Constant(b)
     if isinstance(b, bool) or isinstance(b, (int, np.integer)) and not isinstance(b, float):
@@ -103,12 +99,6 @@ def _dataclass_plan(a, b):
             kw[name] = plan(s)
         return cls(**kw)
     return at
-
-
-def lerp(a, b, s: float):
-    """(1 - s) a + s b for floats and equal-shape float arrays, field by field for
-    dataclasses; anything else (ints, bools, tuples, None, mismatched shapes) is b."""
-    return lerp_plan(a, b)(s)
 
 
 def _susp_attitude(m, u):
@@ -193,11 +183,6 @@ class DenseStep:
                                                           float(att[2])),
                   susp=susp, trial=trial, acc_val=0.0 if acc == 0.0 else acc)
         return type(new)(**kw)
-
-
-def state_at(m, prev: RunState, new: RunState, t: float, step: int) -> RunState:
-    """The state at ``t`` in [prev.t, new.t], numbered ``step`` (the output row's index)."""
-    return DenseStep(m, prev, new).at(t, step)
 
 
 def min_clearance_at(prev: MinClearance, new: MinClearance, s: float) -> MinClearance:
